@@ -1,0 +1,71 @@
+"""The exception family of pushrec-cosim.
+
+Every error carries the data a user needs to fix the input, and its message says how.
+The CLI turns any :class:`PushRecError` raised by bad input into a one-line message on
+stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+
+class PushRecError(Exception):
+    """Root of all pushrec-cosim errors."""
+
+
+class StudySpecError(PushRecError, ValueError):
+    """A study, environment or parameter file (or value) is invalid.
+
+    Attributes:
+        file: the file that holds the bad value (or ``None`` for a value given in code).
+        key: the dotted key of the bad value (``surface[1].normal``).
+        fix: what is allowed / how to correct it.
+    """
+
+    def __init__(self, message: str, *, file: str | None = None, key: str | None = None,
+                 fix: str | None = None) -> None:
+        self.file = file
+        self.key = key
+        self.fix = fix
+        where = ": ".join(x for x in (file, key) if x)
+        text = f"{where}: {message}" if where else message
+        if fix:
+            text += f" ({fix})"
+        super().__init__(text)
+
+
+class ModelError(PushRecError):
+    """The virtual human model is inconsistent (e.g. engines disagree, unknown joint)."""
+
+
+class PlannerInfeasible(PushRecError):
+    """The simple-model planner found no stabilising support change.
+
+    Attributes:
+        reason: a short machine-readable reason (``"no_feasible_P"``, ``"unreachable"``...).
+    """
+
+    def __init__(self, message: str, *, reason: str = "infeasible") -> None:
+        self.reason = reason
+        super().__init__(message)
+
+
+class ControllerQPFailed(PushRecError):
+    """The whole-body QP failed or was infeasible at time ``time_s``."""
+
+    def __init__(self, message: str, *, time_s: float | None = None,
+                 reason: str = "qp_failed") -> None:
+        self.time_s = time_s
+        self.reason = reason
+        super().__init__(message if time_s is None else f"t={time_s:.3f} s: {message}")
+
+
+class PlantDiverged(PushRecError):
+    """The physics plant produced non-finite or exploding states."""
+
+
+class FMUCallError(PushRecError):
+    """An FMU function did not return OK."""
+
+    def __init__(self, fmu: str, function: str, status: object, time_s: float) -> None:
+        self.fmu, self.function, self.status, self.time_s = fmu, function, status, time_s
+        super().__init__(f"{fmu}: {function} returned {status} at t={time_s:.4f} s")

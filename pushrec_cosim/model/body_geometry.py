@@ -1,0 +1,33 @@
+"""Contact geometry of the virtual human shared by the plant, the controller and the planner.
+
+World frame of the paper (Section IV-A): x left-right (right positive), y forward, z up.
+At the initial upright posture the ankle contact frames are at O_1 = (-0.1, 0, 0) (left)
+and O_2 = (0.1, 0, 0) (right) (Table I): a sole frame has its origin on the sole plane,
+straight below the ankle joint centre, axes parallel to the world's when standing.
+
+The VH generator (:mod:`pushrec_cosim.model.vh`) builds the feet from these numbers, so
+the simple model's sole rectangles and the plant's collision boxes are the same.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Sole rectangle in the sole frame, m: x from -SOLE_HALF_WIDTH to +SOLE_HALF_WIDTH,
+#: y from -SOLE_HEEL to +SOLE_TOE (heel behind the ankle, toes ahead).
+SOLE_HALF_WIDTH_M = 0.045
+SOLE_HEEL_M = 0.05
+SOLE_TOE_M = 0.17
+
+#: Ankle joint centre height above the sole plane, m.
+ANKLE_HEIGHT_M = 0.06
+
+#: Ankle (sole frame) positions at the initial posture, world frame, m (paper Table I).
+ANKLE_LEFT_WORLD_M = np.array([-0.1, 0.0, 0.0])
+ANKLE_RIGHT_WORLD_M = np.array([0.1, 0.0, 0.0])
+
+
+def sole_rectangle_local() -> np.ndarray:
+    """(4, 2) sole corners in the sole frame, counter-clockwise seen from above, m."""
+    w, h, t = SOLE_HALF_WIDTH_M, SOLE_HEEL_M, SOLE_TOE_M
+    return np.array([[-w, -h], [w, -h], [w, t], [-w, t]])

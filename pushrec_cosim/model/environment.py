@@ -1,0 +1,295 @@
+"""Geometric environments: one TOML definition feeds the plant and the simple model.
+
+An environment is a list of rigid, static surfaces (world frame, metres):
+
+* ``plane``: the infinite half-space below a plane given by ``point`` and unit outward
+  ``normal`` (level ground, the paper's 30 deg slope);
+* ``box``: a solid box given by ``center``, full edge lengths ``size`` and orientation
+  ``rpy_deg`` (steps, platforms, walls).
+
+The plant builds collision shapes from it (:mod:`pushrec_cosim.plant`); the simple model
+takes its :meth:`Environment.contact_patches`: bounded, convex, planar patches where a
+limb may land. A plane's patch is a large square (``extent_m``) clipped by every other
+plane's solid, so on Env2 the ground patch ends where the slope rises (y = 0.5 m) and the
+slope patch starts there. Box faces are not clipped by other boxes (a non-convex cut); a
+step touching a wall gives overlapping patches, which the planner tolerates.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from pushrec_cosim.errors import StudySpecError
+
+#: Folder of the environments shipped with the project (``env1``, ``env2``...).
+ENVIRONMENTS_DIR = Path(__file__).resolve().parents[2] / "studies" / "environments"
+
+_UNIT_TOL = 1e-6
+
+Vec3 = tuple[float, float, float]
+
+
+class _Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class PlaneSpec(_Spec):
+    name: str
+    type: Literal["plane"]
+    point: Vec3 = Field(description="a point of the plane, m, world frame")
+    normal: Vec3 = Field(description="unit outward normal, world frame")
+    mu: float = Field(ge=0.0, description="Coulomb friction coefficient")
+
+    @field_validator("normal")
+    @classmethod
+    def _unit(cls, v: Vec3) -> Vec3:
+        n = math.sqrt(sum(x * x for x in v))
+        if abs(n - 1.0) > _UNIT_TOL:
+            raise ValueError(f"normal must be a unit vector, its norm is {n:.6g}; "
+                             "divide it by its norm")
+        return v
+
+
+class BoxSpec(_Spec):
+    name: str
+    type: Literal["box"]
+    center: Vec3 = Field(description="box centre, m, world frame")
+    size: Vec3 = Field(description="full edge lengths along the box axes, m")
+    rpy_deg: Vec3 = Field(default=(0.0, 0.0, 0.0), description="roll, pitch, yaw, degrees")
+    mu: float = Field(ge=0.0)
+
+    @field_validator("size")
+    @classmethod
+    def _positive(cls, v: Vec3) -> Vec3:
+        if min(v) <= 0.0:
+            raise ValueError("every edge length must be > 0 m")
+        return v
+
+
+SurfaceSpec = Annotated[PlaneSpec | BoxSpec, Field(discriminator="type")]
+
+
+class _EnvHeader(_Spec):
+    name: str
+    description: str = ""
+
+
+class EnvironmentSpec(_Spec):
+    environment: _EnvHeader
+    surface: list[SurfaceSpec] = Field(min_length=1)
+
+
+@dataclass(frozen=True)
+class ContactPatch:
+    """A bounded convex planar patch of the environment where a contact may be made.
+
+    Attributes:
+        name: ``"<surface>"`` for planes, ``"<surface>.<face>"`` for box faces.
+        origin_world: a point of the patch (its centroid), m.
+        rotation_world: 3x3, columns (t1, t2, n): tangent axes and the unit outward normal.
+        vertices_local: (N, 2) patch polygon in the (t1, t2) axes about ``origin_world``,
+            counter-clockwise seen from the normal side, m.
+        mu: friction coefficient.
+    """
+
+    name: str
+    origin_world: np.ndarray
+    rotation_world: np.ndarray
+    vertices_local: np.ndarray
+    mu: float
+
+    @property
+    def normal_world(self) -> np.ndarray:
+        return self.rotation_world[:, 2]
+
+    @property
+    def vertices_world(self) -> np.ndarray:
+        return self.origin_world + self.vertices_local @ self.rotation_world[:, :2].T
+
+    def signed_distance(self, point_world: np.ndarray) -> float:
+        """Distance of a point above (+) or below (-) the patch's plane, m."""
+        return float(self.normal_world @ (np.asarray(point_world) - self.origin_world))
+
+    def contains(self, point_world: np.ndarray, tol_m: float = 1e-3) -> bool:
+        """True if the point is on the plane (within ``tol_m``) and inside the polygon."""
+        if abs(self.signed_distance(point_world)) > tol_m:
+            return False
+        local = (np.asarray(point_world) - self.origin_world) @ self.rotation_world[:, :2]
+        a, b = halfplanes_of_polygon(self.vertices_local)
+        return bool(np.all(a @ local <= b + tol_m))
+
+
+@dataclass(frozen=True)
+class Environment:
+    """A validated environment. Build it with :func:`load_environment`."""
+
+    name: str
+    description: str
+    surfaces: tuple[PlaneSpec | BoxSpec, ...]
+    file: str | None = field(default=None, compare=False)
+
+    def contact_patches(self, extent_m: float = 5.0) -> list[ContactPatch]:
+        """Convex patches where a limb may land (see the module docstring)."""
+        planes = [s for s in self.surfaces if isinstance(s, PlaneSpec)]
+        patches: list[ContactPatch] = []
+        for s in self.surfaces:
+            if isinstance(s, PlaneSpec):
+                others = [p for p in planes if p is not s]
+                patch = _plane_patch(s, others, extent_m)
+                if patch is not None:
+                    patches.append(patch)
+            else:
+                patches.extend(_box_patches(s))
+        return patches
+
+    def patch(self, name: str) -> ContactPatch:
+        for p in self.contact_patches():
+            if p.name == name:
+                return p
+        names = ", ".join(p.name for p in self.contact_patches())
+        raise StudySpecError(f"no surface named {name!r}", file=self.file, key="surface",
+                             fix=f"use one of: {names}")
+
+
+def tangent_frame(normal: np.ndarray) -> np.ndarray:
+    """A right-handed rotation whose third column is ``normal``.
+
+    t1 is the world x axis projected on the plane when possible (so level and sloped
+    floors keep x = left-right), else the world y axis.
+    """
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    ref = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = ref - (ref @ n) * n
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(n, t1)
+    return np.column_stack([t1, t2, n])
+
+
+def halfplanes_of_polygon(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(A, b) with A x <= b describing a counter-clockwise convex polygon (N, 2)."""
+    v = np.asarray(vertices, dtype=float)
+    e = np.roll(v, -1, axis=0) - v
+    a = np.column_stack([e[:, 1], -e[:, 0]])
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    return a, np.einsum("ij,ij->i", a, v)
+
+
+def _clip(poly: np.ndarray, a: np.ndarray, b: float) -> np.ndarray:
+    """Sutherland-Hodgman clip of a convex polygon by the half-plane a.x <= b."""
+    out = []
+    n = len(poly)
+    for i in range(n):
+        p, q = poly[i], poly[(i + 1) % n]
+        fp, fq = a @ p - b, a @ q - b
+        if fp <= 0:
+            out.append(p)
+        if fp * fq < 0:
+            out.append(p + (q - p) * fp / (fp - fq))
+    return np.array(out) if out else np.zeros((0, 2))
+
+
+def _plane_patch(s: PlaneSpec, others: list[PlaneSpec], extent_m: float) -> ContactPatch | None:
+    n = np.asarray(s.normal)
+    rot = tangent_frame(n)
+    origin = np.asarray(s.point, dtype=float)
+    e = extent_m
+    poly = np.array([[-e, -e], [e, -e], [e, e], [-e, e]])
+    for o in others:
+        # Points of this plane inside the other solid (n_o.(x - p_o) < 0) are not exposed.
+        no = np.asarray(o.normal)
+        a = -(rot[:, :2].T @ no)
+        b = float(no @ (origin - np.asarray(o.point)))
+        poly = _clip(poly, a, b)
+        if len(poly) < 3:
+            return None
+    centroid = poly.mean(axis=0)
+    return ContactPatch(s.name, origin + rot[:, :2] @ centroid, rot, poly - centroid, s.mu)
+
+
+def box_rotation(rpy_deg: Vec3) -> np.ndarray:
+    """World rotation of a box from roll-pitch-yaw in degrees (R = Rz(y) Ry(p) Rx(r))."""
+    r, p, y = np.radians(rpy_deg)
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+_FACES = {"top": (2, 1.0), "front": (1, 1.0), "back": (1, -1.0),
+          "right": (0, 1.0), "left": (0, -1.0)}
+
+
+def _box_patches(s: BoxSpec) -> list[ContactPatch]:
+    rot_box = box_rotation(s.rpy_deg)
+    half = np.asarray(s.size) / 2.0
+    patches = []
+    for face, (axis, sign) in _FACES.items():
+        n = sign * rot_box[:, axis]
+        rot = tangent_frame(n)
+        center = np.asarray(s.center) + sign * half[axis] * rot_box[:, axis]
+        corners = []
+        others = [i for i in range(3) if i != axis]
+        for c0, c1 in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            off = c0 * half[others[0]] * rot_box[:, others[0]] + c1 * half[others[1]] * rot_box[:, others[1]]
+            corners.append(off @ rot[:, :2])
+        pts = np.array(corners)
+        order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))
+        patches.append(ContactPatch(f"{s.name}.{face}", center, rot, pts[order], s.mu))
+    return patches
+
+
+def _format_loc(loc: tuple) -> str:
+    parts: list[str] = []
+    for x in loc:
+        if isinstance(x, int):
+            parts[-1] = f"{parts[-1]}[{x}]" if parts else f"[{x}]"
+        elif x in ("plane", "box"):  # discriminator tag: not a user key
+            continue
+        else:
+            parts.append(str(x))
+    return ".".join(parts)
+
+
+def parse_environment(data: dict, file: str | None = None) -> Environment:
+    """Validate a parsed TOML mapping; raise :class:`StudySpecError` naming file and key."""
+    try:
+        spec = EnvironmentSpec.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        key = _format_loc(tuple(err["loc"]))
+        msg = err["msg"].removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        raise StudySpecError(f"{msg} (got {err.get('input')!r})", file=file, key=key,
+                             fix="see studies/environments/env2.toml for the format") from None
+    names = [s.name for s in spec.surface]
+    if len(set(names)) != len(names):
+        raise StudySpecError("surface names must be unique", file=file, key="surface.name")
+    return Environment(spec.environment.name, spec.environment.description,
+                       tuple(spec.surface), file)
+
+
+def load_environment(name_or_path: str | Path) -> Environment:
+    """Load ``env1``/``env2`` (shipped in ``studies/environments``) or a TOML path."""
+    p = Path(name_or_path)
+    if p.suffix != ".toml" and not p.exists():
+        p = ENVIRONMENTS_DIR / f"{name_or_path}.toml"
+    if not p.is_file():
+        shipped = ", ".join(sorted(x.stem for x in ENVIRONMENTS_DIR.glob("*.toml")))
+        raise StudySpecError(f"environment {str(name_or_path)!r} not found", file=str(p),
+                             fix=f"give a TOML path or one of: {shipped}")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise StudySpecError(f"not valid TOML: {exc}", file=str(p)) from None
+    return parse_environment(data, file=str(p))

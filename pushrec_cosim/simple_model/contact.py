@@ -1,0 +1,208 @@
+r"""Contact surfaces of the simple model and the linear constraints on their wrenches.
+
+A contact surface is a convex planar polygon with a frame: origin ``O`` (a point of the
+plane, e.g. the ankle projected on the sole), rotation ``R = (t1 t2 n)`` (tangent axes and
+the unit normal pointing out of the environment, into the body), the polygon ``V`` in the
+(t1, t2) coordinates about ``O`` (counter-clockwise seen from the normal side), a friction
+coefficient ``mu``, a maximal normal force ``f_max`` (N) and a torsion coefficient
+``alpha`` (m).
+
+The wrench of contact i is ``W_i = (f_i, tau_i)`` in the world frame, ``tau_i`` taken
+about ``O_i`` (N, N m). In the contact frame, ``f = R^t f_i = (f_x, f_y, f_z)`` and
+``tau = R^t tau_i``; for a pressure field on the polygon, ``tau = sum p x f`` with
+``p = (x, y, 0)`` gives ``tau_x = y f_z``... so the centre of pressure is
+
+    COP = (-tau_y / f_z, tau_x / f_z),   and the torsion about the COP is
+    tau_n,COP = tau_z - (x f_y - y f_x)  at the COP (x, y).
+
+Linear constraints ``A W <= b`` (rows in this order, all in the contact frame, then mapped
+to the world by ``A_world = A_local blockdiag(R^t, R^t)``):
+
+1. Friction pyramid, ``k`` facets (``n_facets``), inner approximation of the cone
+   ``||f_t|| <= mu f_z``: the regular k-gon inscribed in the circle of radius ``mu f_z``,
+   facet normals ``u_j = (cos 2 pi j/k, sin 2 pi j/k)``:
+   ``u_j . f_t <= mu cos(pi/k) f_z``. With k = 4 this is ``|f_x|, |f_y| <= mu/sqrt2 f_z``.
+2. COP in the polygon (edge half-planes ``a_e . p <= b_e``), multiplied by ``f_z >= 0``:
+   ``a_e,x (-tau_y) + a_e,y tau_x - b_e f_z <= 0``. This also implies ``f_z >= 0`` when
+   the origin is inside the polygon; an explicit row ``-f_z <= 0`` is added anyway.
+3. ``f_z <= f_max`` (feet: ``f_max = m g``); omitted when ``f_max`` is infinite.
+4. Torsion (paper: ``|tau_COP| <= alpha mu f_z``). The exact torsion at the COP is
+   bilinear; with ``p`` the COP, ``|x f_y - y f_x| <= ||p|| ||f_t|| <= ||p|| mu f_z
+   = mu ||tau_t||`` where ``tau_t = (tau_x, tau_y)`` (because ``||p|| f_z = ||tau_t||``), so
+   ``|tau_z| + mu ||tau_t|| <= alpha mu f_z`` is a sufficient condition (the brief's form).
+   It is linearised conservatively with ``||v|| <= max_j (c_j . v) / cos(pi/k)`` over the
+   k directions ``c_j = (cos(2 pi j/k + pi/k), sin(...))`` (circumscribed k-gon):
+   ``+-tau_z + (mu / cos(pi/k)) c_j . tau_t <= alpha mu f_z`` (2k rows).
+   ``alpha = None`` disables the torsion rows (used to compare with Caron et al. 2015).
+   Note ``alpha`` multiplies a force to bound a moment: it is a length (m); the default
+   0.6 is the brief's value.
+
+Every row is homogeneous except the ``f_max`` row, so without ``f_max`` the set is a cone.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.model.environment import ContactPatch, halfplanes_of_polygon
+
+#: Default torsion coefficient (see the module docstring), m.
+DEFAULT_ALPHA = 0.6
+#: Default number of facets of the linearised friction cone.
+DEFAULT_FACETS = 4
+
+
+@dataclass(frozen=True)
+class ContactSurface:
+    """A planar convex contact surface (see the module docstring for the conventions).
+
+    Attributes:
+        name: label used in results.
+        origin_world: (3,) origin O of the contact frame, m; torques are about it.
+        rotation_world: (3, 3) columns (t1, t2, n), n the unit normal into the body.
+        vertices_local: (N, 2) convex polygon about O in the (t1, t2) axes, CCW, m.
+        mu: friction coefficient.
+        f_max: maximal normal force, N (``inf``: no bound).
+        alpha: torsion coefficient, m (``None``: no torsion rows).
+        n_facets: number of facets of the friction pyramid (>= 3).
+    """
+
+    name: str
+    origin_world: np.ndarray
+    rotation_world: np.ndarray
+    vertices_local: np.ndarray
+    mu: float
+    f_max: float = math.inf
+    alpha: float | None = DEFAULT_ALPHA
+    n_facets: int = DEFAULT_FACETS
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        o = np.asarray(self.origin_world, dtype=float)
+        r = np.asarray(self.rotation_world, dtype=float)
+        v = np.asarray(self.vertices_local, dtype=float)
+        object.__setattr__(self, "origin_world", o)
+        object.__setattr__(self, "rotation_world", r)
+        object.__setattr__(self, "vertices_local", v)
+        key = f"contact {self.name!r}"
+        if o.shape != (3,) or not np.all(np.isfinite(o)):
+            raise StudySpecError("origin must be 3 finite numbers (m)", key=key,
+                                 fix=f"got {o.tolist()}")
+        if r.shape != (3, 3) or not np.allclose(r.T @ r, np.eye(3), atol=1e-6):
+            raise StudySpecError("rotation must be a 3x3 rotation matrix (t1 t2 n)", key=key,
+                                 fix="use environment.tangent_frame(normal)")
+        if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3 or not np.all(np.isfinite(v)):
+            raise StudySpecError("the polygon needs at least 3 finite (x, y) vertices",
+                                 key=key, fix="give vertices_local as an (N, 2) array")
+        if polygon_area(v) <= 1e-8:
+            raise StudySpecError(
+                f"the contact polygon has zero or negative area ({polygon_area(v):.3g} m^2)",
+                key=key, fix="give a convex polygon with non-zero area, counter-clockwise")
+        if not (self.mu >= 0.0 and math.isfinite(self.mu)):
+            raise StudySpecError("mu must be finite and >= 0", key=key, fix=f"got {self.mu}")
+        if not self.f_max > 0.0:
+            raise StudySpecError("f_max must be > 0 N", key=key, fix=f"got {self.f_max}")
+        if self.alpha is not None and not (self.alpha >= 0.0 and math.isfinite(self.alpha)):
+            raise StudySpecError("alpha must be finite and >= 0 m (or None)", key=key)
+        if int(self.n_facets) != self.n_facets or self.n_facets < 3:
+            raise StudySpecError("n_facets must be an integer >= 3", key=key,
+                                 fix=f"got {self.n_facets}")
+
+    @property
+    def normal_world(self) -> np.ndarray:
+        return self.rotation_world[:, 2]
+
+    @property
+    def vertices_world(self) -> np.ndarray:
+        return self.origin_world + self.vertices_local @ self.rotation_world[:, :2].T
+
+    def constraints_local(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, b) on the wrench in the contact frame, ``A (f, tau) <= b``."""
+        if "local" not in self._cache:
+            self._cache["local"] = wrench_constraints_local(
+                self.vertices_local, self.mu, self.f_max, self.alpha, self.n_facets)
+        return self._cache["local"]
+
+    def constraints_world(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, b) on the world-frame wrench ``W = (f, tau about O)``: ``A W <= b``."""
+        if "world" not in self._cache:
+            a, b = self.constraints_local()
+            rt = self.rotation_world.T
+            blk = np.zeros((6, 6))
+            blk[:3, :3] = rt
+            blk[3:, 3:] = rt
+            self._cache["world"] = (a @ blk, b)
+        return self._cache["world"]
+
+
+def polygon_area(v: np.ndarray) -> float:
+    """Signed area of a polygon (N, 2), positive when counter-clockwise, m^2."""
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def wrench_constraints_local(vertices: np.ndarray, mu: float, f_max: float = math.inf,
+                             alpha: float | None = DEFAULT_ALPHA,
+                             n_facets: int = DEFAULT_FACETS) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of the module docstring for a local wrench (fx, fy, fz, tx, ty, tz)."""
+    k = int(n_facets)
+    rows: list[np.ndarray] = []
+    rhs: list[float] = []
+    c = math.cos(math.pi / k)
+    for j in range(k):  # 1. friction pyramid
+        th = 2.0 * math.pi * j / k
+        rows.append(np.array([math.cos(th), math.sin(th), -mu * c, 0, 0, 0]))
+        rhs.append(0.0)
+    ae, be = halfplanes_of_polygon(vertices)  # 2. COP in polygon
+    for (ax, ay), bb in zip(ae, be, strict=True):
+        rows.append(np.array([0, 0, -bb, ay, -ax, 0]))
+        rhs.append(0.0)
+    rows.append(np.array([0, 0, -1.0, 0, 0, 0]))
+    rhs.append(0.0)
+    if math.isfinite(f_max):  # 3. normal force bound
+        rows.append(np.array([0, 0, 1.0, 0, 0, 0]))
+        rhs.append(float(f_max))
+    if alpha is not None:  # 4. torsion
+        g = mu / c
+        for j in range(k):
+            th = 2.0 * math.pi * j / k + math.pi / k
+            for s in (1.0, -1.0):
+                rows.append(np.array([0, 0, -alpha * mu, g * math.cos(th), g * math.sin(th), s]))
+                rhs.append(0.0)
+    return np.array(rows, dtype=float), np.array(rhs, dtype=float)
+
+
+def sole_contact(name: str, ankle_world: np.ndarray, rotation_world: np.ndarray,
+                 sole_local: np.ndarray, mu: float, f_max: float,
+                 alpha: float | None = DEFAULT_ALPHA,
+                 n_facets: int = DEFAULT_FACETS) -> ContactSurface:
+    """A foot sole whose frame origin is the ankle projected on the sole plane."""
+    return ContactSurface(name, np.asarray(ankle_world, float), np.asarray(rotation_world, float),
+                          np.asarray(sole_local, float), mu, f_max, alpha, n_facets)
+
+
+def contact_on_patch(name: str, patch: ContactPatch, position_world: np.ndarray,
+                     sole_local: np.ndarray, f_max: float, alpha: float | None = DEFAULT_ALPHA,
+                     n_facets: int = DEFAULT_FACETS) -> ContactSurface:
+    """A sole placed flat on an environment patch at ``position_world`` (its frame = the patch's)."""
+    return ContactSurface(name, np.asarray(position_world, float), patch.rotation_world,
+                          np.asarray(sole_local, float), patch.mu, f_max, alpha, n_facets)
+
+
+def table1_contacts(mass_kg: float = 79.0, g: float = 9.81, alpha: float | None = DEFAULT_ALPHA,
+                    n_facets: int = DEFAULT_FACETS) -> list[ContactSurface]:
+    """The paper's Table I contacts: both soles flat on level ground, mu = 0.8, f_max = m g.
+
+    Returned as ``[left, right]``.
+    """
+    from pushrec_cosim.model import body_geometry as bg
+
+    sole = bg.sole_rectangle_local()
+    return [sole_contact("left_foot", bg.ANKLE_LEFT_WORLD_M, np.eye(3), sole, 0.8,
+                         mass_kg * g, alpha, n_facets),
+            sole_contact("right_foot", bg.ANKLE_RIGHT_WORLD_M, np.eye(3), sole, 0.8,
+                         mass_kg * g, alpha, n_facets)]

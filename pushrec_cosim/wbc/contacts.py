@@ -1,0 +1,99 @@
+"""Contact wrench parameterisation: sole corner forces in linearised friction cones.
+
+Choice (documented for the whole controller): each established sole contact is a surface
+contact represented by **one force at each of the four sole corners**, and each corner
+force is a non-negative combination of the four edges of the friction pyramid inscribed in
+the Coulomb cone,
+
+    f_i = sum_j lambda_ij g_j,   g_j = (n + mu t_j) / |n + mu t_j|,
+    t_j in {t1, -t1, t2, -t2},   lambda_ij >= 0.
+
+So the only inequality on the contact variables is ``lambda >= 0`` (simple bounds, cheap
+for the QP solver), the friction pyramid (4 facets, inscribed: never admits a force the
+true cone forbids) holds at each corner, and the centre of pressure of the sole is
+automatically inside the sole rectangle (a positive combination of corner forces), which
+is the COP constraint. Unilaterality is ``n . f_i >= 0``.
+
+The wrench of one contact is given at the sole frame origin, world axes
+(force N, torque about the origin N m): ``w = G lambda`` with ``G`` (6, 16).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pushrec_cosim.model.body_geometry import sole_rectangle_local
+
+#: Number of pyramid edges per corner and of corners per sole.
+N_EDGES = 4
+N_CORNERS = 4
+N_RAYS = N_EDGES * N_CORNERS
+
+
+@dataclass(frozen=True)
+class ContactSurface:
+    """The surface an established sole contact lies on.
+
+    Attributes:
+        normal_world: (3,) unit outward normal of the surface, world frame.
+        mu: Coulomb friction coefficient (dimensionless, >= 0).
+    """
+
+    normal_world: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    mu: float = 0.8
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.normal_world, dtype=float)
+        if n.shape != (3,) or not np.all(np.isfinite(n)) or abs(np.linalg.norm(n) - 1) > 1e-6:
+            raise ValueError(f"normal_world must be a finite unit 3-vector, got {self.normal_world}")
+        if not (np.isfinite(self.mu) and self.mu >= 0.0):
+            raise ValueError(f"mu must be finite and >= 0, got {self.mu}")
+
+
+def tangent_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit tangents ``(t1, t2)`` with ``(t1, t2, n)`` right-handed."""
+    n = np.asarray(normal, dtype=float)
+    ref = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = ref - (ref @ n) * n
+    t1 /= np.linalg.norm(t1)
+    return t1, np.cross(n, t1)
+
+
+def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
+    """(3, 4) unit edge directions of the inscribed friction pyramid."""
+    n = np.asarray(normal, dtype=float)
+    t1, t2 = tangent_basis(n)
+    edges = np.stack([n + mu * t1, n - mu * t1, n + mu * t2, n - mu * t2], axis=1)
+    return edges / np.linalg.norm(edges, axis=0)
+
+
+def sole_corners_local() -> np.ndarray:
+    """(4, 3) sole corners in the sole frame (z = 0 on the sole plane), m."""
+    c2 = sole_rectangle_local()
+    return np.hstack([c2, np.zeros((N_CORNERS, 1))])
+
+
+def contact_wrench_matrix(rotation_world: np.ndarray, surface: ContactSurface,
+                          corners_local: np.ndarray | None = None) -> np.ndarray:
+    """(6, 16) map from the ray intensities ``lambda`` (N) to the contact wrench.
+
+    The wrench is (force, torque about the sole origin), world axes. Column ``4 i + j`` is
+    edge ``j`` at corner ``i``.
+    """
+    corners = sole_corners_local() if corners_local is None else np.asarray(corners_local)
+    edges = pyramid_edges(np.asarray(surface.normal_world, dtype=float), surface.mu)
+    G = np.empty((6, N_CORNERS * N_EDGES))
+    for i, c in enumerate(corners):
+        r = rotation_world @ c
+        G[0:3, N_EDGES * i:N_EDGES * (i + 1)] = edges
+        G[3:6, N_EDGES * i:N_EDGES * (i + 1)] = np.cross(r, edges.T).T
+    return G
+
+
+def corner_forces(G_lambda: np.ndarray, surface: ContactSurface) -> np.ndarray:
+    """(4, 3) corner forces (N, world) from the 16 ray intensities of one contact."""
+    edges = pyramid_edges(np.asarray(surface.normal_world, dtype=float), surface.mu)
+    lam = np.asarray(G_lambda).reshape(N_CORNERS, N_EDGES)
+    return lam @ edges.T

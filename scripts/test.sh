@@ -1,0 +1,5 @@
+#!/usr/bin/env bash
+# The whole test suite (fast and slow tests) in the project's own virtual environment.
+# Extra arguments go to pytest, e.g. `scripts/test.sh -m "not slow"` for the fast suite.
+source "$(dirname "$0")/_venv.sh"
+exec python -m pytest "$@"

@@ -1,0 +1,122 @@
+"""The PyBullet plant: conventions, impulse, standing with a test PD, determinism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.model.body_geometry import ANKLE_LEFT_WORLD_M, ANKLE_RIGHT_WORLD_M
+from pushrec_cosim.model.environment import parse_environment
+from pushrec_cosim.model.pinocchio_model import load_pinocchio
+from pushrec_cosim.plant import PushSpec, PyBulletPlant, steps_per_period
+
+from helpers.holding_pd import GravityCompensatingPD
+
+
+@pytest.fixture(scope="module")
+def pin_model():
+    return load_pinocchio()
+
+
+def _far_away_floor() -> object:
+    # No ground in reach: a plane 100 m below so the environment is not empty.
+    return parse_environment({"environment": {"name": "void"}, "surface": [
+        {"name": "far", "type": "plane", "point": [0, 0, -100.0], "normal": [0, 0, 1],
+         "mu": 0.8}]})
+
+
+def test_q_v_follow_pinocchio_conventions(env1, pin_model):
+    """Random (q, v): reset then observe returns them, and the COM agrees with Pinocchio."""
+    model, data = pin_model
+    rng = np.random.default_rng(3)
+    with PyBulletPlant(env1) as plant:
+        for _ in range(3):
+            q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+            q[:3] = [0.1, -0.2, 1.5]
+            v = rng.normal(size=model.nv)
+            plant.reset(q, v)
+            obs = plant.observe()
+            np.testing.assert_allclose(obs.q[7:], q[7:], atol=1e-12)
+            np.testing.assert_allclose(obs.q[:3], q[:3], atol=1e-9)
+            # Same rotation (quaternions up to sign).
+            assert abs(abs(obs.q[3:7] @ q[3:7]) - 1) < 1e-9
+            np.testing.assert_allclose(obs.v, v, atol=1e-9)
+            com = pin.centerOfMass(model, data, q, v)
+            np.testing.assert_allclose(obs.com_world, com, atol=1e-9)
+            np.testing.assert_allclose(obs.com_velocity_world, data.vcom[0], atol=1e-9)
+
+
+def test_standing_pose_puts_ankles_at_table_1(env1, pin_model):
+    model, data = pin_model
+    with PyBulletPlant(env1) as plant:
+        q = plant.observe().q
+    pin.framesForwardKinematics(model, data, q)
+    left = data.oMf[model.getFrameId("left_sole")].translation
+    right = data.oMf[model.getFrameId("right_sole")].translation
+    np.testing.assert_allclose(left, ANKLE_LEFT_WORLD_M, atol=1e-9)
+    np.testing.assert_allclose(right, ANKLE_RIGHT_WORLD_M, atol=1e-9)
+
+
+def test_impulse_without_gravity_gives_p_over_m():
+    """600 N for 0.1 s on the pelvis, no gravity, no ground: COM dv = 60/79 m/s (0.5 %)."""
+    with PyBulletPlant(_far_away_floor(), gravity_world=(0, 0, 0)) as plant:
+        plant.set_push(PushSpec("pelvis", (0.0, 600.0, 0.0), onset_s=0.0, duration_s=0.1))
+        v0 = plant.observe().com_velocity_world
+        tau = np.zeros(len(plant.joint_ids))
+        plant.step(tau, 200)
+        dv = plant.observe().com_velocity_world - v0
+    expected = 60.0 / 79.0
+    assert dv[1] == pytest.approx(expected, rel=5e-3)
+    assert abs(dv[0]) < 1e-3 * expected and abs(dv[2]) < 1e-3 * expected
+
+
+def test_standing_with_holding_pd_on_env1(env1, pin_model):
+    """2 s with a gravity-compensating joint PD (a test helper): soles stay, COM drift < 5 mm."""
+    model, _ = pin_model
+    with PyBulletPlant(env1) as plant:
+        pd = GravityCompensatingPD(model, plant.observe().q)
+        obs0 = plant.observe()
+        soles0 = {k: v.copy() for k, v in obs0.sole_wrench_world.items()}
+        for _ in range(200):
+            obs = plant.observe()
+            plant.step(pd(obs.q, obs.v, obs.sole_wrench_world), 10)
+        obs = plant.observe()
+    assert not obs.fallen
+    assert all(obs.sole_in_contact.values())
+    drift = np.linalg.norm(obs.com_world - obs0.com_world)
+    print(f"COM drift after 2 s: {drift * 1e3:.3f} mm")
+    assert drift < 5e-3
+    total = sum(w[:3] for w in obs.sole_wrench_world.values())
+    np.testing.assert_allclose(total[2], plant.mass_kg * 9.81, rtol=0.02)
+    assert soles0  # readings exist at t = 0
+
+
+def test_same_inputs_same_outputs_bit_for_bit(env1):
+    def run() -> np.ndarray:
+        with PyBulletPlant(env1) as plant:
+            plant.set_push(PushSpec("pelvis", (0.0, 300.0, 0.0), 0.0, 0.1))
+            tau = np.full(len(plant.joint_ids), 0.5)
+            plant.step(tau, 300)
+            o = plant.observe()
+            return np.concatenate([o.q, o.v, o.com_world])
+
+    a, b = run(), run()
+    assert np.array_equal(a, b)
+
+
+def test_control_period_must_be_a_whole_multiple():
+    assert steps_per_period(0.01, 1e-3) == 10
+    with pytest.raises(StudySpecError, match="whole multiple"):
+        steps_per_period(0.0105, 1e-3)
+
+
+def test_bad_torques_and_links_are_clear_errors(env1):
+    with PyBulletPlant(env1) as plant:
+        with pytest.raises(StudySpecError, match="NaN"):
+            plant.step(np.full(len(plant.joint_ids), np.nan))
+        with pytest.raises(StudySpecError, match="shape"):
+            plant.step(np.zeros(3))
+        with pytest.raises(StudySpecError, match="unknown link"):
+            plant.set_push(PushSpec("tail", (1.0, 0, 0), 0, 1))

@@ -27,6 +27,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
 
 #: Folder of the environments shipped with the project (``env1``, ``env2``...).
 ENVIRONMENTS_DIR = Path(__file__).resolve().parents[2] / "studies" / "environments"
@@ -248,30 +249,14 @@ def _box_patches(s: BoxSpec) -> list[ContactPatch]:
     return patches
 
 
-def _format_loc(loc: tuple) -> str:
-    parts: list[str] = []
-    for x in loc:
-        if isinstance(x, int):
-            parts[-1] = f"{parts[-1]}[{x}]" if parts else f"[{x}]"
-        elif x in ("plane", "box"):  # discriminator tag: not a user key
-            continue
-        else:
-            parts.append(str(x))
-    return ".".join(parts)
-
-
 def parse_environment(data: dict, file: str | None = None) -> Environment:
     """Validate a parsed TOML mapping; raise :class:`StudySpecError` naming file and key."""
     try:
         spec = EnvironmentSpec.model_validate(data)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        key = _format_loc(tuple(err["loc"]))
-        msg = err["msg"].removeprefix("Value error, ")
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        raise StudySpecError(f"{msg} (got {err.get('input')!r})", file=file, key=key,
-                             fix="see studies/environments/env2.toml for the format") from None
+        raise pydantic_error_to_spec_error(
+            exc, file=file, skip=("plane", "box"),  # discriminator tags: not user keys
+            fix="see studies/environments/env2.toml for the format") from None
     names = [s.name for s in spec.surface]
     if len(set(names)) != len(names):
         raise StudySpecError("surface names must be unique", file=file, key="surface.name")

@@ -30,6 +30,10 @@ from pushrec_cosim.plant.base import PlantObservation, PushSpec
 FALL_PELVIS_HEIGHT_M = 0.6
 #: ... or a link other than the feet touching the environment.
 
+#: PyBullet silently clamps joint rates to 100 rad/s; lift the clamp far above human rates
+#: so that it never shapes the motion (a divergence is reported instead, see observe()).
+MAX_JOINT_VELOCITY_RAD_S = 1e4
+
 
 class PyBulletPlant:
     """Torque-controlled VH on a PyBullet environment. See the module docstring."""
@@ -92,14 +96,17 @@ class PyBulletPlant:
         self.joint_ids = [joint_index[n] for n in self.vh.joint_names]
         for link in self.link_names:
             pb.changeDynamics(b, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
-                              lateralFriction=1.0, restitution=0.0, physicsClientId=c)
+                              lateralFriction=1.0, restitution=0.0,
+                              maxJointVelocity=MAX_JOINT_VELOCITY_RAD_S, physicsClientId=c)
         pb.setJointMotorControlArray(b, self.joint_ids, pb.VELOCITY_CONTROL,
                                      forces=[0.0] * len(self.joint_ids), physicsClientId=c)
         self.link_mass = np.array([pb.getDynamicsInfo(b, i, physicsClientId=c)[0]
                                    for i in sorted(self.link_names)])
         self.mass_kg = float(self.link_mass.sum())
         dyn = pb.getDynamicsInfo(b, -1, physicsClientId=c)
-        self._base_inertial = (tuple(dyn[3]), tuple(dyn[4]))  # pelvis frame -> its COM frame
+        # Pelvis link frame -> its inertial (COM) frame, in which pybullet reports the base.
+        self._base_com_local = np.asarray(dyn[3], dtype=float)
+        self._base_inertial_quat = np.asarray(dyn[4], dtype=float)
         self.sole_links: dict[str, int] = {}
         for limb, frame in self.vh.sole_frames.items():
             self.sole_links[limb] = self.link_index[frame]
@@ -116,13 +123,14 @@ class PyBulletPlant:
         _check_finite("q", q)
         _check_finite("v", v)
         c, b = self._cid, self.body
-        pos_com, orn_com = pb.multiplyTransforms(list(q[:3]), list(q[3:7]),
-                                                 *self._base_inertial)
         rot = quat_to_matrix(q[3:7])
+        r_com = rot @ self._base_com_local
+        pos_com = q[:3] + r_com
+        orn_com = _quat_mul(q[3:7], self._base_inertial_quat)
         omega_world = rot @ v[3:6]
         v_origin_world = rot @ v[0:3]
-        r_com = np.asarray(pos_com) - q[:3]
-        pb.resetBasePositionAndOrientation(b, pos_com, orn_com, physicsClientId=c)
+        pb.resetBasePositionAndOrientation(b, pos_com.tolist(), orn_com.tolist(),
+                                           physicsClientId=c)
         pb.resetBaseVelocity(b, list(v_origin_world + np.cross(omega_world, r_com)),
                              list(omega_world), physicsClientId=c)
         for k, j in enumerate(self.joint_ids):
@@ -166,12 +174,14 @@ class PyBulletPlant:
 
     def observe(self) -> PlantObservation:
         c, b = self._cid, self.body
-        pos_com, orn = pb.getBasePositionAndOrientation(b, physicsClientId=c)
-        inv_pos, inv_orn = pb.invertTransform(*self._base_inertial)
-        pos, orn = pb.multiplyTransforms(pos_com, orn, inv_pos, inv_orn)
-        vlin_com, omega = (np.asarray(x) for x in pb.getBaseVelocity(b, physicsClientId=c))
+        pos_com, orn_com = (np.asarray(x) for x in
+                            pb.getBasePositionAndOrientation(b, physicsClientId=c))
+        # pybullet's multiplyTransforms rounds to float32: compose in float64 here.
+        orn = _quat_mul(orn_com, _quat_conj(self._base_inertial_quat))
         rot = quat_to_matrix(orn)
-        v_origin = vlin_com + np.cross(omega, np.asarray(pos) - np.asarray(pos_com))
+        pos = pos_com - rot @ self._base_com_local
+        vlin_com, omega = (np.asarray(x) for x in pb.getBaseVelocity(b, physicsClientId=c))
+        v_origin = vlin_com + np.cross(omega, pos - pos_com)
         js = pb.getJointStates(b, self.joint_ids, physicsClientId=c)
         q = np.concatenate([pos, orn, [s[0] for s in js]])
         v = np.concatenate([rot.T @ v_origin, rot.T @ omega, [s[1] for s in js]])
@@ -244,8 +254,27 @@ class PyBulletPlant:
 
 
 def quat_to_matrix(quat_xyzw) -> np.ndarray:
-    """3x3 rotation of a unit quaternion (x, y, z, w)."""
-    return np.asarray(pb.getMatrixFromQuaternion(list(quat_xyzw))).reshape(3, 3)
+    """3x3 rotation of a unit quaternion (x, y, z, w), in float64."""
+    x, y, z, w = quat_xyzw
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _quat_mul(a, b) -> np.ndarray:
+    """Hamilton product a * b of quaternions (x, y, z, w)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.array([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz])
+
+
+def _quat_conj(a) -> np.ndarray:
+    return np.array([-a[0], -a[1], -a[2], a[3]])
 
 
 def _check_finite(name: str, x: np.ndarray) -> None:

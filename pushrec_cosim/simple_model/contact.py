@@ -188,7 +188,7 @@ def sole_contact(name: str, ankle_world: np.ndarray, rotation_world: np.ndarray,
 def contact_on_patch(name: str, patch: ContactPatch, position_world: np.ndarray,
                      sole_local: np.ndarray, f_max: float, alpha: float | None = DEFAULT_ALPHA,
                      n_facets: int = DEFAULT_FACETS) -> ContactSurface:
-    """A sole placed flat on an environment patch at ``position_world`` (its frame = the patch's)."""
+    """A sole flat on an environment patch at ``position_world`` (frame: the patch's)."""
     return ContactSurface(name, np.asarray(position_world, float), patch.rotation_world,
                           np.asarray(sole_local, float), patch.mu, f_max, alpha, n_facets)
 

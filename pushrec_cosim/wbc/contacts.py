@@ -21,6 +21,7 @@ The wrench of one contact is given at the sole frame origin, world axes
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -47,9 +48,14 @@ class ContactSurface:
     def __post_init__(self) -> None:
         n = np.asarray(self.normal_world, dtype=float)
         if n.shape != (3,) or not np.all(np.isfinite(n)) or abs(np.linalg.norm(n) - 1) > 1e-6:
-            raise ValueError(f"normal_world must be a finite unit 3-vector, got {self.normal_world}")
+            raise ValueError("normal_world must be a finite unit 3-vector, "
+                             f"got {self.normal_world}")
         if not (np.isfinite(self.mu) and self.mu >= 0.0):
             raise ValueError(f"mu must be finite and >= 0, got {self.mu}")
+
+
+def _skew(r: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
 
 def tangent_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -58,21 +64,34 @@ def tangent_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ref = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     t1 = ref - (ref @ n) * n
     t1 /= np.linalg.norm(t1)
-    return t1, np.cross(n, t1)
+    return t1, _skew(n) @ t1
 
 
-def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
-    """(3, 4) unit edge directions of the inscribed friction pyramid."""
+@lru_cache(maxsize=64)
+def _edges_cached(normal: tuple[float, float, float], mu: float) -> np.ndarray:
     n = np.asarray(normal, dtype=float)
     t1, t2 = tangent_basis(n)
     edges = np.stack([n + mu * t1, n - mu * t1, n + mu * t2, n - mu * t2], axis=1)
-    return edges / np.linalg.norm(edges, axis=0)
+    edges = edges / np.linalg.norm(edges, axis=0)
+    edges.flags.writeable = False
+    return edges
+
+
+def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
+    """(3, 4) unit edge directions of the inscribed friction pyramid (read-only)."""
+    return _edges_cached(tuple(float(x) for x in np.asarray(normal).reshape(3)), float(mu))
+
+
+_CORNERS = None
 
 
 def sole_corners_local() -> np.ndarray:
     """(4, 3) sole corners in the sole frame (z = 0 on the sole plane), m."""
-    c2 = sole_rectangle_local()
-    return np.hstack([c2, np.zeros((N_CORNERS, 1))])
+    global _CORNERS
+    if _CORNERS is None:
+        c2 = sole_rectangle_local()
+        _CORNERS = np.hstack([c2, np.zeros((N_CORNERS, 1))])
+    return _CORNERS
 
 
 def contact_wrench_matrix(rotation_world: np.ndarray, surface: ContactSurface,
@@ -83,12 +102,18 @@ def contact_wrench_matrix(rotation_world: np.ndarray, surface: ContactSurface,
     edge ``j`` at corner ``i``.
     """
     corners = sole_corners_local() if corners_local is None else np.asarray(corners_local)
-    edges = pyramid_edges(np.asarray(surface.normal_world, dtype=float), surface.mu)
+    edges = pyramid_edges(surface.normal_world, surface.mu)
+    r = corners @ rotation_world.T            # (4, 3) corner positions, world axes
     G = np.empty((6, N_CORNERS * N_EDGES))
-    for i, c in enumerate(corners):
-        r = rotation_world @ c
-        G[0:3, N_EDGES * i:N_EDGES * (i + 1)] = edges
-        G[3:6, N_EDGES * i:N_EDGES * (i + 1)] = np.cross(r, edges.T).T
+    G[0:3] = np.tile(edges, N_CORNERS)
+    # torque r x e for every corner / edge pair
+    ex, ey, ez = edges
+    for i in range(N_CORNERS):
+        rx, ry, rz = r[i]
+        sl = slice(N_EDGES * i, N_EDGES * (i + 1))
+        G[3, sl] = ry * ez - rz * ey
+        G[4, sl] = rz * ex - rx * ez
+        G[5, sl] = rx * ey - ry * ex
     return G
 
 

@@ -114,10 +114,10 @@ class SwingTrajectory:
 class PDGains:
     """PD gains of eq. (6): translation (1/s^2, 1/s) and rotation (1/s^2, 1/s)."""
 
-    kp_lin: float = 400.0
-    kd_lin: float = 40.0
-    kp_rot: float = 400.0
-    kd_rot: float = 40.0
+    kp_lin: float = 2500.0
+    kd_lin: float = 100.0
+    kp_rot: float = 2500.0
+    kd_rot: float = 100.0
 
 
 def desired_acceleration(sample: SwingSample, position: np.ndarray, rotation: np.ndarray,

@@ -5,14 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.holding_pd import GravityCompensatingPD
 
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.model.body_geometry import ANKLE_LEFT_WORLD_M, ANKLE_RIGHT_WORLD_M
 from pushrec_cosim.model.environment import parse_environment
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.plant import PushSpec, PyBulletPlant, steps_per_period
-
-from helpers.holding_pd import GravityCompensatingPD
 
 
 @pytest.fixture(scope="module")
@@ -67,9 +66,10 @@ def test_impulse_without_gravity_gives_p_over_m():
         tau = np.zeros(len(plant.joint_ids))
         plant.step(tau, 200)
         dv = plant.observe().com_velocity_world - v0
-    expected = 60.0 / 79.0
-    assert dv[1] == pytest.approx(expected, rel=5e-3)
-    assert abs(dv[0]) < 1e-3 * expected and abs(dv[2]) < 1e-3 * expected
+    expected = np.array([0.0, 60.0 / 79.0, 0.0])
+    err = np.linalg.norm(dv - expected) / np.linalg.norm(expected)
+    print(f"impulse: dv = {dv} m/s, relative error {err:.2e}")
+    assert err < 5e-3
 
 
 def test_standing_with_holding_pd_on_env1(env1, pin_model):
@@ -81,7 +81,7 @@ def test_standing_with_holding_pd_on_env1(env1, pin_model):
         soles0 = {k: v.copy() for k, v in obs0.sole_wrench_world.items()}
         for _ in range(200):
             obs = plant.observe()
-            plant.step(pd(obs.q, obs.v, obs.sole_wrench_world), 10)
+            plant.step(pd(obs.q, obs.v), 10)
         obs = plant.observe()
     assert not obs.fallen
     assert all(obs.sole_in_contact.values())

@@ -1,0 +1,41 @@
+"""Benchmark of the simple-model planner on the paper's three cases (Tables III-V).
+
+``run(repeats)`` returns one object per figure: ``{name, median_s, p90_s, n, ...}`` for the
+fall indicator, the support change (step phase + P search) and the total, per case. The
+first call of each case (CasADi builds and caches its IPOPT solver) is a warm-up, not timed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: (name, environment, COM at t_BR (m), COM velocity (m/s), published P (m)).
+PAPER_CASES = (
+    ("table3", "env2", (0.0, 0.11, 0.86), (0.01, 0.83, 0.0), (-0.17, 0.73, 0.13)),
+    ("table4", "env1", (0.0, 0.01, 0.86), (0.01, -0.58, 0.02), (-0.14, -0.44, 0.0)),
+    ("table5", "env1", (-0.02, 0.08, 0.86), (-0.32, 0.49, 0.06), (-0.44, 0.29, 0.0)),
+)
+
+
+def run(repeats: int = 20) -> list[dict]:
+    from pushrec_cosim.model.environment import load_environment
+    from pushrec_cosim.simple_model.api import plan
+
+    out = []
+    for name, env_name, com, vel, published in PAPER_CASES:
+        env = load_environment(env_name)
+        first = plan(env, com, vel)  # warm-up (solver build)
+        samples = {"fall_indicator_s": [], "support_change_s": [], "total_s": []}
+        for _ in range(repeats):
+            p = plan(env, com, vel)
+            for k in samples:
+                samples[k].append(p.timings[k])
+        dist = None if first.P is None else float(np.linalg.norm(first.P - published))
+        for k, v in samples.items():
+            a = np.array(v)
+            out.append({"name": f"planner.{name}.{k.removesuffix('_s')}",
+                        "median_s": float(np.median(a)), "p90_s": float(np.quantile(a, 0.9)),
+                        "n": len(a), "target_s": 0.010 if k == "total_s" else None,
+                        "P": None if first.P is None else first.P.tolist(),
+                        "distance_to_published_P_m": dist})
+    return out

@@ -1,0 +1,65 @@
+"""``pushrec plan --env ENV --com X,Y,Z --com-vel VX,VY,VZ [--study FILE] [--json]``.
+
+The state given is the COM state at t_BR; the output says whether a support change is
+needed, with which limb, where (P on which surface) and how long each operation took.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from pushrec_cosim.cli import print_json
+from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
+
+
+def _triple(text: str) -> list[float]:
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z numbers, got {text!r}") from None
+    if len(v) != 3:
+        raise argparse.ArgumentTypeError(f"expected 3 comma-separated numbers, got {text!r}")
+    return v
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plan", help="simple-model planner: fall indicator + support change")
+    p.add_argument("--env", default=None, help="env1, env2 or an environment TOML path")
+    p.add_argument("--com", type=_triple, required=True, help="COM at t_BR, m: X,Y,Z")
+    p.add_argument("--com-vel", type=_triple, required=True, help="COM velocity, m/s")
+    p.add_argument("--study", default=None, help="study TOML overriding [method] times")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pushrec_cosim.simple_model.api import plan
+
+    if args.env is None and args.study is None:
+        raise StudySpecError("no environment given", key="--env",
+                             fix="use --env env1|env2|PATH or --study FILE")
+    try:
+        result = plan(args.env, args.com, args.com_vel, study=args.study)
+    except PlannerInfeasible as exc:
+        out = {"status": "infeasible", "reason": exc.reason, "message": str(exc),
+               "support_change": True, "limb": None, "P": None, "surface": None,
+               "timings": None}
+        if args.json:
+            print_json(out)
+        else:
+            print(f"no stabilising support change: {exc}")
+        return 0
+    out = result.to_json()
+    if args.json:
+        print_json(out)
+        return 0
+    t = result.timings
+    if result.support_change:
+        P = ", ".join(f"{x:+.3f}" for x in result.P)
+        print(f"support change: {result.limb} to P = ({P}) m on {result.surface!r}, "
+              f"t_BR = {result.t_BR:.3f} s, t_E = {result.t_E:.3f} s")
+    else:
+        print(f"no support change needed ({result.fall_indicator['reason']})")
+    print(f"timings: fall indicator {t['fall_indicator_s'] * 1e3:.1f} ms, support change "
+          f"{t['support_change_s'] * 1e3:.1f} ms, total {t['total_s'] * 1e3:.1f} ms")
+    return 0

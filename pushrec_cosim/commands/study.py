@@ -1,0 +1,70 @@
+"""``pushrec study run FILE`` and ``pushrec study status DIR``: designed experiments.
+
+The run function is ``PUSHREC_RUN_FN`` (``module:function``) if set, else the study's
+``[study] run_fn``, else ``pushrec_cosim.run:run``. Progress goes to stderr; ``--json``
+prints one object on stdout. Exit 0 when the study ran (failed runs are results), 2 on
+bad input (one line naming the file and key; nothing is written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from pushrec_cosim.cli import print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("study", help="run designed experiments from a study file")
+    ssub = p.add_subparsers(dest="study_command", metavar="ACTION", required=True)
+    run = ssub.add_parser("run", help="run every pending run of a study (resumable)")
+    run.add_argument("file", help="study TOML file")
+    run.add_argument("--out", help="results folder (default: results/<study name>)")
+    run.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    run.add_argument("--executor", choices=("local", "dask"), default="local")
+    run.add_argument("--scheduler", help="Dask scheduler address (default: a local cluster)")
+    run.add_argument("--max-runs-per-worker", type=int, default=20,
+                     help="recycle a local worker process after this many runs (default 20)")
+    run.add_argument("--retry-failed", action="store_true",
+                     help="run again the runs recorded as failed")
+    run.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    run.set_defaults(func=run_run)
+    st = ssub.add_parser("status", help="done / failed / pending runs of a results folder")
+    st.add_argument("dir", help="results folder of a `pushrec study run`")
+    st.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    st.set_defaults(func=run_status)
+
+
+def run_run(args: argparse.Namespace) -> int:
+    from pushrec_cosim.study.study import load_study
+
+    study = load_study(args.file)  # validates everything before anything is written
+    from pushrec_cosim.study.runner import run_study
+
+    out = args.out or f"results/{study.name}"
+    result = run_study(study, out, executor=args.executor, workers=args.workers,
+                       scheduler=args.scheduler, max_runs_per_worker=args.max_runs_per_worker,
+                       retry_failed=args.retry_failed, progress=not args.json or
+                       sys.stderr.isatty())
+    if args.json:
+        print_json(result)
+    else:
+        print(f"{result['study']}: {result['done']} done, {result['failed']} failed, "
+              f"{result['pending']} pending of {result['total']} "
+              f"({result['ran']} ran, {result['skipped']} already finished) -> "
+              f"{result['results']}")
+    return 0
+
+
+def run_status(args: argparse.Namespace) -> int:
+    from pushrec_cosim.study.store import Store
+
+    st = Store(args.dir).status()
+    if args.json:
+        print_json(st)
+        return 0
+    print(f"{st['study']} ({st['dir']}): {st['done']} done, {st['failed']} failed, "
+          f"{st['pending']} pending of {st['total']}")
+    for f in st["failed_runs"]:
+        print(f"  failed {f['key']} {f['point']}: {f['reason']}")
+    return 0

@@ -1,0 +1,62 @@
+"""The VH as a Pinocchio model with a free-flyer root.
+
+Conventions (Pinocchio): ``q = (p_base_world (3), quat_base_xyzw (4), joints (39))``,
+``v = (v_base_local (3), omega_base_local (3), joint rates (39))``: the root twist is
+expressed in the base (``pelvis``) frame, linear part first. The ``pelvis`` frame is at
+the pelvis COM with world-parallel axes when standing. Fixed links (the soles) are
+merged into their parent body and appear as frames (``left_sole``, ``right_sole``).
+
+PyBullet correspondence (checked in ``tests/model/test_vh_pinocchio_pybullet.py``):
+
+* joint order: PyBullet's revolute joints, in joint-index order, are ``vh.joint_names``
+  (its fixed ``*_sole_joint`` entries sit in between); map by name with
+  :func:`pushrec_cosim.model.vh.joint_index_map` all the same;
+* base: the pelvis inertial frame is the pelvis link frame, so PyBullet's base pose
+  (reported at the base COM) *is* the free-flyer pose;
+* velocities: ``getBaseVelocity`` is world-frame; Pinocchio's base twist is
+  ``(R^T v_world, R^T omega_world)``;
+* ``calculateMassMatrix(body, joint_angles)`` (flags=0) is 45 x 45 in the order
+  ``(omega_base_local, v_base_local, joint rates)``: angular block *first*. It equals
+  ``crba`` with the two base blocks swapped (``idx = [3, 4, 5, 0, 1, 2, 6, ..., 44]``).
+  ``flags=1`` returns a 46 x 46 matrix in another convention: do not use it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from pushrec_cosim.errors import ModelError
+from pushrec_cosim.model.vh import VirtualHuman, build_vh
+
+
+def load_pinocchio(vh: VirtualHuman | None = None) -> tuple[pin.Model, pin.Data]:
+    """A fresh ``(model, data)`` of the VH (free-flyer root, 39 revolute joints).
+
+    Raises:
+        ModelError: Pinocchio's joint order differs from ``vh.joint_names``.
+    """
+    vh = vh or build_vh()
+    model = pin.buildModelFromXML(vh.urdf(), pin.JointModelFreeFlyer())
+    names = tuple(model.names[2:])   # [0] universe, [1] root_joint
+    if names != vh.joint_names:
+        raise ModelError("Pinocchio's joint order differs from VirtualHuman.joint_names; "
+                         "regenerate both from the same pushrec_cosim version")
+    for frame in vh.sole_frames.values():
+        if not model.existFrame(frame):
+            raise ModelError(f"sole frame {frame!r} missing from the Pinocchio model")
+    return model, model.createData()
+
+
+def standing_configuration(model: pin.Model, vh: VirtualHuman | None = None) -> np.ndarray:
+    """Standing ``q`` (nq,): pelvis at the standing pose, every joint angle zero."""
+    vh = vh or build_vh()
+    q = pin.neutral(model)
+    q[:3] = vh.standing_base_position_m
+    q[3:7] = vh.standing_base_quaternion_xyzw
+    return q
+
+
+def joint_slice(model: pin.Model) -> slice:
+    """Slice of the 39 joint angles in ``q`` (and of the joint rates in ``v``: 6 + ...)."""
+    return slice(7, model.nq)

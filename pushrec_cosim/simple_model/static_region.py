@@ -1,0 +1,184 @@
+r"""Static stability region (Bretl and Lall, IEEE T-RO 2008) for any set of contacts.
+
+A point mass m at X is in static equilibrium with contact wrenches W if
+
+    sum_i f_i = -m g = (0, 0, m g0)                                   (forces)
+    sum_i O_i x f_i + tau_i = X x sum_i f_i = m g0 (X_y, -X_x, 0)     (moments about 0)
+    A_i W_i <= b_i  for every contact (friction, COP, f_max, torsion)
+
+(the z component of the moment does not involve X, and X_z drops out: the region is a set
+of horizontal positions). This is linear in (W, X_x, X_y): the region is the projection
+of a polytope onto the (X_x, X_y) plane, convex. Bretl's iterative projection finds it:
+support points ``argmax a . c`` for directions ``a`` (one LP each); the inner polygon is
+their convex hull, and each inner edge is refined along its outward normal until the
+support point in that direction is within ``tol`` of the edge. The result is exact to
+``tol`` for the linearised constraints. A box ``|c| <= BOX_M`` keeps an LP bounded when
+the region is unbounded (e.g. no ``f_max`` and walls); such a region is reported clipped.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.simple_model._qp import solve_qp
+from pushrec_cosim.simple_model.contact import ContactSurface
+from pushrec_cosim.simple_model.dynamics import skew
+
+#: Half-size of the box bounding the horizontal COM in the LPs, m.
+BOX_M = 10.0
+G0 = 9.81
+
+
+def static_system(contacts: Sequence[ContactSurface], mass_kg: float, g0: float = G0
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A_eq, b_eq, A_ub, b_ub) over z = (W_1..W_n, c_x, c_y) for static equilibrium."""
+    if not contacts:
+        raise PlannerInfeasible("no contacts: static equilibrium is impossible "
+                                "(give at least one contact surface)", reason="no_contacts")
+    n = len(contacts)
+    nz = 6 * n + 2
+    a_eq = np.zeros((6, nz))
+    b_eq = np.zeros(6)
+    mg = mass_kg * g0
+    for i, c in enumerate(contacts):
+        a_eq[:3, 6 * i:6 * i + 3] = np.eye(3)
+        a_eq[3:, 6 * i:6 * i + 3] = skew(c.origin_world)
+        a_eq[3:, 6 * i + 3:6 * i + 6] = np.eye(3)
+    b_eq[2] = mg
+    a_eq[3, -1] = -mg  # moment_x - m g c_y = 0
+    a_eq[4, -2] = mg   # moment_y + m g c_x = 0
+    rows, rhs = [], []
+    for i, c in enumerate(contacts):
+        a, b = c.constraints_world()
+        blk = np.zeros((len(a), nz))
+        blk[:, 6 * i:6 * i + 6] = a
+        rows.append(blk)
+        rhs.append(b)
+    box = np.zeros((4, nz))
+    box[0, -2], box[1, -2], box[2, -1], box[3, -1] = 1, -1, 1, -1
+    rows.append(box)
+    rhs.append(np.full(4, BOX_M))
+    # Scale the wrench columns by m g so the LP is well conditioned.
+    scale = np.ones(nz)
+    scale[:6 * n] = mg
+    return a_eq * scale, b_eq, np.vstack(rows) * scale, np.concatenate(rhs)
+
+
+def _support(system, direction: np.ndarray) -> np.ndarray | None:
+    a_eq, b_eq, a_ub, b_ub = system
+    q = np.zeros(a_eq.shape[1])
+    q[-2:] = -np.asarray(direction, float)
+    res = solve_qp(None, q, a_eq, b_eq, a_ub, b_ub)
+    return None if not res.ok else res.x[-2:]
+
+
+def static_feasible(contacts: Sequence[ContactSurface], mass_kg: float,
+                    com_xy: np.ndarray) -> bool:
+    """True if a static equilibrium exists with the COM above ``com_xy`` (m)."""
+    a_eq, b_eq, a_ub, b_ub = static_system(contacts, mass_kg)
+    fix = np.zeros((2, a_eq.shape[1]))
+    fix[0, -2] = fix[1, -1] = 1.0
+    res = solve_qp(None, np.zeros(a_eq.shape[1]), np.vstack([a_eq, fix]),
+                   np.concatenate([b_eq, com_xy]), a_ub, b_ub)
+    return res.ok
+
+
+def ray_extent(contacts: Sequence[ContactSurface], mass_kg: float, start_xy: np.ndarray,
+               direction_xy: np.ndarray) -> tuple[float, float] | None:
+    """Interval ``[s_min, s_max]`` of s with ``start + s d`` in the static region (None: empty)."""
+    a_eq, b_eq, a_ub, b_ub = static_system(contacts, mass_kg)
+    nz = a_eq.shape[1]
+    d = np.asarray(direction_xy, float)
+    # z' = (W, s): c = start + s d.
+    a_eq2 = np.hstack([a_eq[:, :-2], (a_eq[:, -2:] @ d)[:, None]])
+    b_eq2 = b_eq - a_eq[:, -2:] @ start_xy
+    a_ub2 = np.hstack([a_ub[:, :-2], (a_ub[:, -2:] @ d)[:, None]])
+    b_ub2 = b_ub - a_ub[:, -2:] @ start_xy
+    out = []
+    for sign in (1.0, -1.0):
+        q = np.zeros(nz - 1)
+        q[-1] = sign
+        res = solve_qp(None, q, a_eq2, b_eq2, a_ub2, b_ub2)
+        if not res.ok:
+            return None
+        out.append(float(res.x[-1]))
+    return out[0], out[1]
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    pts = sorted({(round(p[0], 12), round(p[1], 12)) for p in points})
+    if len(pts) < 3:
+        return np.array(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _drop_collinear(v: np.ndarray, tol: float) -> np.ndarray:
+    keep = True
+    while keep and len(v) > 3:
+        keep = False
+        for i in range(len(v)):
+            a, b, c = v[i - 1], v[i], v[(i + 1) % len(v)]
+            e = c - a
+            dist = abs(e[0] * (b[1] - a[1]) - e[1] * (b[0] - a[0])) / max(np.linalg.norm(e), 1e-15)
+            if dist < tol:
+                v = np.delete(v, i, axis=0)
+                keep = True
+                break
+    return v
+
+
+def static_region(contacts: Sequence[ContactSurface], mass_kg: float, tol: float = 1e-7,
+                  max_lps: int = 400) -> np.ndarray:
+    """Vertices (N, 2), counter-clockwise, of the static region (m, world x-y).
+
+    Raises :class:`PlannerInfeasible` when no static equilibrium exists at all.
+    """
+    system = static_system(contacts, mass_kg)
+    pts = []
+    for th in (0.0, 2 * math.pi / 3, 4 * math.pi / 3):
+        p = _support(system, np.array([math.cos(th), math.sin(th)]))
+        if p is None:
+            raise PlannerInfeasible("these contacts admit no static equilibrium anywhere "
+                                    "(check the normals, mu and f_max)", reason="no_static")
+        pts.append(p)
+    done: set[tuple] = set()
+    n_lp = 3
+    while n_lp < max_lps:
+        hull = _hull(np.array(pts))
+        if len(hull) < 3:
+            return hull
+        new = False
+        for i in range(len(hull)):
+            a, b = hull[i], hull[(i + 1) % len(hull)]
+            key = (tuple(np.round(a, 9)), tuple(np.round(b, 9)))
+            if key in done:
+                continue
+            e = b - a
+            nrm = np.array([e[1], -e[0]]) / np.linalg.norm(e)
+            p = _support(system, nrm)
+            n_lp += 1
+            if p is not None and nrm @ (p - a) > tol:
+                pts.append(p)
+                new = True
+            else:
+                done.add(key)
+        if not new:
+            break
+    return _drop_collinear(_hull(np.array(pts)), 10 * tol)

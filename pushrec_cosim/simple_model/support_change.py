@@ -1,0 +1,469 @@
+r"""Support change algorithm (paper Section II-D): where to put the new contact P.
+
+Given the remaining (stance) contacts, the COM state ``(X_E, Xd_E)`` at t_E, the
+environment patches and the limb, find wrenches ``W_h = (W_1 .. W_h)`` over
+``h = h_Pst`` periods of ``T = post_step_time / h_Pst`` and a new contact position P on a
+patch such that, with the closed forms of :mod:`.dynamics`:
+
+* every period satisfies the contact constraints of every contact (stance + new) and the
+  exact bilinear moment equation ``sum_i (O_i - X_k) x f_ik + tau_ik = 0`` with
+  ``O_new = P`` and ``X_k`` the COM at the start of period k (a function of the earlier
+  wrenches);
+* ``Xd_F = 0`` and ``Xdd_F = 0`` at ``t_F = t_E + post_step_time``. ``Xdd_F`` is the
+  acceleration of the last period (``final="last_period"``, the paper writes it in terms of
+  W_h), or of an extra static period after t_F (``final="static_after"``);
+* P is on the patch with the whole new sole inside the patch polygon; the sole lies flat,
+  its frame is the patch's (t1, t2, n), so on the ground and the slope "forward stays
+  forward";
+* reachable: ``||P + ankle_height n - hip(t_E)|| <= reach`` with
+  ``hip(t_E) = X_E + hip_offset`` (the limb's hip, its reach measured to the ankle);
+* no overlap with the stance sole: the new sole lies entirely beyond one edge of the
+  nearest stance sole (separating-axis test on the horizontal projections, with a
+  ``clearance``). This is a disjunction over the stance sole's edges: each edge is one
+  candidate problem.
+
+Among the feasible P the one closest (horizontal distance) to a nominal point is chosen.
+The nominal is the linear-inverted-pendulum capture point at t_E,
+``X_E,xy + Xd_E,xy / omega`` with ``omega = sqrt(g / (z_E - z_stance))``: the natural
+place to step. Each (patch, edge) candidate is one NLP (CasADi + IPOPT, built once per
+problem structure and cached, parameters for everything numeric); candidates are solved
+in the order of a lower bound of their cost (distance from the nominal to the candidate's
+region ignoring dynamics) and the search stops when no remaining bound beats the best.
+A solution is accepted only if a numpy re-check of all constraints passes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.model.environment import ContactPatch, _clip, halfplanes_of_polygon
+from pushrec_cosim.simple_model.contact import DEFAULT_ALPHA, DEFAULT_FACETS, ContactSurface
+from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
+
+_G0 = 9.81
+_REG = 1e-6
+_CHECK_TOL = 1e-5  # on scaled wrenches (units of m g) and m/s
+
+
+@dataclass(frozen=True)
+class LimbSpec:
+    """The limb that makes the new contact.
+
+    Attributes:
+        name: e.g. ``"left_foot"``.
+        hip_offset_from_com_m: (3,) hip position minus COM position, world frame, m.
+        reach_m: maximal hip-to-ankle distance, m.
+        sole_local: (N, 2) sole polygon about the ankle projection, m.
+        ankle_height_m: ankle above the sole plane, m.
+        f_max_n: maximal normal force of the new contact, N.
+        min_normal_z: patches whose normal has a smaller z component are not candidates.
+        clearance_m: minimal gap between the new sole and the stance sole, m.
+        source: where the hip offset and reach come from (``"vh"`` or ``"brief"``).
+
+    Reach is measured from the hip to the ankle point ``P + ankle_height_m n``. (The VH
+    module documents its ``reach_m`` to the sole frame origin; with its values, 0.739 m,
+    the standing hip is 0.78 m above the sole origin, so that reading would make every
+    ground step unreachable: the ankle reading is kept until the two are reconciled.)
+    """
+
+    name: str
+    hip_offset_from_com_m: tuple[float, float, float]
+    reach_m: float
+    sole_local: np.ndarray
+    ankle_height_m: float
+    f_max_n: float
+    min_normal_z: float = 0.5
+    clearance_m: float = 0.01
+    source: str = "brief"
+
+
+def default_limb(name: str = "left_foot", mass_kg: float = 79.0) -> LimbSpec:
+    """The VH's limb: from :func:`pushrec_cosim.model.vh.build_vh` when it is available,
+    else the brief's defaults (left foot: hip offset (-0.1, 0, -0.09) m, reach 0.80 m)."""
+    from pushrec_cosim.model import body_geometry as bg
+
+    side = -1.0 if name.startswith("left") else 1.0
+    hip, reach, source = (0.1 * side, 0.0, -0.09), 0.80, "brief"
+    try:  # pragma: no cover - depends on the VH module being present
+        from pushrec_cosim.model.vh import build_vh
+
+        limb = build_vh().limbs[name]
+        hip = tuple(float(x) for x in limb.hip_offset_from_com_m)
+        reach = float(limb.reach_m)
+        source = "vh"
+    except (ImportError, AttributeError, KeyError, TypeError):
+        pass
+    return LimbSpec(name, hip, reach, bg.sole_rectangle_local(), bg.ANKLE_HEIGHT_M,
+                    mass_kg * _G0, source=source)
+
+
+@dataclass(frozen=True)
+class SupportChangeConfig:
+    """Horizon of the support change: ``post_step_time_s = h_pst T``."""
+
+    post_step_time_s: float = 0.55
+    h_pst: int = 4
+    final: str = "last_period"
+    nominal: str = "mid_range"
+    n_directions: int = 8
+    alpha: float | None = DEFAULT_ALPHA
+    n_facets: int = DEFAULT_FACETS
+
+
+@dataclass(frozen=True)
+class SupportChangeResult:
+    """Outcome of :func:`solve_support_change`.
+
+    Attributes:
+        status: ``"ok"``.
+        P: (3,) new contact position (sole frame origin on the patch), m.
+        surface: patch name.
+        contact: the new :class:`ContactSurface`.
+        nominal: (3,) the nominal point (capture point at t_E, on the ground plane), m.
+        wrenches: (h, n_contacts, 6) wrenches, N and N m (stance contacts first).
+        com_world / com_vel_world: (h+1, 3) predicted COM states from t_E, m, m/s.
+        candidates: per candidate (patch, edge) the outcome, for inspection.
+        solve_time: wall time, s.
+    """
+
+    status: str
+    P: np.ndarray
+    surface: str
+    contact: ContactSurface
+    nominal: np.ndarray
+    wrenches: np.ndarray
+    com_world: np.ndarray
+    com_vel_world: np.ndarray
+    candidates: list = field(default_factory=list)
+    solve_time: float = 0.0
+
+
+_SOLVERS: dict[tuple, tuple] = {}
+
+
+def _build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
+               final: str):
+    """CasADi NLP of one candidate; every number is a parameter (see module docstring)."""
+    key = (rows_stance, rows_new, h, n_edges, final)
+    if key in _SOLVERS:
+        return _SOLVERS[key]
+    ns = len(rows_stance)
+    nc = ns + 1
+    h_w = h + (1 if final == "static_after" else 0)
+    nw = 6 * nc * h_w
+    x = ca.SX.sym("x", nw + 2)
+    w = ca.reshape(x[:nw], 6 * nc, h_w)
+    u = x[nw:]
+    ps: dict[str, ca.SX] = {}
+
+    def par(name, *shape):
+        ps[name] = ca.SX.sym(name, *shape)
+        return ps[name]
+
+    X0, V0, T, m = par("X0", 3), par("V0", 3), par("T", 1), par("m", 1)
+    O = [par(f"O{i}", 3) for i in range(ns)]
+    A = [par(f"A{i}", r, 6) for i, r in enumerate(rows_stance)] + [par("An", rows_new, 6)]
+    b = [par(f"b{i}", r) for i, r in enumerate(rows_stance)] + [par("bn", rows_new)]
+    po, pr = par("po", 3), par("pr", 3, 2)
+    pa, pb = par("pa", n_edges, 2), par("pb", n_edges)
+    gu, hu = par("gu", 2), par("hu", 1)
+    ank, hip, reach, nom = par("ank", 3), par("hip", 3), par("reach", 1), par("nom", 2)
+    P = po + pr @ u
+    origins = O + [P]
+    g = ca.DM(GRAVITY_WORLD)
+    mg = m * _G0
+    eqs, ineqs = [], []
+    X, V = X0, V0
+    for k in range(h_w):
+        fsum = 0
+        mom = 0
+        for i in range(nc):
+            wi = w[6 * i:6 * i + 6, k]
+            fsum = fsum + wi[:3]
+            mom = mom + ca.cross(origins[i] - X, wi[:3]) + wi[3:]
+            ineqs.append(A[i] @ wi - b[i] / mg)
+        eqs.append(mom)
+        acc = fsum * mg / m + g
+        if k < h:
+            X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
+            if k == h - 1:
+                eqs.append(V)
+                if final == "last_period":
+                    eqs.append(acc)
+        else:
+            eqs.append(acc)
+    ineqs.append(pa @ u - pb)
+    ineqs.append(hu - gu.T @ u)
+    dh = P + ank - hip
+    ineqs.append(ca.dot(dh, dh) - reach**2)
+    ge, gi = ca.vertcat(*eqs), ca.vertcat(*ineqs)
+    cost = ca.sumsqr(P[:2] - nom) + _REG * ca.sumsqr(x[:nw])
+    names = list(ps)
+    pvec = ca.vertcat(*[ca.vec(ps[n]) for n in names])
+    nlp = {"x": x, "p": pvec, "f": cost, "g": ca.vertcat(ge, gi)}
+    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 200,
+            "ipopt.mu_strategy": "adaptive"}
+    solver = ca.nlpsol("support_change", "ipopt", nlp, opts)
+    lbg = np.concatenate([np.zeros(ge.shape[0]), np.full(gi.shape[0], -np.inf)])
+    ubg = np.zeros(ge.shape[0] + gi.shape[0])
+    traj = ca.Function("traj", [x, pvec], [ca.horzcat(*_traj(w, X0, V0, T, m, nc, h, g))])
+    _SOLVERS[key] = (solver, names, lbg, ubg, traj)
+    return _SOLVERS[key]
+
+
+def _traj(w, X0, V0, T, m, nc, h, g):
+    X, V = X0, V0
+    out = [ca.vertcat(X, V)]
+    for k in range(h):
+        fsum = sum(w[6 * i:6 * i + 3, k] for i in range(nc))
+        acc = fsum * _G0 + g
+        X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
+        out.append(ca.vertcat(X, V))
+    return out
+
+
+def _poly_dist(p: np.ndarray, poly: np.ndarray) -> float:
+    """Distance from a 2-D point to a convex polygon (CCW); 0 inside."""
+    if len(poly) < 3:
+        return math.inf
+    a, b = halfplanes_of_polygon(poly)
+    if np.all(a @ p <= b + 1e-12):
+        return 0.0
+    best = math.inf
+    for i in range(len(poly)):
+        q0, q1 = poly[i], poly[(i + 1) % len(poly)]
+        e = q1 - q0
+        t = np.clip((p - q0) @ e / max(e @ e, 1e-18), 0.0, 1.0)
+        best = min(best, float(np.linalg.norm(p - q0 - t * e)))
+    return best
+
+
+def nominal_point(stance: Sequence[ContactSurface], com: np.ndarray, vel: np.ndarray
+                  ) -> np.ndarray:
+    """Capture point at t_E on the stance plane height (see the module docstring), m."""
+    z0 = float(np.mean([c.origin_world[2] for c in stance])) if stance else 0.0
+    omega = math.sqrt(_G0 / max(com[2] - z0, 0.1))
+    return np.array([com[0] + vel[0] / omega, com[1] + vel[1] / omega, z0])
+
+
+def solve_support_change(stance: Sequence[ContactSurface], mass_kg: float,
+                         com_world: np.ndarray, com_vel_world: np.ndarray,
+                         patches: Sequence[ContactPatch], limb: LimbSpec,
+                         config: SupportChangeConfig = SupportChangeConfig()
+                         ) -> SupportChangeResult:
+    """Find P and W_h (module docstring). Raises :class:`PlannerInfeasible` if none."""
+    t0 = time.perf_counter()
+    if config.h_pst < 1 or int(config.h_pst) != config.h_pst:
+        raise PlannerInfeasible(f"h_pst must be an integer >= 1, got {config.h_pst}",
+                                reason="bad_h_pst")
+    if not stance:
+        raise PlannerInfeasible("the support change needs at least one stance contact",
+                                reason="no_contacts")
+    X, V = np.asarray(com_world, float), np.asarray(com_vel_world, float)
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(V))):
+        raise PlannerInfeasible("the COM state at t_E is not finite (NaN or inf)",
+                                reason="bad_state")
+    h = int(config.h_pst)
+    T = config.post_step_time_s / h
+    hip = X + np.asarray(limb.hip_offset_from_com_m)
+    cands = _candidates(stance, patches, limb, hip)
+    args = (stance, mass_kg, X, V, T, h, config, limb, hip)
+    log: list[dict] = []
+    if config.nominal == "capture_point":
+        nom = nominal_point(stance, X, V)
+    elif config.nominal == "mid_range":
+        near = _search(cands, nominal_point(stance, X, V), args, log)
+        if near is None:
+            _raise_infeasible(limb, cands)
+        vh = V[:2] / max(np.linalg.norm(V[:2]), 1e-9)
+        far = _search(cands, np.append(X[:2] + _FAR_M * vh, 0.0), args, log)
+        nom = near[2] if far is None else 0.5 * (near[2] + far[2])
+    elif config.nominal == "feasible_centre":
+        vh = V[:2] / max(np.linalg.norm(V[:2]), 1e-9)
+        ext = []
+        for j in range(config.n_directions):
+            th = 2.0 * math.pi * j / config.n_directions
+            dj = np.array([math.cos(th) * vh[0] - math.sin(th) * vh[1],
+                           math.sin(th) * vh[0] + math.cos(th) * vh[1]])
+            far = np.append(X[:2] + _FAR_M * dj, 0.0)
+            best = _search(cands, far, args, log)
+            if best is not None:
+                ext.append(best[2])
+        if not ext:
+            _raise_infeasible(limb, cands)
+        nom = _centroid(np.array(ext))
+    else:
+        raise PlannerInfeasible(f"unknown nominal {config.nominal!r}",
+                                reason="bad_config")
+    best = _search(cands, nom, args, log)
+    if best is None:
+        _raise_infeasible(limb, cands)
+    _, patch, P, wr, traj = best
+    new = ContactSurface(limb.name, P, patch.rotation_world, limb.sole_local, patch.mu,
+                         limb.f_max_n, config.alpha, config.n_facets)
+    return SupportChangeResult("ok", P, patch.name, new, nom, wr, traj[:, :3], traj[:, 3:],
+                               log, time.perf_counter() - t0)
+
+
+_FAR_M = 3.0
+
+
+def _centroid(pts: np.ndarray) -> np.ndarray:
+    """Area centroid of the convex hull of 3-D points (by their x-y), z averaged."""
+    from pushrec_cosim.simple_model.static_region import _hull
+
+    hull = _hull(pts[:, :2])
+    if len(hull) < 3:
+        return pts.mean(axis=0)
+    x, y = hull[:, 0], hull[:, 1]
+    cr = x * np.roll(y, -1) - np.roll(x, -1) * y
+    a = 0.5 * cr.sum()
+    if abs(a) < 1e-12:
+        return pts.mean(axis=0)
+    cx = ((x + np.roll(x, -1)) * cr).sum() / (6 * a)
+    cy = ((y + np.roll(y, -1)) * cr).sum() / (6 * a)
+    return np.array([cx, cy, float(pts[:, 2].mean())])
+
+
+def _raise_infeasible(limb: LimbSpec, cands: list) -> None:
+    raise PlannerInfeasible(
+        f"no reachable stabilising position for the {limb.name} on any surface "
+        f"({len(cands)} candidate regions tried): the push is too strong for one "
+        "support change with these times; try a longer post_step_time, a larger h_pst, "
+        "a contact addition, or a successive support change", reason="no_feasible_P")
+
+
+def _candidates(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[dict]:
+    """(patch, stance-sole edge) regions where the new sole may go (module docstring)."""
+    ref = min(stance, key=lambda c: np.linalg.norm(c.origin_world[:2] - hip[:2]))
+    ref_xy = ref.vertices_world[:, :2]
+    if polygon_area_xy(ref_xy) < 0:
+        ref_xy = ref_xy[::-1]
+    ea, eb = halfplanes_of_polygon(ref_xy)
+    cands = []
+    for patch in patches:
+        n = patch.normal_world
+        if n[2] < limb.min_normal_z:
+            continue
+        ank = limb.ankle_height_m * n
+        if abs(patch.signed_distance(hip - ank)) > limb.reach_m:
+            continue
+        pa, pb = halfplanes_of_polygon(patch.vertices_local)
+        pb_s = pb - np.max(pa @ limb.sole_local.T, axis=1)
+        r2 = patch.rotation_world[:, :2]
+        sole_xy = limb.sole_local @ r2[:2].T
+        shrunk = _shrunk_polygon(pa, pb_s)
+        for ge, he in zip(ea, eb, strict=True):
+            gu = ge @ r2[:2]
+            hu = he + limb.clearance_m - ge @ patch.origin_world[:2] - np.min(sole_xy @ ge)
+            reg = _clip(shrunk, -gu, -hu) if len(shrunk) else shrunk
+            if len(reg) < 3:
+                continue
+            # reach: the disk of the sphere ||P + ank - hip|| <= reach on the patch plane
+            dist = patch.signed_distance(hip - ank)
+            rad = math.sqrt(max(limb.reach_m**2 - dist**2, 0.0))
+            centre = (hip - ank - patch.origin_world) @ r2
+            if _poly_dist(centre, reg) > rad:
+                continue
+            reg_xy = patch.origin_world[:2] + reg @ r2[:2].T
+            if polygon_area_xy(reg_xy) < 0:
+                reg_xy = reg_xy[::-1]
+            cands.append({"patch": patch, "pa": pa, "pb": pb_s, "gu": gu, "hu": hu,
+                          "ank": ank, "reg": reg, "reg_xy": reg_xy, "edge": ge,
+                          "disk": (centre, rad)})
+    return cands
+
+
+def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
+    """Best-first over candidates by the lower bound of their cost; None if none feasible."""
+    stance, mass, X, V, T, h, config, limb, hip = args
+    order = sorted(((_poly_dist(nom[:2], c["reg_xy"]), i) for i, c in enumerate(cands)))
+    best = None
+    for lb, i in order:
+        if best is not None and lb**2 >= best[0] - 1e-12:
+            break
+        c = cands[i]
+        patch = c["patch"]
+        contact = ContactSurface(limb.name, patch.origin_world, patch.rotation_world,
+                                 limb.sole_local, patch.mu, limb.f_max_n, config.alpha,
+                                 config.n_facets)
+        out = _solve_candidate(stance, contact, mass, X, V, T, h, config.final, patch,
+                               c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip,
+                               limb.reach_m, nom, c["reg"], c["disk"])
+        log.append({"surface": patch.name, "edge_normal": c["edge"].tolist(),
+                    "nominal": nom.tolist(), "bound_m": lb, "ok": out is not None,
+                    "distance_m": None if out is None else math.sqrt(out[0])})
+        if out is not None and (best is None or out[0] < best[0]):
+            best = (out[0], patch, out[1], out[2], out[3])
+    return best
+
+
+def polygon_area_xy(v: np.ndarray) -> float:
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def _shrunk_polygon(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    big = 1e3
+    poly = np.array([[-big, -big], [big, -big], [big, big], [-big, big]])
+    for ai, bi in zip(a, b, strict=True):
+        poly = _clip(poly, ai, bi)
+        if len(poly) < 3:
+            return np.zeros((0, 2))
+    return poly
+
+
+def _solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, gu, hu, ank,
+                     hip, reach, nom, reg, disk):
+    allc = list(stance) + [contact]
+    cons = [c.constraints_world() for c in allc]
+    rows = tuple(len(a) for a, _ in cons)
+    solver, names, lbg, ubg, traj = _build_nlp(rows[:-1], rows[-1], h, len(pa), final)
+    vals = {"X0": X, "V0": V, "T": T, "m": mass, "po": patch.origin_world,
+            "pr": patch.rotation_world[:, :2], "pa": pa, "pb": pb_s, "gu": gu, "hu": hu,
+            "ank": ank, "hip": hip, "reach": reach, "nom": nom[:2]}
+    for i, c in enumerate(stance):
+        vals[f"O{i}"] = c.origin_world
+        vals[f"A{i}"], vals[f"b{i}"] = cons[i]
+    vals["An"], vals["bn"] = cons[-1]
+    p = np.concatenate([np.asarray(vals[n], float).reshape(-1, order="F") for n in names])
+    nc = len(allc)
+    h_w = h + (1 if final == "static_after" else 0)
+    w0 = np.zeros((6 * nc, h_w))
+    w0[2::6, :] = 1.0 / nc
+    # initial P: the nominal projected into the candidate region (local coordinates)
+    u_nom = (np.append(nom[:2], 0.0) - patch.origin_world) @ patch.rotation_world[:, :2]
+    centre, rad = disk
+    off = u_nom - centre
+    if np.linalg.norm(off) > 0.95 * rad:  # start inside the reach disk
+        u_nom = centre + 0.95 * rad * off / np.linalg.norm(off)
+    u0 = u_nom if _poly_dist(u_nom, reg) == 0.0 else reg.mean(axis=0)
+    x0 = np.concatenate([w0.reshape(-1, order="F"), u0])
+    sol = solver(x0=x0, p=p, lbg=lbg, ubg=ubg)
+    if not solver.stats()["success"]:
+        return None
+    xs = np.array(sol["x"]).ravel()
+    gv = np.array(sol["g"]).ravel()
+    n_eq = int(np.sum(np.isinf(lbg) == 0))
+    if np.max(np.abs(gv[:n_eq])) > _CHECK_TOL or np.max(gv[n_eq:]) > _CHECK_TOL:
+        return None
+    u = xs[-2:]
+    P = patch.origin_world + patch.rotation_world[:, :2] @ u
+    nw = 6 * nc * h_w
+    w = xs[:nw].reshape((6 * nc, h_w), order="F")
+    wr = (w.T.reshape(h_w, nc, 6)) * mass * _G0
+    tr = np.array(traj(xs, p)).T
+    # independent check of the moment with numpy maps
+    for k in range(h):
+        mp = period_maps(np.array([c.origin_world for c in stance] + [P]), tr[k, :3])
+        if np.max(np.abs(mp.moment @ wr[k].ravel())) > _CHECK_TOL * mass * _G0:
+            return None
+    return float(np.sum((P[:2] - nom[:2]) ** 2)), P, wr, tr

@@ -1,0 +1,162 @@
+r"""Recovery timeline of the simple model (paper Fig. 2) and its result, :class:`Plan`.
+
+Times (s): ``t_I = t_B`` (instantaneous push of the simple model), ``t_BR = t_I + reflex``,
+``t_E = t_BR + step_time``, ``t_F = t_E + post_step_time``. The input state is the one at
+t_BR.
+
+1. The fall indicator runs at t_BR with the initial contacts. No support change needed:
+   the plan is its predicted trajectory (kinetic energy minimised to a full stop).
+2. Else, a support change is triggered at t_BR with the chosen limb:
+   ``contact_change`` (the limb's contact is removed at t_BR) or ``contact_addition``
+   (all contacts remain). Between t_BR and t_E the remaining contacts minimise the kinetic
+   energy step by step (:mod:`.kinetic`), predicting ``(X_E, Xd_E)``; the support change
+   algorithm (:mod:`.support_change`) then finds P at t_E.
+3. If no P exists, a successive support change is tried (Section II-B): the
+   most-decelerating limb position is unknown in general, so the simple rule used here is to
+   keep the remaining contacts for one more step time (the limb keeps moving) and retry
+   from the new state at ``t_E + step_time``; after ``max_support_changes`` attempts
+   :class:`PlannerInfeasible` is raised with the last reason.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.model.environment import ContactPatch
+from pushrec_cosim.simple_model.contact import ContactSurface
+from pushrec_cosim.simple_model.fall_indicator import FallIndicatorConfig, solve_fall_indicator
+from pushrec_cosim.simple_model.kinetic import solve_kinetic_steps
+from pushrec_cosim.simple_model.support_change import (
+    LimbSpec,
+    SupportChangeConfig,
+    solve_support_change,
+)
+
+
+@dataclass(frozen=True)
+class TimelineConfig:
+    """Times of the recovery (paper Table II) and the reaction.
+
+    Attributes:
+        reflex_time_s: t_BR - t_I, s.
+        step_time_s: t_E - t_BR, s.
+        post_step_time_s: t_F - t_E, s (= h_pst T).
+        h_pst: number of periods of the support change.
+        reaction: ``"contact_change"`` or ``"contact_addition"``.
+        step_period_s: period of the kinetic-energy QPs during the step, s.
+        max_support_changes: successive attempts before giving up.
+    """
+
+    reflex_time_s: float = 0.1
+    step_time_s: float = 0.2
+    post_step_time_s: float = 0.55
+    h_pst: int = 4
+    reaction: str = "contact_change"
+    step_period_s: float = 0.05
+    max_support_changes: int = 2
+    fall_indicator: FallIndicatorConfig = field(default_factory=FallIndicatorConfig)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Result of :func:`plan_recovery`.
+
+    Attributes:
+        status: ``"stable"`` (no support change) or ``"support_change"``.
+        support_change: whether a support change is needed.
+        limb: the limb that changes/adds contact (None without support change).
+        P: (3,) new contact position, m (None without support change).
+        surface: patch name of P (None without support change).
+        t_BR, t_E: s (t_E None without support change); t_I = t_B = t_BR - reflex.
+        times_s / com_world: predicted COM trajectory (times from t_I, s; positions, m).
+        timings: ``fall_indicator_s``, ``support_change_s`` (incl. the step phase),
+            ``total_s``, wall time of each operation, s.
+        fall_indicator: the fall indicator's reason and X_bd.
+        n_support_changes: support-change attempts used.
+    """
+
+    status: str
+    support_change: bool
+    limb: str | None
+    P: np.ndarray | None
+    surface: str | None
+    t_I: float
+    t_BR: float
+    t_E: float | None
+    times_s: np.ndarray
+    com_world: np.ndarray
+    timings: dict
+    fall_indicator: dict
+    n_support_changes: int = 0
+
+    def to_json(self) -> dict:
+        return {"status": self.status, "support_change": self.support_change,
+                "limb": self.limb, "P": None if self.P is None else self.P.tolist(),
+                "surface": self.surface, "t_I": self.t_I, "t_BR": self.t_BR, "t_E": self.t_E,
+                "timings": self.timings, "fall_indicator": self.fall_indicator,
+                "n_support_changes": self.n_support_changes,
+                "com_trajectory": {"t": self.times_s.tolist(),
+                                   "com": self.com_world.tolist()}}
+
+
+def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world: np.ndarray,
+                  com_vel_world: np.ndarray, patches: Sequence[ContactPatch], limb: LimbSpec,
+                  config: TimelineConfig = TimelineConfig()) -> Plan:
+    """Run the Fig. 2 timeline from the state at t_BR (see the module docstring)."""
+    t0 = time.perf_counter()
+    t_br = config.reflex_time_s
+    fi = solve_fall_indicator(contacts, mass_kg, com_world, com_vel_world,
+                              config.fall_indicator)
+    fi_info = {"reason": fi.reason,
+               "X_bd": None if fi.X_bd is None else fi.X_bd.tolist(),
+               "stop_point": None if fi.stop_point is None else fi.stop_point.tolist(),
+               "solve_time_s": fi.solve_time}
+    if not fi.support_change:
+        total = time.perf_counter() - t0
+        return Plan("stable", False, None, None, None, 0.0, t_br, None, t_br + fi.times_s,
+                    fi.com_world, {"fall_indicator_s": fi.solve_time, "support_change_s": 0.0,
+                                   "total_s": total}, fi_info)
+    if config.reaction == "contact_change":
+        remaining = [c for c in contacts if c.name != limb.name]
+        if len(remaining) == len(contacts):
+            names = ", ".join(c.name for c in contacts)
+            raise PlannerInfeasible(f"contact change of {limb.name!r}, but no contact has "
+                                    f"that name (contacts: {names})", reason="bad_limb")
+    elif config.reaction == "contact_addition":
+        remaining = list(contacts)
+    else:
+        raise PlannerInfeasible(f"unknown reaction {config.reaction!r} (use contact_change "
+                                "or contact_addition)", reason="bad_reaction")
+    t1 = time.perf_counter()
+    sc_cfg = SupportChangeConfig(post_step_time_s=config.post_step_time_s, h_pst=config.h_pst)
+    x, v, t_e = np.asarray(com_world, float), np.asarray(com_vel_world, float), t_br
+    ts, xs = [np.array([t_br])], [x[None]]
+    last: PlannerInfeasible | None = None
+    for attempt in range(1, config.max_support_changes + 1):
+        step = solve_kinetic_steps(remaining, mass_kg, x, v, config.step_time_s,
+                                   config.step_period_s)
+        x, v = step.com_world[-1], step.com_vel_world[-1]
+        ts.append(t_e + step.times_s[1:])
+        xs.append(step.com_world[1:])
+        t_e = t_e + config.step_time_s
+        try:
+            sc = solve_support_change(remaining, mass_kg, x, v, patches, limb, sc_cfg)
+        except PlannerInfeasible as exc:
+            last = exc
+            continue
+        h_t = config.post_step_time_s / config.h_pst
+        ts.append(t_e + h_t * np.arange(1, len(sc.com_world)))
+        xs.append(sc.com_world[1:])
+        now = time.perf_counter()
+        return Plan("support_change", True, limb.name, sc.P, sc.surface, 0.0, t_br, t_e,
+                    np.concatenate(ts), np.vstack(xs),
+                    {"fall_indicator_s": fi.solve_time, "support_change_s": now - t1,
+                     "total_s": now - t0}, fi_info, attempt)
+    assert last is not None
+    raise PlannerInfeasible(f"{last} (after {config.max_support_changes} successive "
+                            "support changes)", reason=last.reason)

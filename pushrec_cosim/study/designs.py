@@ -1,0 +1,134 @@
+"""Designs of experiments: from ``[design]`` to a list of design points.
+
+A design point is ``{dotted key: value}``; applying it to the base study gives one run.
+Factors are numeric keys of ``[scenario]``, ``[method]`` or ``[plant]`` (see
+:func:`pushrec_cosim.study.schema.numeric_keys`), each given as a list of values or a
+range ``{low, high, levels}`` (``levels`` evenly spaced values, both ends included).
+
+* ``list``: the i-th point takes the i-th value of every factor (lists of equal length).
+* ``full_factorial``: every combination, in the order the factors are written, the last
+  factor varying fastest.
+* ``latin_hypercube``: ``n`` points, ``seed`` required; factors are ranges without
+  ``levels``; each factor's range is cut into ``n`` equal strata, each stratum used once, a
+  uniform draw inside it (Python's :class:`random.Random`, reproducible across versions).
+  Integer factors are rounded to the nearest integer.
+* ``one_at_a_time``: the base point first, then each factor's values in turn, the other
+  factors at their base values (a value equal to the base value is not repeated).
+"""
+
+from __future__ import annotations
+
+import itertools
+import random
+from collections.abc import Mapping
+from typing import Any
+
+from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.study.schema import DesignFile, FactorRange, non_numeric_keys, numeric_keys
+
+Point = dict[str, Any]
+
+
+def expand_design(design: DesignFile | None, base: Mapping[str, Any], *,
+                  file: str | None = None) -> list[Point]:
+    """Design points of ``design`` (``[{}]``: the base run alone when there is no design).
+
+    Args:
+        design: the validated ``[design]`` table.
+        base: the base study's flat parameters (for one_at_a_time and type checks).
+        file: the study file, for error messages.
+    """
+    if design is None:
+        return [{}]
+    types = numeric_keys()
+    others = non_numeric_keys()
+    for key in design.factors:
+        where = f"design.factors.{key}"
+        if key in others:
+            raise StudySpecError("is not a numeric field: factors vary numbers only",
+                                 file=file, key=where,
+                                 fix="numeric keys: " + ", ".join(types))
+        if key not in types:
+            raise StudySpecError("unknown factor key", file=file, key=where,
+                                 fix="use a dotted key among: " + ", ".join(types))
+    if design.type != "latin_hypercube":
+        for name in ("n", "seed"):
+            if getattr(design, name) is not None:
+                raise StudySpecError(f"{name} is only used by latin_hypercube designs",
+                                     file=file, key=f"design.{name}", fix="remove it")
+    expand = {"list": _list, "full_factorial": _full_factorial,
+              "latin_hypercube": _latin_hypercube, "one_at_a_time": _one_at_a_time}
+    points = expand[design.type](design, base, file)
+    return [{k: _typed(v, types[k], file, k) for k, v in p.items()} for p in points]
+
+
+def _typed(v: Any, kind: type, file: str | None, key: str) -> Any:
+    if kind is int:
+        if isinstance(v, float) and not v.is_integer():
+            raise StudySpecError(f"integer field, got {v!r}", file=file,
+                                 key=f"design.factors.{key}", fix="give whole numbers")
+        return int(v)
+    return float(v)
+
+
+def _values(design: DesignFile, key: str, file: str | None) -> list[float]:
+    spec = design.factors[key]
+    if isinstance(spec, FactorRange):
+        if spec.levels is None:
+            raise StudySpecError(f"a range in a {design.type} design needs levels",
+                                 file=file, key=f"design.factors.{key}",
+                                 fix="add levels = N (N >= 2) or give a list of values")
+        n = spec.levels
+        return [spec.low + (spec.high - spec.low) * i / (n - 1) for i in range(n)]
+    return list(spec)
+
+
+def _list(design: DesignFile, base: Mapping[str, Any], file: str | None) -> list[Point]:
+    columns = {k: _values(design, k, file) for k in design.factors}
+    lengths = {k: len(v) for k, v in columns.items()}
+    if len(set(lengths.values())) != 1:
+        key = next(k for k, n in lengths.items() if n != next(iter(lengths.values())))
+        raise StudySpecError("a list design needs lists of equal length, got lengths "
+                             + ", ".join(f"{k}: {n}" for k, n in lengths.items()),
+                             file=file, key=f"design.factors.{key}")
+    n = next(iter(lengths.values()))
+    return [{k: v[i] for k, v in columns.items()} for i in range(n)]
+
+
+def _full_factorial(design: DesignFile, base: Mapping[str, Any],
+                    file: str | None) -> list[Point]:
+    keys = list(design.factors)
+    columns = [_values(design, k, file) for k in keys]
+    return [dict(zip(keys, combo, strict=True)) for combo in itertools.product(*columns)]
+
+
+def _latin_hypercube(design: DesignFile, base: Mapping[str, Any],
+                     file: str | None) -> list[Point]:
+    if design.n is None or design.seed is None:
+        missing = "n" if design.n is None else "seed"
+        raise StudySpecError("missing key: latin_hypercube needs n and seed", file=file,
+                             key=f"design.{missing}", fix="e.g. n = 20, seed = 1")
+    rng = random.Random(design.seed)
+    n = design.n
+    columns: dict[str, list[float]] = {}
+    for key, spec in design.factors.items():
+        if not isinstance(spec, FactorRange) or spec.levels is not None:
+            raise StudySpecError("latin_hypercube factors are ranges {low, high} without "
+                                 "levels", file=file, key=f"design.factors.{key}")
+        strata = list(range(n))
+        rng.shuffle(strata)
+        columns[key] = [spec.low + (spec.high - spec.low) * (s + rng.random()) / n
+                        for s in strata]
+    types = numeric_keys()
+    return [{k: (round(v[i]) if types[k] is int else v[i]) for k, v in columns.items()}
+            for i in range(n)]
+
+
+def _one_at_a_time(design: DesignFile, base: Mapping[str, Any],
+                   file: str | None) -> list[Point]:
+    points: list[Point] = [{}]
+    for key in design.factors:
+        for v in _values(design, key, file):
+            if base.get(key) is None or float(v) != float(base[key]):
+                points.append({key: v})
+    return points

@@ -1,0 +1,129 @@
+"""A fully resolved run: every parameter a run function needs, nothing left to default.
+
+:class:`ResolvedRun` is frozen and JSON-serialisable (``to_json`` / ``from_json``), so it
+crosses process and machine boundaries as is. Its :attr:`~ResolvedRun.key` is the first 16
+hex digits of the sha256 of its canonical JSON (sorted keys, no spaces, shortest float
+repr): two runs with the same parameters share a key, whatever study they come from. The
+environment is embedded (``scenario.environment_spec``, the TOML mapping), so a worker does
+not need the file and editing an environment changes the keys of the runs that use it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from functools import cached_property
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from pushrec_cosim.study.schema import Gains
+
+
+def canonical_json(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
+                      allow_nan=False)
+
+
+class _Resolved(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class ResolvedPush(_Resolved):
+    link: str
+    force: tuple[float, float, float] = Field(description="N, world frame")
+    magnitude: float = Field(description="|force|, N")
+    direction_deg: float = Field(description="azimuth of the horizontal force from +y, CCW")
+    onset: float = Field(description="s, t_I")
+    duration: float = Field(description="s, t_B - t_I")
+
+    @property
+    def impulse_Ns(self) -> float:
+        """|force| x duration, N s."""
+        return self.magnitude * self.duration
+
+
+class ResolvedScenario(_Resolved):
+    environment: str = Field(description="the environment's name ([environment].name)")
+    environment_spec: dict[str, Any] = Field(description="the environment TOML mapping")
+    initial_posture: str
+    duration: float = Field(description="s simulated")
+    push: ResolvedPush
+
+
+class ResolvedMethod(_Resolved):
+    reflex_time: float
+    step_time: float
+    post_step_time: float = Field(description="s, as given in the study")
+    h_pst: int
+    w_v: float
+    w_omega: float
+    w_t: float
+    gains: Gains
+    controller_period: float
+    reaction: Literal["contact_change", "contact_addition"]
+    limb: str
+    horizon_rounding: str
+    planner_step: float = Field(description="s, one planner horizon step on the controller "
+                                "clock: planner_step_periods x controller_period")
+    planner_step_periods: int
+    effective_post_step_time: float = Field(description="s, h_pst x planner_step")
+
+
+class ResolvedPlant(_Resolved):
+    time_step: float = Field(description="s")
+    steps_per_period: int = Field(description="plant steps per controller period")
+
+
+class ResolvedRun(_Resolved):
+    """Scenario + method + plant step after applying one design point to the base study."""
+
+    scenario: ResolvedScenario
+    method: ResolvedMethod
+    plant: ResolvedPlant
+
+    @cached_property
+    def key(self) -> str:
+        """sha256 of the canonical JSON, first 16 hex digits."""
+        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+
+    def to_dict(self) -> dict[str, Any]:
+        return self.model_dump(mode="json")
+
+    def to_json(self) -> str:
+        return canonical_json(self.to_dict())
+
+    @classmethod
+    def from_json(cls, text: str) -> ResolvedRun:
+        return cls.model_validate_json(text)
+
+    def environment(self):
+        """The :class:`~pushrec_cosim.model.environment.Environment` of this run."""
+        from pushrec_cosim.model.environment import parse_environment
+
+        return parse_environment(self.scenario.environment_spec,
+                                 file=f"<{self.scenario.environment}>")
+
+    def get(self, dotted: str) -> Any:
+        """A parameter by dotted key (``"method.step_time"``)."""
+        x: Any = self.to_dict()
+        for part in dotted.split("."):
+            x = x[part]
+        return x
+
+    def flat(self) -> dict[str, Any]:
+        """Scalar parameters as ``{dotted key: value}`` (the environment spec left out)."""
+        out: dict[str, Any] = {}
+        _flatten(self.to_dict(), "", out)
+        return out
+
+
+def _flatten(d: dict[str, Any], prefix: str, out: dict[str, Any]) -> None:
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if k == "environment_spec":
+            continue
+        if isinstance(v, dict):
+            _flatten(v, key + ".", out)
+        else:
+            out[key] = v

@@ -1,0 +1,47 @@
+"""The combined results of a study folder as one :class:`pandas.DataFrame`.
+
+``load(DIR)`` has one row per finished run, in design order, with the columns ``key``,
+``point`` (design point index), ``status`` ("done" | "failed"), ``reason``, the design's
+factors (dotted keys, e.g. ``method.step_time``), the run fields (``recovered`` ... vectors
+as lists, ``None`` where not applicable), any extra summary fields of the run function,
+and every other resolved parameter (dotted keys). ``df.attrs["factors"]`` lists the
+factors. ``load_timeseries(DIR, key)`` is one run's time series.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from pushrec_cosim.study.store import Store, write_atomic
+
+
+def load(root: str | Path) -> pd.DataFrame:
+    """All finished runs of the study in ``root`` (see the module docstring)."""
+    store = Store(root)
+    index = store.read_index()
+    df = pd.DataFrame(store.rows())
+    if df.empty:
+        df = pd.DataFrame(columns=["key", "point", "status", "reason", *index["factors"]])
+    df.attrs["factors"] = list(index["factors"])
+    df.attrs["study"] = index["name"]
+    return df
+
+
+def load_timeseries(root: str | Path, key: str) -> pd.DataFrame:
+    """The time series of run ``key`` (empty for a failed run)."""
+    return pd.read_parquet(Store(root).path(key))
+
+
+def write_results(root: str | Path) -> Path:
+    """Write ``root/results.parquet`` (the rows of :func:`load`) atomically."""
+    import io
+
+    df = load(root)
+    df.attrs = {}
+    buf = io.BytesIO()
+    df.to_parquet(buf, index=False)
+    path = Path(root) / "results.parquet"
+    write_atomic(path, buf.getvalue())
+    return path

@@ -1,0 +1,211 @@
+"""The study file schema: what a study TOML may contain, with units and defaults.
+
+Every table rejects unknown keys; numbers must be finite (``nan``/``inf`` are refused);
+types are strict (a string is not a number, ``true`` is not 1). Defaults are the paper's
+Table II. Times are in seconds, forces in newtons, angles in degrees, gains in SI.
+
+``[study]``
+    ``name`` (required; letters, digits, ``._-``), ``description`` (""),
+    ``run_fn`` (optional ``"module:function"``; overridden by ``PUSHREC_RUN_FN``).
+``[scenario]``
+    ``environment`` ("env1": a name in ``studies/environments`` or a TOML path relative to
+    the study file), ``initial_posture`` ("standing"), ``duration`` (3.0 s simulated).
+``[scenario.push]`` (required)
+    either ``force = [fx, fy, fz]`` (N, world frame) or ``magnitude`` (N, >= 0) with
+    ``direction_deg`` (azimuth in the horizontal plane, counter-clockwise seen from above,
+    from the forward +y axis: 0 forward, 90 left (-x), 180 backward, 270 right (+x));
+    ``link`` ("pelvis"), ``onset`` (0.0 s, t_I), ``duration`` (0.1 s, t_B - t_I, > 0).
+``[method]``
+    ``reflex_time`` (0.1 s, t_BR - t_I), ``step_time`` (0.2 s, t_E - t_BR),
+    ``post_step_time`` (0.55 s), ``h_pst`` (4, planner horizon steps), ``w_v`` (1.0),
+    ``w_omega`` (1.0), ``w_t`` (1.0; Table II gives none: a guess), ``controller_period``
+    (0.01 s), ``reaction`` ("contact_change" | "contact_addition"), ``limb`` ("left_foot" |
+    "right_foot" | "left_hand" | "right_hand"), ``horizon_rounding`` ("nearest" | "floor" |
+    "ceil" | "exact": how the planner step post_step_time / h_pst is put on the controller
+    clock; Table II's 0.55 / 4 = 0.1375 s becomes 0.14 s with "nearest"; "exact" refuses a
+    step that is not a whole number of periods).
+``[method.gains]``
+    swing-tracking PD gains of eq. (6): ``kp_lin`` (400 1/s^2), ``kd_lin`` (40 1/s),
+    ``kp_rot`` (400 1/s^2), ``kd_rot`` (40 1/s) (the values of ``wbc.swing.PDGains``).
+``[plant]``
+    ``time_step`` (0.001 s; the controller period must be a whole multiple of it).
+``[design]`` (optional; without it the study is one run)
+    ``type`` = "list" | "full_factorial" | "latin_hypercube" | "one_at_a_time";
+    ``factors`` = { "dotted.key" = [values] or {low, high, levels} }; ``n`` and ``seed``
+    (latin_hypercube only, both required). See :mod:`pushrec_cosim.study.designs`.
+``[reference]`` (optional)
+    ``<run field> = { value = number or [numbers], tol = absolute tolerance }``.
+Cross-field rules are in :mod:`pushrec_cosim.study.resolve`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+
+
+def _list_to_tuple(v: object) -> object:
+    return tuple(v) if isinstance(v, list) else v
+
+
+Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_list_to_tuple)]
+PositiveS = Annotated[float, Field(gt=0.0)]
+
+LIMBS = ("left_foot", "right_foot", "left_hand", "right_hand")
+FEET = ("left_foot", "right_foot")
+#: Initial postures the run layer knows (extend it with the run layer).
+POSTURES = ("standing",)
+DESIGN_TYPES = ("list", "full_factorial", "latin_hypercube", "one_at_a_time")
+
+
+class _Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
+
+
+class StudyHeader(_Spec):
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$", max_length=100)
+    description: str = ""
+    run_fn: str | None = Field(default=None, pattern=r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$",
+                               description="'module:function' producing a RunOutcome")
+
+
+class PushFile(_Spec):
+    """The push as written in the file (force vector, or magnitude + direction)."""
+
+    force: Vec3 | None = Field(default=None, description="N, world frame")
+    magnitude: float | None = Field(default=None, ge=0.0, description="N")
+    direction_deg: float | None = Field(default=None, description="deg, from +y, CCW")
+    link: str = Field(default="pelvis", pattern=r"^[A-Za-z_]\w*$")
+    onset: float = Field(default=0.0, ge=0.0, description="s, t_I")
+    duration: PositiveS = Field(default=0.1, description="s, t_B - t_I")
+
+    @model_validator(mode="after")
+    def _one_form(self) -> PushFile:
+        if self.force is not None and (self.magnitude is not None
+                                       or self.direction_deg is not None):
+            raise ValueError("give either force or magnitude + direction_deg, not both")
+        if self.force is None:
+            if self.magnitude is None:
+                raise ValueError("give force = [fx, fy, fz] (N) or magnitude (N) + "
+                                 "direction_deg (deg)")
+            if self.direction_deg is None:
+                raise ValueError("magnitude needs direction_deg (deg from +y, counter-"
+                                 "clockwise: 0 forward, 90 left, 180 backward)")
+        return self
+
+    def force_world(self) -> tuple[float, float, float]:
+        if self.force is not None:
+            return tuple(float(x) for x in self.force)  # type: ignore[return-value]
+        a = math.radians(self.direction_deg)  # type: ignore[arg-type]
+        m = float(self.magnitude)  # type: ignore[arg-type]
+        return (_clean(-m * math.sin(a)), _clean(m * math.cos(a)), 0.0)
+
+
+def _clean(x: float) -> float:
+    """Round away the float noise of sin/cos (cos 90 deg = 6e-17) so hashes are stable."""
+    return round(x, 9) + 0.0
+
+
+class ScenarioFile(_Spec):
+    environment: str = Field(default="env1", min_length=1)
+    initial_posture: Literal[POSTURES] = "standing"  # type: ignore[valid-type]
+    duration: PositiveS = Field(default=3.0, description="s simulated")
+    push: PushFile
+
+
+class Gains(_Spec):
+    kp_lin: float = Field(default=400.0, ge=0.0, description="1/s^2")
+    kd_lin: float = Field(default=40.0, ge=0.0, description="1/s")
+    kp_rot: float = Field(default=400.0, ge=0.0, description="1/s^2")
+    kd_rot: float = Field(default=40.0, ge=0.0, description="1/s")
+
+
+class MethodFile(_Spec):
+    reflex_time: PositiveS = 0.1
+    step_time: PositiveS = 0.2
+    post_step_time: PositiveS = 0.55
+    h_pst: int = Field(default=4, ge=1, le=1000)
+    w_v: float = Field(default=1.0, ge=0.0)
+    w_omega: float = Field(default=1.0, ge=0.0)
+    w_t: float = Field(default=1.0, ge=0.0)
+    gains: Gains = Gains()
+    controller_period: PositiveS = 0.01
+    reaction: Literal["contact_change", "contact_addition"] = "contact_change"
+    limb: Literal[LIMBS] = "left_foot"  # type: ignore[valid-type]
+    horizon_rounding: Literal["nearest", "floor", "ceil", "exact"] = "nearest"
+
+
+class PlantFile(_Spec):
+    time_step: PositiveS = Field(default=0.001, description="s")
+
+
+class FactorRange(_Spec):
+    low: float
+    high: float
+    levels: int | None = Field(default=None, ge=2, le=10_000)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> FactorRange:
+        if not self.low < self.high:
+            raise ValueError(f"low must be < high, got low={self.low}, high={self.high}")
+        return self
+
+
+FactorValues = Annotated[list[float], Field(min_length=1)] | FactorRange
+
+
+class DesignFile(_Spec):
+    type: Literal[DESIGN_TYPES]  # type: ignore[valid-type]
+    factors: dict[str, FactorValues] = Field(min_length=1)
+    n: int | None = Field(default=None, ge=1, le=100_000)
+    seed: int | None = Field(default=None, ge=0)
+
+
+class ReferenceValue(_Spec):
+    value: float | list[float]
+    tol: float = Field(ge=0.0, description="absolute, in the field's unit")
+
+
+class RunFile(_Spec):
+    """The run-defining part of a study (what a design point changes)."""
+
+    scenario: ScenarioFile
+    method: MethodFile = MethodFile()
+    plant: PlantFile = PlantFile()
+
+
+class StudyFile(RunFile):
+    study: StudyHeader
+    design: DesignFile | None = None
+    reference: dict[str, ReferenceValue] = {}
+
+
+
+def numeric_keys() -> dict[str, type]:
+    """Dotted keys a design factor may vary, with their type (float or int)."""
+    out: dict[str, type] = {}
+    _collect(RunFile, "", out)
+    return out
+
+
+def non_numeric_keys() -> set[str]:
+    out: set[str] = set()
+    _collect(RunFile, "", {}, out)
+    return out
+
+
+def _collect(model: type[BaseModel], prefix: str, out: dict[str, type],
+             other: set[str] | None = None) -> None:
+    for name, field in model.model_fields.items():
+        key = f"{prefix}{name}"
+        ann = field.annotation
+        args = [a for a in getattr(ann, "__args__", ()) if a is not type(None)]
+        base = args[0] if len(args) == 1 else ann
+        if isinstance(base, type) and issubclass(base, BaseModel):
+            _collect(base, key + ".", out, other)
+        elif base in (float, int):
+            out[key] = base
+        elif other is not None:
+            other.add(key)

@@ -1,0 +1,157 @@
+"""The results folder: one atomic file per run, keyed by the run's hash.
+
+Layout of ``DIR``::
+
+    study.toml            the resolved study (every default written out), for people
+    study.json            the run index: study name, run function, factors, and for each
+                          design point its key, factor values and resolved parameters
+    runs/<key>.parquet    one run: time series; key, parameters, status, reason and the
+                          deterministic summary as JSON in the key-value metadata
+                          ("pushrec.run"). Identical bytes for identical runs.
+    runs/<key>.timing.json  the measured times of that run (offline_time_s, wall_time_s,
+                          real_time_factor): not deterministic, so kept apart
+    results.parquet       all finished runs' rows (:func:`load`), written at the end
+    .lock                 held (flock) while a `study run` writes here
+
+Every file is written to a temporary name in the same folder, flushed, fsynced and
+``os.replace``d; the timing sidecar is written before the Parquet file, and a run is
+*finished* exactly when ``runs/<key>.parquet`` exists. A killed study leaves at most
+``*.tmp`` files, which the next run deletes.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.study.outcome import MEASURED_FIELDS, RUN_FIELDS
+from pushrec_cosim.study.worker import Record, read_meta
+
+INDEX = "study.json"
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` so that readers see the old file or the whole new one."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+class Store:
+    """A results folder (see the module docstring)."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+        self.runs_dir = self.root / "runs"
+
+    # -- writing --------------------------------------------------------------------
+    @contextmanager
+    def locked(self) -> Iterator[None]:
+        """Create the folder and hold its lock (StudySpecError if another run holds it)."""
+        self.runs_dir.mkdir(parents=True, exist_ok=True)
+        with open(self.root / ".lock", "w") as f:
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                raise StudySpecError("another `pushrec study run` is writing here",
+                                     file=str(self.root),
+                                     fix="wait for it or use another --out") from None
+            for tmp in self.runs_dir.glob(".*.tmp"):
+                tmp.unlink(missing_ok=True)
+            for tmp in self.root.glob(".*.tmp"):
+                tmp.unlink(missing_ok=True)
+            yield
+
+    def write_index(self, index: dict[str, Any], study_toml: str) -> None:
+        old = self.read_index(missing_ok=True)
+        if old is not None and old.get("run_fn") != index["run_fn"]:
+            raise StudySpecError(
+                f"results made by run function {old.get('run_fn')!r}, this study uses "
+                f"{index['run_fn']!r}", file=str(self.root / INDEX),
+                fix="use another --out folder (results of different run functions must "
+                    "not mix)")
+        write_atomic(self.root / "study.toml", study_toml.encode())
+        write_atomic(self.root / INDEX, (json.dumps(index, indent=1) + "\n").encode())
+
+    def write(self, record: Record) -> None:
+        """Store one run: timing sidecar first, then the Parquet file (the commit)."""
+        write_atomic(self.runs_dir / f"{record.key}.timing.json",
+                     (json.dumps(record.measured, sort_keys=True) + "\n").encode())
+        write_atomic(self.runs_dir / f"{record.key}.parquet", record.parquet)
+
+    # -- reading --------------------------------------------------------------------
+    def read_index(self, *, missing_ok: bool = False) -> dict[str, Any] | None:
+        p = self.root / INDEX
+        if not p.is_file():
+            if missing_ok:
+                return None
+            raise StudySpecError("not a study results folder (no study.json)",
+                                 file=str(self.root),
+                                 fix="give the --out folder of a `pushrec study run`")
+        return json.loads(p.read_text())
+
+    def path(self, key: str) -> Path:
+        return self.runs_dir / f"{key}.parquet"
+
+    def finished(self) -> set[str]:
+        return {p.stem for p in self.runs_dir.glob("*.parquet")} if self.runs_dir.is_dir() \
+            else set()
+
+    def meta(self, key: str) -> dict[str, Any]:
+        return read_meta(self.path(key))
+
+    def measured(self, key: str) -> dict[str, Any]:
+        p = self.runs_dir / f"{key}.timing.json"
+        try:
+            return json.loads(p.read_text())
+        except (OSError, ValueError):
+            return dict.fromkeys(MEASURED_FIELDS)
+
+    def status(self) -> dict[str, Any]:
+        """Counts of done / failed / pending runs of the study in this folder."""
+        index = self.read_index()
+        finished = self.finished()
+        counts = {"done": 0, "failed": 0, "pending": 0}
+        failed: list[dict[str, Any]] = []
+        for entry in index["runs"]:
+            key = entry["key"]
+            if key not in finished:
+                counts["pending"] += 1
+                continue
+            meta = self.meta(key)
+            counts[meta["status"]] += 1
+            if meta["status"] == "failed":
+                failed.append({"key": key, "point": entry["point"], "reason": meta["reason"]})
+        return {"study": index["name"], "dir": str(self.root), "total": len(index["runs"]),
+                **counts, "failed_runs": failed}
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One row per finished run of the index (see :func:`pushrec_cosim.study.load`)."""
+        index = self.read_index()
+        finished = self.finished()
+        rows = []
+        for i, entry in enumerate(index["runs"]):
+            key = entry["key"]
+            if key not in finished:
+                continue
+            meta = self.meta(key)
+            row: dict[str, Any] = {"key": key, "point": i, "status": meta["status"],
+                                   "reason": meta["reason"]}
+            row.update({f: entry["params"].get(f) for f in index["factors"]})
+            summary = meta["summary"]
+            measured = self.measured(key)
+            for f in RUN_FIELDS:
+                row[f] = measured.get(f) if f in MEASURED_FIELDS else summary.get(f)
+            row.update({k: v for k, v in summary.items() if k not in RUN_FIELDS})
+            row.update({k: v for k, v in entry["params"].items() if k not in row})
+            rows.append(row)
+        return rows

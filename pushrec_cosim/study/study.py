@@ -1,0 +1,182 @@
+"""Load a study file: validate it once, expand its design, resolve every run.
+
+``load_study(path)`` reads the TOML, validates it against :mod:`~pushrec_cosim.study.schema`
+(types, unknown keys), checks the cross-field rules (:mod:`~pushrec_cosim.study.resolve`)
+on the base study and on every design point, and returns a frozen :class:`Study`. Any
+problem raises :class:`~pushrec_cosim.errors.StudySpecError` naming the file, the dotted key,
+the bad value and what is allowed; nothing is written anywhere.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
+from pushrec_cosim.study.designs import Point, expand_design
+from pushrec_cosim.study.outcome import RUN_FIELDS
+from pushrec_cosim.study.resolve import EnvironmentCache, resolve_run
+from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.study.schema import RunFile, StudyFile
+
+#: The run function used when neither ``PUSHREC_RUN_FN`` nor ``[study] run_fn`` is set.
+DEFAULT_RUN_FN = "pushrec_cosim.run:run"
+#: Environment variable that overrides the run function (``module:function``), e.g. to run
+#: a study with the stand-in ``pushrec_cosim.study.standin:run`` or a test double.
+RUN_FN_ENV = "PUSHREC_RUN_FN"
+
+_SKIP = ("list[float]", "FactorRange", "float", "list[float]")
+_FIX = "see the schema in pushrec_cosim/study/schema.py"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study. Build it with :func:`load_study`.
+
+    Attributes:
+        file: the study file (or ``None`` when built from a mapping).
+        spec: the validated file content (defaults filled in).
+        points: the design points (``{dotted key: value}``), one per run, in design order.
+        reference: ``{run field: {"value": ..., "tol": ...}}``.
+    """
+
+    file: str | None
+    spec: StudyFile
+    points: tuple[Point, ...]
+    _runs: tuple[ResolvedRun, ...] = field(repr=False)
+    _base: ResolvedRun = field(repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.spec.study.name
+
+    @property
+    def factors(self) -> list[str]:
+        return list(self.spec.design.factors) if self.spec.design else []
+
+    @property
+    def reference(self) -> dict[str, dict[str, Any]]:
+        return {k: v.model_dump() for k, v in self.spec.reference.items()}
+
+    def base_run(self) -> ResolvedRun:
+        """The base study without any design point applied."""
+        return self._base
+
+    def runs(self) -> list[ResolvedRun]:
+        """One run per design point (a point repeating an earlier run is dropped)."""
+        return list(self._runs)
+
+    def to_toml(self) -> str:
+        """The resolved study as TOML: every default written out, a relative environment
+        path made absolute (loads back to the same runs)."""
+        from pushrec_cosim.study.toml_out import dumps
+
+        data = self.spec.model_dump(exclude_none=True)
+        env = data["scenario"]["environment"]
+        if self.file and (env.endswith(".toml") or "/" in env):
+            data["scenario"]["environment"] = str((Path(self.file).parent / env).resolve())
+        order = ["study", "scenario", "method", "plant", "design", "reference"]
+        return dumps({k: data[k] for k in order if data.get(k)})
+
+    def run_fn(self) -> str:
+        """``PUSHREC_RUN_FN``, else ``[study] run_fn``, else :data:`DEFAULT_RUN_FN`."""
+        return os.environ.get(RUN_FN_ENV) or self.spec.study.run_fn or DEFAULT_RUN_FN
+
+
+def load_study(path: str | Path) -> Study:
+    """Read, validate and expand a study file (see the module docstring)."""
+    p = Path(path)
+    if not p.is_file():
+        raise StudySpecError("study file not found", file=str(p),
+                             fix="give the path of a study TOML file")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise StudySpecError(f"not valid TOML: {exc}", file=str(p)) from None
+    except UnicodeDecodeError:
+        raise StudySpecError("not a UTF-8 text file", file=str(p)) from None
+    return parse_study(data, file=str(p), study_dir=p.parent)
+
+
+def parse_study(data: dict[str, Any], *, file: str | None = None,
+                study_dir: Path | None = None) -> Study:
+    """Validate a parsed study mapping (see :func:`load_study`)."""
+    try:
+        spec = StudyFile.model_validate(data)
+    except ValidationError as exc:
+        raise pydantic_error_to_spec_error(exc, file=file, model=StudyFile, skip=_SKIP,
+                                           fix=_FIX) from None
+    for name in spec.reference:
+        if name not in RUN_FIELDS:
+            raise StudySpecError("not a run field", file=file, key=f"reference.{name}",
+                                 fix="use one of: " + ", ".join(RUN_FIELDS))
+    envs = EnvironmentCache(study_dir)
+    base_run = resolve_run(spec, envs, file=file)
+    run_part = {k: data.get(k, {}) for k in ("scenario", "method", "plant")}
+    base_flat = _flatten(RunFile.model_validate(run_part).model_dump())
+    points = expand_design(spec.design, base_flat, file=file)
+    runs: list[ResolvedRun] = []
+    kept: list[Point] = []
+    seen: set[str] = set()
+    for i, point in enumerate(points):
+        run = base_run if not point else _apply(run_part, point, i, envs, file)
+        if run.key not in seen:
+            seen.add(run.key)
+            runs.append(run)
+            kept.append(point)
+    return Study(file, spec, tuple(kept), tuple(runs), base_run)
+
+
+def _apply(run_part: dict[str, Any], point: Point, index: int, envs: EnvironmentCache,
+           file: str | None) -> ResolvedRun:
+    data = _deep_copy(run_part)
+    for key, value in point.items():
+        node = data
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    where = ", ".join(f"{k} = {v!r}" for k, v in point.items())
+    try:
+        spec = RunFile.model_validate(data)
+        return resolve_run(spec, envs, file=file)
+    except ValidationError as exc:
+        err = pydantic_error_to_spec_error(exc, file=file, model=RunFile, skip=_SKIP)
+        raise _at_point(err, index, where, file) from None
+    except StudySpecError as exc:
+        raise _at_point(exc, index, where, file) from None
+
+
+def _at_point(err: StudySpecError, index: int, where: str, file: str | None) -> StudySpecError:
+    text = str(err)
+    prefix = ": ".join(x for x in (err.file, err.key) if x) + ": "
+    msg = text.removeprefix(prefix)
+    key = err.key
+    factor = where.split(" = ")[0] if where.count(" = ") == 1 else None
+    if factor and key == factor:
+        key = f"design.factors.{factor}"
+    return StudySpecError(f"{msg} at design point {index} ({where})", file=file, key=key)
+
+
+def _deep_copy(d: Any) -> Any:
+    if isinstance(d, dict):
+        return {k: _deep_copy(v) for k, v in d.items()}
+    if isinstance(d, list):
+        return [_deep_copy(v) for v in d]
+    return d
+
+
+def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out

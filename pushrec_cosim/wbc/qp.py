@@ -1,0 +1,393 @@
+"""The whole-body QP of one control step: build (matrices) separately from solve.
+
+Variables ``x = (vdot, lambda)``: ``vdot`` (nv,) the generalised acceleration (the paper's
+T-dot, Pinocchio ordering) and ``lambda`` (16 per established contact) the friction
+pyramid ray intensities of :mod:`pushrec_cosim.wbc.contacts`. The joint torques are
+eliminated with the actuated rows of the dynamics (1) (``F = F_contact``):
+
+    tau = M_a vdot + h_a - (J^T G)_a lambda,
+
+so the problem is
+
+    min  w_v E_KCOM(T+) + w_w E_KINT(T+) + s w_t |J_s vdot + Jdot_s v - a_des|^2_W
+         + eps_a/2 |vdot|^2 + eps_f/2 |lambda|^2,      T+ = v + dt vdot
+    s.t. M_u vdot + h_u = (J^T G)_u lambda              (6 floating-base rows of (1))
+         J_c vdot + Jdot_c v = 0                        (established contacts, 6 each)
+         tau_min <= tau(vdot, lambda) <= tau_max        (torque bounds)
+         vdot_min <= vdot_joints <= vdot_max            (joint limits, see below)
+         lambda >= 0                                    (cones, COP in the soles)
+
+``W = diag(1, 1, 1, r, r, r)`` weighs rotation errors (``r = rotation_weight``). The
+regularisation ``eps_a`` (1/s^2 scaled, see ``QPWeights``) makes the Hessian positive
+definite when ``w_v`` or ``w_w`` is zero and ``eps_f`` picks the smallest corner forces
+among those giving the same wrench; both are small enough not to change the motion
+(checked in the tests).
+
+Joint limits: ``q + h v + h^2/2 vdot`` stays in ``[q_min, q_max]`` (``h`` = dt times
+``JointLimits.horizon_steps``); the resulting
+bounds are capped at ``accel_cap`` towards the inside of the range so that a joint already
+beyond its limit is not asked for an infeasible deceleration.
+
+The cost is divided by ``dt^2`` inside the solver (same minimiser, better conditioned); the
+reported cost terms are in joules.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from pushrec_cosim.errors import ControllerQPFailed
+from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface, contact_wrench_matrix
+from pushrec_cosim.wbc.dynamics import DynamicsTerms
+
+SOLVERS = ("proxsuite", "clarabel")
+
+
+@dataclass(frozen=True)
+class QPWeights:
+    """Weights of the cost (5) and the regularisation.
+
+    Attributes:
+        w_v: weight of E_KCOM (dimensionless).
+        w_omega: weight of E_KINT (dimensionless).
+        w_t: weight of the swing tracking term, J / (m/s^2)^2.
+        rotation_weight: relative weight of rotation errors in the tracking term, m^2.
+        reg_vdot: regularisation of ``vdot``, as a fraction of ``dt^2``: adds
+            ``reg_vdot dt^2 / 2 |vdot|^2`` (J).
+        reg_force: regularisation of the ray intensities, J / N^2.
+    """
+
+    w_v: float = 1.0
+    w_omega: float = 1.0
+    w_t: float = 1.0
+    rotation_weight: float = 1.0
+    reg_vdot: float = 1e-6
+    reg_force: float = 1e-10
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Actuated joint limits (Pinocchio joint order, size nv - 6).
+
+    Attributes:
+        q_min, q_max: joint position bounds, rad.
+        tau_max: torque bounds (symmetric), N m.
+        accel_cap: cap of the joint-limit acceleration bounds towards the range, rad/s^2.
+        horizon_steps: the bound keeps ``q + h v + h^2/2 vdot`` in the range with
+            ``h = horizon_steps dt`` (1: the next step only; more: earlier, gentler braking).
+    """
+
+    q_min: np.ndarray
+    q_max: np.ndarray
+    tau_max: np.ndarray
+    accel_cap: float = 200.0
+    horizon_steps: int = 4
+
+
+@dataclass(frozen=True)
+class SwingTask:
+    """Tracking task of the swing sole: its frame name and desired acceleration (6,)."""
+
+    frame: str
+    a_des: np.ndarray
+
+
+@dataclass
+class QPProblem:
+    """Matrices of one control step; ``x = (vdot, lambda)``, cost ``1/2 x'Hx + g'x + c``.
+
+    ``H, g, c`` are in J (not divided by dt^2). Box bounds ``lb <= x <= ub`` (``inf`` where
+    unbounded), equalities ``A x = b``, inequalities ``l <= C x <= u``.
+    """
+
+    time_s: float
+    dt: float
+    nv: int
+    contacts: list[str]              # limb names of the established contacts, in order
+    frames: list[str]                # their sole frames
+    surfaces: list[ContactSurface]
+    H: np.ndarray
+    g: np.ndarray
+    c: float
+    A: np.ndarray
+    b: np.ndarray
+    C: np.ndarray
+    l: np.ndarray
+    u: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    # pieces to recover tau, wrenches and cost terms
+    M_a: np.ndarray = field(repr=False)
+    h_a: np.ndarray = field(repr=False)
+    JG_a: np.ndarray = field(repr=False)
+    G: list[np.ndarray] = field(repr=False)
+    v: np.ndarray = field(repr=False)
+    M_v: np.ndarray = field(repr=False)
+    M_w: np.ndarray = field(repr=False)
+    weights: QPWeights = field(repr=False, default_factory=QPWeights)
+    track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False, default=None)
+
+    @property
+    def n(self) -> int:
+        return self.H.shape[0]
+
+    def tau(self, x: np.ndarray) -> np.ndarray:
+        nv = self.nv
+        return self.M_a @ x[:nv] + self.h_a - self.JG_a @ x[nv:]
+
+    def wrenches(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        nv = self.nv
+        return {limb: G @ x[nv + N_RAYS * i: nv + N_RAYS * (i + 1)]
+                for i, (limb, G) in enumerate(zip(self.contacts, self.G, strict=True))}
+
+    def objective(self, x: np.ndarray) -> float:
+        return 0.5 * float(x @ self.H @ x) + float(self.g @ x) + self.c
+
+
+@dataclass(frozen=True)
+class QPResult:
+    """Solution of one control step.
+
+    Attributes:
+        status: ``"solved"`` (a failed solve raises :class:`ControllerQPFailed`).
+        solver: solver name.
+        vdot: (nv,) generalised acceleration (Pinocchio ordering).
+        tau: (nv - 6,) joint torques, N m.
+        wrenches: limb -> (6,) contact wrench (force N, torque about the sole origin N m,
+            world axes).
+        lam: ray intensities, N.
+        e_kcom, e_kint: kinetic energies at ``T+ = v + dt vdot``, J.
+        tracking: ``s w_t |a_c - a_des|^2_W`` (J), regularisation: the regularisation (J),
+        objective: total cost, J.
+        solve_time_s, build_time_s: wall times, s.
+        iterations: solver iterations.
+    """
+
+    status: str
+    solver: str
+    vdot: np.ndarray
+    tau: np.ndarray
+    wrenches: dict[str, np.ndarray]
+    lam: np.ndarray
+    e_kcom: float
+    e_kint: float
+    tracking: float
+    regularisation: float
+    objective: float
+    solve_time_s: float
+    build_time_s: float = 0.0
+    iterations: int = 0
+
+
+def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_s: float,
+             dt: float, contacts: dict[str, tuple[str, ContactSurface]],
+             limits: JointLimits, weights: QPWeights, swing: SwingTask | None = None
+             ) -> QPProblem:
+    """Build the QP of one control step.
+
+    Args:
+        terms: dynamics at the current state.
+        v: (nv,) current velocity; q_joints: (nv - 6,) current joint positions, rad.
+        time_s: current time (for error messages), s; dt: control period, s.
+        contacts: established contacts, limb -> (sole frame, surface), in a stable order.
+        limits: joint limits and torque bounds.
+        weights: cost weights.
+        swing: the tracking task when ``s = 1`` (else ``None``).
+    """
+    nv = terms.M.shape[0]
+    na = nv - 6
+    limbs = list(contacts)
+    nc = len(limbs)
+    nl = N_RAYS * nc
+    n = nv + nl
+    Gs, JG = [], np.zeros((nv, nl))
+    A = np.zeros((6 + 6 * nc, n))
+    b = np.zeros(6 + 6 * nc)
+    for i, limb in enumerate(limbs):
+        frame, surface = contacts[limb]
+        fs = terms.frames[frame]
+        G = contact_wrench_matrix(fs.rotation_world, surface)
+        Gs.append(G)
+        JG[:, N_RAYS * i:N_RAYS * (i + 1)] = fs.jacobian.T @ G
+        A[6 + 6 * i:12 + 6 * i, :nv] = fs.jacobian
+        b[6 + 6 * i:12 + 6 * i] = -fs.drift
+    M, h = terms.M, terms.h
+    A[:6, :nv] = M[:6]
+    A[:6, nv:] = -JG[:6]
+    b[:6] = -h[:6]
+    M_a, h_a, JG_a = M[6:], h[6:], JG[6:]
+    C = np.hstack([M_a, -JG_a])
+    l = -limits.tau_max - h_a
+    u = limits.tau_max - h_a
+    # cost
+    Q = weights.w_v * terms.M_v + weights.w_omega * terms.M_w
+    H = np.zeros((n, n))
+    g = np.zeros(n)
+    H[:nv, :nv] = dt * dt * (Q + weights.reg_vdot * np.eye(nv))
+    g[:nv] = dt * (Q @ v)
+    c = 0.5 * float(v @ Q @ v)
+    H[nv:, nv:] = weights.reg_force * np.eye(nl)
+    track = None
+    if swing is not None:
+        Js = terms.frames[swing.frame].jacobian
+        r = terms.frames[swing.frame].drift - swing.a_des
+        Wd = np.array([1.0, 1.0, 1.0] + [weights.rotation_weight] * 3) * weights.w_t
+        JW = Js.T * Wd
+        H[:nv, :nv] += 2.0 * JW @ Js
+        g[:nv] += 2.0 * JW @ r
+        c += float(r @ (Wd * r))
+        track = (Js, r, Wd)
+    # bounds
+    lb = np.full(n, -np.inf)
+    ub = np.full(n, np.inf)
+    lb[nv:] = 0.0
+    hz = dt * limits.horizon_steps
+    dt2 = 0.5 * hz * hz
+    qj_next = q_joints + hz * v[6:]
+    a_lo = (limits.q_min - qj_next) / dt2
+    a_hi = (limits.q_max - qj_next) / dt2
+    lb[6:nv] = np.minimum(a_lo, limits.accel_cap)
+    ub[6:nv] = np.maximum(a_hi, -limits.accel_cap)
+    assert na == limits.tau_max.size
+    return QPProblem(time_s=time_s, dt=dt, nv=nv, contacts=limbs,
+                     frames=[contacts[k][0] for k in limbs],
+                     surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,
+                     C=C, l=l, u=u, lb=lb, ub=ub, M_a=M_a, h_a=h_a, JG_a=JG_a, G=Gs, v=v,
+                     M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track)
+
+
+def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
+    """Cost terms (J) at ``x``: E_KCOM and E_KINT at ``T+``, tracking, regularisation."""
+    nv, dt, w = problem.nv, problem.dt, problem.weights
+    vdot = x[:nv]
+    t_next = problem.v + dt * vdot
+    e_kcom = 0.5 * float(t_next @ problem.M_v @ t_next)
+    e_kint = 0.5 * float(t_next @ problem.M_w @ t_next)
+    tracking = 0.0
+    if problem.track is not None:
+        Js, r, Wd = problem.track
+        e = Js @ vdot + r
+        tracking = float(e @ (Wd * e))
+    reg = 0.5 * dt * dt * w.reg_vdot * float(vdot @ vdot) + 0.5 * w.reg_force * float(
+        x[nv:] @ x[nv:])
+    return {"e_kcom": e_kcom, "e_kint": e_kint, "tracking": tracking, "regularisation": reg,
+            "objective": w.w_v * e_kcom + w.w_omega * e_kint + tracking + reg}
+
+
+def residuals(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
+    """Max constraint violations at ``x``: equalities, torque rows, bounds."""
+    cx = problem.C @ x
+    return {
+        "equality": float(np.max(np.abs(problem.A @ x - problem.b), initial=0.0)),
+        "inequality": float(max(np.max(cx - problem.u, initial=0.0),
+                                np.max(problem.l - cx, initial=0.0), 0.0)),
+        "bounds": float(max(np.max(x - problem.ub, initial=0.0),
+                            np.max(problem.lb - x, initial=0.0), 0.0)),
+    }
+
+
+_BIG = 1e20
+
+
+class QPSolver:
+    """Solves :class:`QPProblem` s with one solver, reusing its workspace across steps.
+
+    Args:
+        solver: ``"proxsuite"`` (dense, box constraints, warm-started from the previous
+            step while the dimensions are unchanged) or ``"clarabel"`` (interior point).
+        eps_abs: absolute tolerance of the solver (residuals in N, m/s^2...).
+        warm_start: proxsuite only: start from the previous step's solution (else from the
+            equality-constrained guess, which measured faster on the standing VH).
+    """
+
+    def __init__(self, solver: str = "proxsuite", eps_abs: float = 1e-7,
+                 warm_start: bool = False) -> None:
+        if solver not in SOLVERS:
+            raise ValueError(f"unknown QP solver {solver!r}; use one of {SOLVERS}")
+        self.solver = solver
+        self.eps_abs = eps_abs
+        self.warm_start = warm_start
+        self._qp = None
+        self._dims: tuple[int, int, int] | None = None
+
+    def solve(self, problem: QPProblem, build_time_s: float = 0.0) -> QPResult:
+        """Solve; raise :class:`ControllerQPFailed` if the solver does not succeed."""
+        t0 = time.perf_counter()
+        if self.solver == "proxsuite":
+            x, iters = self._solve_proxsuite(problem)
+        else:
+            x, iters = self._solve_clarabel(problem)
+        t_solve = time.perf_counter() - t0
+        if not np.all(np.isfinite(x)):
+            raise ControllerQPFailed(f"{self.solver} returned a non-finite solution",
+                                     time_s=problem.time_s, reason="non_finite")
+        terms = cost_terms(problem, x)
+        nv = problem.nv
+        return QPResult(status="solved", solver=self.solver, vdot=x[:nv].copy(),
+                        tau=problem.tau(x), wrenches=problem.wrenches(x), lam=x[nv:].copy(),
+                        solve_time_s=t_solve, build_time_s=build_time_s, iterations=iters,
+                        **terms)
+
+    # -- proxsuite -------------------------------------------------------------------
+    def _solve_proxsuite(self, p: QPProblem) -> tuple[np.ndarray, int]:
+        import proxsuite
+
+        s = 1.0 / (p.dt * p.dt)
+        dims = (p.n, p.A.shape[0], p.C.shape[0])
+        lb = np.maximum(p.lb, -_BIG)
+        ub = np.minimum(p.ub, _BIG)
+        if self._qp is None or self._dims != dims:
+            qp = proxsuite.proxqp.dense.QP(dims[0], dims[1], dims[2], True)
+            qp.settings.eps_abs = self.eps_abs
+            qp.settings.eps_rel = 0.0
+            qp.settings.max_iter = 1000
+            qp.settings.verbose = False
+            guess = proxsuite.proxqp.InitialGuess
+            qp.settings.initial_guess = (guess.WARM_START_WITH_PREVIOUS_RESULT if self.warm_start
+                                         else guess.EQUALITY_CONSTRAINED_INITIAL_GUESS)
+            qp.init(p.H * s, p.g * s, p.A, p.b, p.C, p.l, p.u, lb, ub)
+            self._qp, self._dims = qp, dims
+        else:
+            qp = self._qp
+            qp.update(p.H * s, p.g * s, p.A, p.b, p.C, p.l, p.u, lb, ub,
+                      update_preconditioner=False)
+        qp.solve()
+        info = qp.results.info
+        if info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
+            self._qp = None   # do not warm start from a failed solve
+            raise ControllerQPFailed(
+                f"proxsuite did not solve the whole-body QP: {info.status.name} after "
+                f"{info.iter} iterations (primal residual {info.pri_res:.3g}, dual "
+                f"{info.dua_res:.3g}); check the contact set, torque and joint limits",
+                time_s=p.time_s, reason=str(info.status.name).lower())
+        return np.array(qp.results.x), int(info.iter)
+
+    # -- clarabel --------------------------------------------------------------------
+    def _solve_clarabel(self, p: QPProblem) -> tuple[np.ndarray, int]:
+        import clarabel
+
+        s = 1.0 / (p.dt * p.dt)
+        n = p.n
+        eye = sp.identity(n, format="csr")
+        fin_u = np.isfinite(p.ub)
+        fin_l = np.isfinite(p.lb)
+        Aineq = sp.vstack([sp.csr_matrix(p.C), -sp.csr_matrix(p.C), eye[fin_u], -eye[fin_l]])
+        bineq = np.concatenate([p.u, -p.l, p.ub[fin_u], -p.lb[fin_l]])
+        Acl = sp.vstack([sp.csr_matrix(p.A), Aineq]).tocsc()
+        bcl = np.concatenate([p.b, bineq])
+        P = sp.triu(sp.csc_matrix(p.H * s)).tocsc()
+        cones = [clarabel.ZeroConeT(p.A.shape[0]), clarabel.NonnegativeConeT(bineq.size)]
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        settings.tol_gap_abs = settings.tol_feas = self.eps_abs
+        settings.tol_gap_rel = 1e-10
+        sol = clarabel.DefaultSolver(P, p.g * s, Acl, bcl, cones, settings).solve()
+        if sol.status != clarabel.SolverStatus.Solved:
+            raise ControllerQPFailed(
+                f"clarabel did not solve the whole-body QP: {sol.status}; check the contact "
+                "set, torque and joint limits", time_s=p.time_s, reason=str(sol.status).lower())
+        return np.array(sol.x), int(sol.iterations)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import platform
 
 from pushrec_cosim.cli import print_json
@@ -36,8 +37,8 @@ def run(args: argparse.Namespace) -> int:
             continue
         kwargs = {} if args.repeats is None else {"repeats": args.repeats}
         figures.extend(module.run(**kwargs))
-    machine = {"cpu": platform.processor() or platform.machine(), "python": platform.python_version(),
-               "cores": __import__("os").cpu_count()}
+    machine = {"cpu": platform.processor() or platform.machine(),
+               "python": platform.python_version(), "cores": os.cpu_count()}
     if args.json:
         print_json({"machine": machine, "figures": figures})
         return 0

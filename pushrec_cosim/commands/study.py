@@ -9,7 +9,6 @@ bad input (one line naming the file and key; nothing is written).
 from __future__ import annotations
 
 import argparse
-import sys
 
 from pushrec_cosim.cli import print_json
 
@@ -44,8 +43,7 @@ def run_run(args: argparse.Namespace) -> int:
     out = args.out or f"results/{study.name}"
     result = run_study(study, out, executor=args.executor, workers=args.workers,
                        scheduler=args.scheduler, max_runs_per_worker=args.max_runs_per_worker,
-                       retry_failed=args.retry_failed, progress=not args.json or
-                       sys.stderr.isatty())
+                       retry_failed=args.retry_failed)
     if args.json:
         print_json(result)
     else:

@@ -183,7 +183,7 @@ def halfplanes_of_polygon(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return a, np.einsum("ij,ij->i", a, v)
 
 
-def _clip(poly: np.ndarray, a: np.ndarray, b: float) -> np.ndarray:
+def clip_polygon(poly: np.ndarray, a: np.ndarray, b: float) -> np.ndarray:
     """Sutherland-Hodgman clip of a convex polygon by the half-plane a.x <= b."""
     out = []
     n = len(poly)
@@ -208,7 +208,7 @@ def _plane_patch(s: PlaneSpec, others: list[PlaneSpec], extent_m: float) -> Cont
         no = np.asarray(o.normal)
         a = -(rot[:, :2].T @ no)
         b = float(no @ (origin - np.asarray(o.point)))
-        poly = _clip(poly, a, b)
+        poly = clip_polygon(poly, a, b)
         if len(poly) < 3:
             return None
     centroid = poly.mean(axis=0)
@@ -241,7 +241,8 @@ def _box_patches(s: BoxSpec) -> list[ContactPatch]:
         corners = []
         others = [i for i in range(3) if i != axis]
         for c0, c1 in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-            off = c0 * half[others[0]] * rot_box[:, others[0]] + c1 * half[others[1]] * rot_box[:, others[1]]
+            a, b = others
+            off = c0 * half[a] * rot_box[:, a] + c1 * half[b] * rot_box[:, b]
             corners.append(off @ rot[:, :2])
         pts = np.array(corners)
         order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))

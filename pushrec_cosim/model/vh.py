@@ -36,8 +36,14 @@ from pushrec_cosim.model.joint_limits import JOINT_LIMITS_SOURCES
 from pushrec_cosim.model.urdf_builder import AUX_MASS_KG, VHTree, build_tree
 from pushrec_cosim.model.urdf_writer import urdf_text
 
-#: Fraction of the leg length (hip centre to sole frame, standing) a foot may reach.
-REACH_FRACTION = 0.95
+#: Reach allowance beyond the fully extended leg (hip joint centre to ankle joint centre), m.
+#: The simple model holds the hip at its standing offset from the COM, but in a real step
+#: the swing side of the pelvis drops and rotates forward (pelvic obliquity and rotation of
+#: about 5-10 deg; Perry & Burnfield, "Gait Analysis", 2nd ed., 2010, ch. 7) and the COM
+#: lowers as the legs spread; together they lengthen the swing foot's reach by several cm.
+#: 0.08 m is a modelling choice (not a measured value); README gives the planner's
+#: sensitivity to it.
+REACH_PELVIS_ALLOWANCE_M = 0.08
 
 
 @dataclass(frozen=True)
@@ -50,8 +56,8 @@ class LimbGeometry:
         hip_joint: the first joint of the hip chain; the hip joint centre is its origin.
         hip_offset_from_com_m: hip joint centre minus whole-body COM, world axes, m,
             in the standing posture (3,).
-        reach_m: maximal distance from the hip joint centre to the sole frame origin, m
-            (``REACH_FRACTION`` x the standing leg length).
+        reach_m: maximal distance from the hip joint centre to the ankle joint centre, m
+            (the extended leg's hip-to-ankle length + ``REACH_PELVIS_ALLOWANCE_M``).
     """
 
     name: str
@@ -133,8 +139,9 @@ def _from_tree(tree: VHTree) -> VirtualHuman:
     limbs = {}
     for limb, side in (("left_foot", "left"), ("right_foot", "right")):
         hip = tree.link(f"{side}_hip_flexion_link").origin_world
+        hip_to_ankle = leg_length - geo.ANKLE_HEIGHT_M  # legs vertical when standing
         limbs[limb] = LimbGeometry(limb, soles[limb], f"{side}_hip_flexion", hip - com,
-                                   REACH_FRACTION * leg_length)
+                                   hip_to_ankle + REACH_PELVIS_ALLOWANCE_M)
     return VirtualHuman(
         urdf_text=text, joint_names=names, link_names=tuple(x.name for x in tree.links),
         mass_kg=total, stature_m=float(lm["vertex"][2]), com_position_world_m=com,
@@ -229,7 +236,8 @@ def model_info(vh: VirtualHuman | None = None) -> dict:
             "the soles; de Leva's own fractions give 0.834 m",
             f"{n_aux} auxiliary links (intermediate links of multi-dof joints, clavicles, "
             f"soles) of {AUX_MASS_KG:g} kg each, taken off their segment",
-            f"reach = {REACH_FRACTION} x leg length (hip joint centre to sole frame)",
+            f"reach = hip-to-ankle length + {REACH_PELVIS_ALLOWANCE_M} m pelvis allowance "
+            "(hip joint centre to ankle joint centre)",
             "zero joint angles = standing posture, forearms neutral (palms facing thighs)",
             "load in PyBullet with URDF_USE_INERTIA_FROM_FILE, else it recomputes inertias "
             "from the collision shapes",

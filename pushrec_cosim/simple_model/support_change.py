@@ -42,8 +42,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from pushrec_cosim.errors import PlannerInfeasible
-from pushrec_cosim.model.environment import ContactPatch, _clip, halfplanes_of_polygon
+from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
+from pushrec_cosim.model.environment import ContactPatch, clip_polygon, halfplanes_of_polygon
 from pushrec_cosim.simple_model.contact import DEFAULT_ALPHA, DEFAULT_FACETS, ContactSurface
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
 
@@ -65,12 +65,10 @@ class LimbSpec:
         f_max_n: maximal normal force of the new contact, N.
         min_normal_z: patches whose normal has a smaller z component are not candidates.
         clearance_m: minimal gap between the new sole and the stance sole, m.
-        source: where the hip offset and reach come from (``"vh"`` or ``"brief"``).
+        source: where the hip offset and reach come from (``"vh"`` or ``"custom"``).
 
-    Reach is measured from the hip to the ankle point ``P + ankle_height_m n``. (The VH
-    module documents its ``reach_m`` to the sole frame origin; with its values, 0.739 m,
-    the standing hip is 0.78 m above the sole origin, so that reading would make every
-    ground step unreachable: the ankle reading is kept until the two are reconciled.)
+    Reach is measured from the hip joint centre to the ankle point ``P + ankle_height_m n``,
+    as :class:`pushrec_cosim.model.vh.LimbGeometry` defines it.
     """
 
     name: str
@@ -81,27 +79,22 @@ class LimbSpec:
     f_max_n: float
     min_normal_z: float = 0.5
     clearance_m: float = 0.01
-    source: str = "brief"
+    source: str = "custom"
 
 
 def default_limb(name: str = "left_foot", mass_kg: float = 79.0) -> LimbSpec:
-    """The VH's limb: from :func:`pushrec_cosim.model.vh.build_vh` when it is available,
-    else the brief's defaults (left foot: hip offset (-0.1, 0, -0.09) m, reach 0.80 m)."""
+    """The VH's limb (hip offset and reach from :func:`pushrec_cosim.model.vh.build_vh`)."""
     from pushrec_cosim.model import body_geometry as bg
+    from pushrec_cosim.model.vh import build_vh
 
-    side = -1.0 if name.startswith("left") else 1.0
-    hip, reach, source = (0.1 * side, 0.0, -0.09), 0.80, "brief"
-    try:  # pragma: no cover - depends on the VH module being present
-        from pushrec_cosim.model.vh import build_vh
-
-        limb = build_vh().limbs[name]
-        hip = tuple(float(x) for x in limb.hip_offset_from_com_m)
-        reach = float(limb.reach_m)
-        source = "vh"
-    except (ImportError, AttributeError, KeyError, TypeError):
-        pass
-    return LimbSpec(name, hip, reach, bg.sole_rectangle_local(), bg.ANKLE_HEIGHT_M,
-                    mass_kg * _G0, source=source)
+    limbs = build_vh().limbs
+    if name not in limbs:
+        raise StudySpecError(f"unknown limb {name!r}", key="method.limb",
+                             fix=f"use one of: {', '.join(sorted(limbs))}")
+    limb = limbs[name]
+    hip = tuple(float(x) for x in limb.hip_offset_from_com_m)
+    return LimbSpec(name, hip, float(limb.reach_m), bg.sole_rectangle_local(),
+                    bg.ANKLE_HEIGHT_M, mass_kg * _G0, source="vh")
 
 
 @dataclass(frozen=True)
@@ -364,7 +357,7 @@ def _candidates(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[dict]:
         for ge, he in zip(ea, eb, strict=True):
             gu = ge @ r2[:2]
             hu = he + limb.clearance_m - ge @ patch.origin_world[:2] - np.min(sole_xy @ ge)
-            reg = _clip(shrunk, -gu, -hu) if len(shrunk) else shrunk
+            reg = clip_polygon(shrunk, -gu, -hu) if len(shrunk) else shrunk
             if len(reg) < 3:
                 continue
             # reach: the disk of the sphere ||P + ank - hip|| <= reach on the patch plane
@@ -415,7 +408,7 @@ def _shrunk_polygon(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     big = 1e3
     poly = np.array([[-big, -big], [big, -big], [big, big], [-big, big]])
     for ai, bi in zip(a, b, strict=True):
-        poly = _clip(poly, ai, bi)
+        poly = clip_polygon(poly, ai, bi)
         if len(poly) < 3:
             return np.zeros((0, 2))
     return poly

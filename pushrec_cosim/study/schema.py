@@ -43,7 +43,8 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Tag,
+                      model_validator)
 
 
 def _list_to_tuple(v: object) -> object:
@@ -153,7 +154,16 @@ class FactorRange(_Spec):
         return self
 
 
-FactorValues = Annotated[list[float], Field(min_length=1)] | FactorRange
+def _factor_kind(v: object) -> str:
+    return "range" if isinstance(v, dict | FactorRange) else "list"
+
+
+#: A factor: a non-empty list of values, or a range table (discriminated by the input type
+#: so that errors speak of the form the user wrote).
+FactorValues = Annotated[
+    Annotated[Annotated[list[float], Field(min_length=1)], Tag("list")]
+    | Annotated[FactorRange, Tag("range")],
+    Discriminator(_factor_kind)]
 
 
 class DesignFile(_Spec):

@@ -31,7 +31,7 @@ DEFAULT_RUN_FN = "pushrec_cosim.run:run"
 #: a study with the stand-in ``pushrec_cosim.study.standin:run`` or a test double.
 RUN_FN_ENV = "PUSHREC_RUN_FN"
 
-_SKIP = ("list[float]", "FactorRange", "float", "list[float]")
+_SKIP = ("list", "range")  # discriminator tags of a factor: not user keys
 _FIX = "see the schema in pushrec_cosim/study/schema.py"
 
 

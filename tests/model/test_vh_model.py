@@ -14,7 +14,13 @@ from pushrec_cosim.model import anthropometry as anth
 from pushrec_cosim.model import body_geometry as geo
 from pushrec_cosim.model.urdf_builder import build_tree
 from pushrec_cosim.model.urdf_writer import urdf_text
-from pushrec_cosim.model.vh import build_vh, joint_index_map, model_info, urdf_path
+from pushrec_cosim.model.vh import (
+    REACH_PELVIS_ALLOWANCE_M,
+    build_vh,
+    joint_index_map,
+    model_info,
+    urdf_path,
+)
 
 
 @pytest.fixture(scope="module")
@@ -92,8 +98,9 @@ def test_soles_and_limbs(vh, robot):
         hip_world = vh.com_position_world_m + g.hip_offset_from_com_m
         assert hip_world[0] == pytest.approx(vh.sole_positions_world_m[limb][0])
         assert hip_world[2] == pytest.approx(vh.hip_height_m)
-        assert g.reach_m == pytest.approx(0.95 * vh.leg_length_m)
-        assert g.reach_m < np.linalg.norm(hip_world - vh.sole_positions_world_m[limb])
+        ankle = vh.sole_positions_world_m[limb] + [0, 0, geo.ANKLE_HEIGHT_M]
+        hip_to_ankle = np.linalg.norm(hip_world - ankle)
+        assert g.reach_m == pytest.approx(hip_to_ankle + REACH_PELVIS_ALLOWANCE_M)
 
 
 def test_limits_are_human_like(vh):

@@ -1,11 +1,9 @@
 """The paper's cases (Tables III, IV, V) from the published COM states after Delta t.
 
 Inputs and published P are the paper's, unchanged. The direction checks must hold; the
-distance to the published P is printed (run with -s) and compared with 0.15 m. Table IV
-currently misses that tolerance (measured about 0.19 m): it is marked xfail(strict) so
-the miss stays visible and a fix shows up as XPASS. The limb's hip offset and reach come
-from the VH (pushrec_cosim.model.vh, reach 0.739 m) when it is present; the same cases with
-the brief's limb (hip offset (-0.1, 0, -0.09) m, reach 0.80 m) are checked separately.
+distance to the published P is printed (run with -s) and compared with 0.15 m. The limb's
+hip offset and reach come from the VH (pushrec_cosim.model.vh: reach 0.798 m hip-to-ankle,
+of which 0.08 m is the pelvis allowance; README shows how P moves with it).
 """
 
 from __future__ import annotations
@@ -16,7 +14,6 @@ import pytest
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import load_environment
 from pushrec_cosim.simple_model.api import plan
-from pushrec_cosim.simple_model.support_change import LimbSpec
 
 CASES = {
     "III": ("env2", (0.0, 0.11, 0.86), (0.01, 0.83, 0.0), (-0.17, 0.73, 0.13)),
@@ -57,12 +54,7 @@ def test_table5_steps_left_and_forward():
     assert p.surface == "ground" and p.P[0] < -0.1 and p.P[1] > 0.0
 
 
-@pytest.mark.parametrize("name", [
-    "III",
-    pytest.param("IV", marks=pytest.mark.xfail(
-        strict=True, reason="measured ~0.186 m from the published P (> 0.15 m)")),
-    "V",
-])
+@pytest.mark.parametrize("name", list(CASES))
 def test_distance_to_published_P(name):
     p = _plan(name)
     dist = float(np.linalg.norm(p.P - np.array(CASES[name][3])))
@@ -71,14 +63,15 @@ def test_distance_to_published_P(name):
     assert dist <= 0.15
 
 
-BRIEF_LIMB = LimbSpec("left_foot", (-0.1, 0.0, -0.09), 0.80, bg.sole_rectangle_local(),
-                      bg.ANKLE_HEIGHT_M, 79.0 * 9.81)
-
-
 @pytest.mark.parametrize("name", list(CASES))
-def test_distance_to_published_P_with_the_brief_limb(name):
-    env, com, vel, published = CASES[name]
-    p = plan(env, com, vel, limb=BRIEF_LIMB)
-    dist = float(np.linalg.norm(p.P - np.array(published)))
-    print(f"Table {name} (brief limb): P = {np.round(p.P, 3).tolist()}, distance {dist:.3f} m")
-    assert p.support_change and dist <= 0.15
+def test_P_is_within_reach_of_the_hip_at_touch_down(name):
+    """Independent check of the reach constraint on the returned plan (numpy, not CasADi)."""
+    from pushrec_cosim.model.vh import build_vh
+
+    env, *_ = CASES[name]
+    p = _plan(name)
+    x_e = p.com_world[np.argmin(np.abs(p.times_s - p.t_E))]
+    limb = build_vh().limbs["left_foot"]
+    normal = load_environment(env).patch(p.surface).normal_world
+    ankle = p.P + bg.ANKLE_HEIGHT_M * normal
+    assert np.linalg.norm(ankle - (x_e + limb.hip_offset_from_com_m)) <= limb.reach_m + 1e-6

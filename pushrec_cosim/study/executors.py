@@ -21,7 +21,9 @@ Both run :func:`pushrec_cosim.study.worker.execute`, so they give the same bytes
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import signal
+import time
 from collections import deque
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -65,13 +67,22 @@ class LocalExecutor:
         while queue:
             suspects: list[ResolvedRun] = []
             pool = ProcessPoolExecutor(self.workers, mp_context=self.ctx,
-                                       max_tasks_per_child=self.max_runs_per_worker)
+                                       max_tasks_per_child=self.max_runs_per_worker,
+                                       initializer=watch_parent, initargs=(os.getpid(),))
             inflight: dict = {}
             try:
                 while queue or inflight:
+                    env = _forwarded_env()
                     while queue and len(inflight) < self.workers:
-                        run = queue.popleft()
-                        inflight[pool.submit(execute, run_fn, run.to_json())] = run
+                        run = queue[0]
+                        try:
+                            fut = pool.submit(execute, run_fn, run.to_json(), env)
+                        except BrokenProcessPool:  # a worker died since the last wait
+                            break
+                        inflight[fut] = queue.popleft()
+                    if not inflight:  # broken before anything ran: isolate the next run
+                        suspects.append(queue.popleft())
+                        break
                     done, _ = wait(inflight, return_when=FIRST_COMPLETED)
                     for fut in done:
                         run = inflight.pop(fut)
@@ -91,15 +102,47 @@ class LocalExecutor:
                 yield run_isolated(self.ctx, run_fn, run)
 
 
-def _isolated_main(conn, run_fn: str, run_json: str) -> None:
-    conn.send(execute(run_fn, run_json))
+def _forwarded_env() -> dict[str, str]:
+    return {k: v for k, v in os.environ.items() if k.startswith("PUSHREC_")}
+
+
+def watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
+    """Exit this worker when the study process is gone (killed with SIGKILL, say): a
+    forkserver's children are not the study's children and would be left running."""
+    import threading
+
+    import psutil
+
+    try:
+        parent = psutil.Process(parent_pid)
+    except psutil.NoSuchProcess:
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(period_s)
+            try:
+                alive = parent.is_running() and parent.status() != psutil.STATUS_ZOMBIE
+            except psutil.Error:
+                alive = False
+            if not alive:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="pushrec-watch-parent", daemon=True).start()
+
+
+def _isolated_main(conn, run_fn: str, run_json: str, env: dict[str, str],
+                   parent_pid: int) -> None:
+    watch_parent(parent_pid)
+    conn.send(execute(run_fn, run_json, env))
     conn.close()
 
 
 def run_isolated(ctx: mp.context.BaseContext, run_fn: str, run: ResolvedRun) -> Record:
     """Run one run in a fresh process; a dead process gives a ``worker crashed`` record."""
     parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_isolated_main, args=(child, run_fn, run.to_json()))
+    proc = ctx.Process(target=_isolated_main, args=(child, run_fn, run.to_json(), _forwarded_env(),
+                                                         os.getpid()))
     proc.start()
     child.close()
     try:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import importlib
 import io
 import json
+import os
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -75,8 +76,14 @@ def import_run_fn(path: str) -> Any:
     return fn
 
 
-def execute(run_fn_path: str, run_json: str) -> Record:
-    """Run one resolved run (JSON) with the run function at ``run_fn_path``."""
+def execute(run_fn_path: str, run_json: str, env: dict[str, str] | None = None) -> Record:
+    """Run one resolved run (JSON) with the run function at ``run_fn_path``.
+
+    ``env``: environment variables to set first (the local executor forwards the parent's
+    ``PUSHREC_*`` variables: a forkserver's workers would otherwise see the environment of
+    the moment the server started)."""
+    if env:
+        os.environ.update(env)
     run = ResolvedRun.from_json(run_json)
     t0 = time.perf_counter()
     try:

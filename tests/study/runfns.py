@@ -1,0 +1,69 @@
+"""Run functions for the study tests (the closed-loop run does not exist yet).
+
+Selected with ``PUSHREC_RUN_FN=study.runfns:NAME`` (``tests/`` is on ``sys.path``). All
+wrap the stand-in point mass (:mod:`pushrec_cosim.study.standin`): a pushed inverted
+pendulum with a capture-point stepping rule, so larger impulses fall. Each execution is
+appended (one line, the run key) to the file named by ``PUSHREC_TEST_LOG`` if set.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.study.standin import simulate
+
+#: Runs with this step time misbehave in the variants below.
+BAD_STEP_TIME = 0.25
+
+
+def _log(run) -> None:
+    path = os.environ.get("PUSHREC_TEST_LOG")
+    if path:
+        fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, f"{run.key}\n".encode())
+        finally:
+            os.close(fd)
+
+
+def pointmass(run):
+    out = simulate(run)
+    _log(run)
+    return out
+
+
+def infeasible(run):
+    """The planner is forced infeasible for step_time = BAD_STEP_TIME."""
+    if run.method.step_time == BAD_STEP_TIME:
+        raise PlannerInfeasible("no stabilising foot position on the reachable patches "
+                                "(forced by the test)", reason="no_feasible_P")
+    return pointmass(run)
+
+
+def crash(run):
+    """The worker process dies (as a segfault would) for step_time = BAD_STEP_TIME."""
+    if run.method.step_time == BAD_STEP_TIME:
+        os._exit(3)
+    return pointmass(run)
+
+
+def bug(run):
+    """A plain bug (not a PushRecError) for step_time = BAD_STEP_TIME."""
+    if run.method.step_time == BAD_STEP_TIME:
+        raise ZeroDivisionError("division by zero in the test run function")
+    return pointmass(run)
+
+
+def sleepy(run):
+    """Slow enough to be killed in the middle of a study."""
+    time.sleep(float(os.environ.get("PUSHREC_TEST_SLEEP", "0.25")))
+    return pointmass(run)
+
+
+def pid(run):
+    """Records the worker's pid in the summary (to see workers being recycled)."""
+    out = simulate(run)
+    out.summary["worker_pid"] = os.getpid()
+    return out

@@ -7,6 +7,7 @@ needed, with which limb, where (P on which surface) and how long each operation 
 from __future__ import annotations
 
 import argparse
+import re
 
 from pushrec_cosim.cli import print_json
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
@@ -22,8 +23,15 @@ def _triple(text: str) -> list[float]:
     return v
 
 
+_NEGATIVE_NUMBERS = re.compile(r"^-\d*\.?\d+([eE][-+]?\d+)?(,[-+]?\d*\.?\d+([eE][-+]?\d+)?)*$")
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("plan", help="simple-model planner: fall indicator + support change")
+    # ``--com -0.02,0.08,0.86``: argparse takes an argument starting with '-' for an option
+    # unless it matches the parser's negative-number pattern (by default a single number);
+    # widen it to comma-separated numbers (``--com=-0.02,...`` works regardless).
+    p._negative_number_matcher = _NEGATIVE_NUMBERS
     p.add_argument("--env", default=None, help="env1, env2 or an environment TOML path")
     p.add_argument("--com", type=_triple, required=True, help="COM at t_BR, m: X,Y,Z")
     p.add_argument("--com-vel", type=_triple, required=True, help="COM velocity, m/s")

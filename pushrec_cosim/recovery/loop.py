@@ -10,8 +10,10 @@ period, the planner (simple model) at t_BR:
   the swing (lift-off at t_BR, touch-down at t_E, sole flat on the patch) goes to the
   controller, which releases the limb's contact at lift-off and adds it at touch-down;
 * control goes on until a full stop or the end of the simulated duration; when the VH is
-  not stopped one post-step time after t_E, a successive support change is planned from
-  the new state with the other foot (at most :data:`MAX_SUPPORT_CHANGES` in all).
+  not stopped one post-step time after touch-down, a successive support change is planned
+  from the new state (at most :data:`MAX_SUPPORT_CHANGES` in all): a foot that is off the
+  ground is added (contact addition), else the foot with the smaller normal force changes
+  its contact (the paper's "body applying minimum contact force").
 
 Definitions (issue contract): a fall is the pelvis below 0.6 m or a body other than the
 soles touching the environment; a full stop is a COM speed below 0.05 m/s held for
@@ -78,11 +80,20 @@ def controller_params(run: ResolvedRun) -> ControllerParams:
                             w_t=m.w_t, gains=PDGains(**m.gains.model_dump()))
 
 
-def timeline_config(run: ResolvedRun) -> TimelineConfig:
+def timeline_config(run: ResolvedRun, reaction: str | None = None) -> TimelineConfig:
     m = run.method
     return TimelineConfig(reflex_time_s=m.reflex_time, step_time_s=m.step_time,
                           post_step_time_s=m.effective_post_step_time, h_pst=m.h_pst,
-                          reaction=m.reaction)
+                          reaction=reaction or m.reaction)
+
+
+def successive_limb(obs) -> tuple[str, str]:
+    """(limb, reaction) of a successive support change (see the module docstring)."""
+    feet = [lb for lb in obs.sole_in_contact if lb in OTHER_FOOT]
+    lifted = [lb for lb in feet if not obs.sole_in_contact[lb]]
+    if lifted:
+        return lifted[0], "contact_addition"
+    return min(feet, key=lambda lb: obs.sole_wrench_world[lb][2]), "contact_change"
 
 
 def run_recovery(run: ResolvedRun, *, stop_early: bool = False) -> RecoveryResult:
@@ -105,7 +116,7 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False) -> RecoveryResul
          "time_to_stop_s": None, "offline_time_s": 0.0}
     plans: list[dict] = []
     watch = _StopWatch()
-    limb = run.method.limb
+    limb, reaction = run.method.limb, run.method.reaction
     next_plan_s: float | None = t_br
     swing_limb: str | None = None
     landed_at: float | None = None
@@ -124,7 +135,10 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False) -> RecoveryResul
                     s["com_vel_after_push"] = obs.com_velocity_world.tolist()
                 if next_plan_s is not None and t >= next_plan_s - 1e-9:
                     next_plan_s = None
-                    off = _offline(t, obs, ctrl, env, limb, run, vh.mass_kg)
+                    if n_changes > 0:
+                        limb, reaction = successive_limb(obs)
+                    off = _offline(t, obs, ctrl, env, limb, timeline_config(run, reaction),
+                                   vh.mass_kg)
                     s["offline_time_s"] += off.wall_time_s
                     plans.append(_plan_record(t, limb, off))
                     if off.infeasible_reason is not None:
@@ -147,7 +161,6 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False) -> RecoveryResul
                         s["touchdown_position"] = pos.tolist()
                     if n_changes < MAX_SUPPORT_CHANGES:
                         next_plan_s = t + run.method.effective_post_step_time
-                        limb = OTHER_FOOT.get(swing_limb, swing_limb)
                 _, e_kcom, e_kint = kinetic_energies(out.terms, obs.v)
                 log.append(obs, e_kcom, e_kint, out.tau)
                 armed = t >= t_b - 1e-9 and (swing_limb is None or landed_at is not None)
@@ -176,14 +189,14 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False) -> RecoveryResul
     return RecoveryResult(s, log.frame(), plans)
 
 
-def _offline(t: float, obs, ctrl: WholeBodyController, env, limb: str, run: ResolvedRun,
-             mass_kg: float) -> OfflineResult:
+def _offline(t: float, obs, ctrl: WholeBodyController, env, limb: str,
+             config: TimelineConfig, mass_kg: float) -> OfflineResult:
     terms = ctrl.dynamics.compute(obs.q, obs.v)
     poses = {lb: (terms.frames[f].position_world, terms.frames[f].rotation_world)
              for lb, f in ctrl.sole_frames.items()}
     contacts = current_contacts(poses, obs.sole_in_contact, env.contact_patches(), mass_kg)
     return plan_at_t_br(t, obs.com_world, obs.com_velocity_world, contacts, env, limb,
-                        timeline_config(run), mass_kg)
+                        config, mass_kg)
 
 
 def _plan_record(t: float, limb: str, off: OfflineResult) -> dict:

@@ -137,6 +137,7 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
     x, v, t_e = np.asarray(com_world, float), np.asarray(com_vel_world, float), t_br
     ts, xs = [np.array([t_br])], [x[None]]
     last: PlannerInfeasible | None = None
+    tried: list[str] = []
     for attempt in range(1, config.max_support_changes + 1):
         step = solve_kinetic_steps(remaining, mass_kg, x, v, config.step_time_s,
                                    config.step_period_s)
@@ -148,6 +149,9 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
             sc = solve_support_change(remaining, mass_kg, x, v, patches, limb, sc_cfg)
         except PlannerInfeasible as exc:
             last = exc
+            n_regions = getattr(exc, "n_regions", None)
+            tried.append(f"touch-down at t_E = {t_e:.3f} s"
+                         + ("" if n_regions is None else f" ({n_regions} candidate regions)"))
             continue
         h_t = config.post_step_time_s / config.h_pst
         ts.append(t_e + h_t * np.arange(1, len(sc.com_world)))
@@ -158,5 +162,8 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
                     {"fall_indicator_s": fi.solve_time, "support_change_s": now - t1,
                      "total_s": now - t0}, fi_info, attempt)
     assert last is not None
-    raise PlannerInfeasible(f"{last} (after {config.max_support_changes} successive "
-                            "support changes)", reason=last.reason)
+    raise PlannerInfeasible(
+        f"no stabilising support change of the {limb.name} in "
+        f"{config.max_support_changes} successive attempts ({'; '.join(tried)}), each "
+        f"{config.step_time_s:g} s of step time after the previous one; last reason: "
+        f"{last}", reason=last.reason)

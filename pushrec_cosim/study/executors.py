@@ -10,10 +10,11 @@
 * :class:`DaskExecutor`: a ``dask.distributed`` client on ``scheduler`` (``tcp://host:8786``)
   or on a :class:`distributed.LocalCluster` of ``workers`` single-threaded processes. A
   task whose worker dies is retried by Dask and recorded as crashed once Dask gives up
-  (``KilledWorker``). The workers must be able to import ``pushrec_cosim`` and the run
-  function; records travel back to the client, which alone writes the results folder (no
-  shared file system needed). Dask workers are long-lived: recycle them with the
-  ``dask worker --lifetime`` option on a cluster.
+  (``KilledWorker``; a task only queued on the dead worker may be suspected too, so a
+  ``KilledWorker`` task is submitted once more before it is recorded). The workers must
+  be able to import ``pushrec_cosim`` and the run function; records travel back to the
+  client, which alone writes the results folder (no shared file system needed). Dask
+  workers are long-lived: recycle them with ``dask worker --lifetime`` on a cluster.
 
 Both run :func:`pushrec_cosim.study.worker.execute`, so they give the same bytes.
 """
@@ -38,7 +39,11 @@ _PRELOAD = ["pushrec_cosim.study.worker", "pandas", "pyarrow.parquet"]
 
 
 class Executor(Protocol):
+    def start(self) -> None: ...  # connect / check resources (before anything is written)
+
     def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]: ...
+
+    def close(self) -> None: ...
 
 
 def _context() -> mp.context.BaseContext:
@@ -62,6 +67,12 @@ class LocalExecutor:
         self.max_runs_per_worker = max_runs_per_worker
         self.ctx = _context()
 
+    def start(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
     def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
         queue = deque(runs)
         while queue:
@@ -71,35 +82,39 @@ class LocalExecutor:
                                        initializer=watch_parent, initargs=(os.getpid(),))
             inflight: dict = {}
             try:
-                while queue or inflight:
-                    env = _forwarded_env()
-                    while queue and len(inflight) < self.workers:
-                        run = queue[0]
-                        try:
-                            fut = pool.submit(execute, run_fn, run.to_json(), env)
-                        except BrokenProcessPool:  # a worker died since the last wait
-                            break
-                        inflight[fut] = queue.popleft()
-                    if not inflight:  # broken before anything ran: isolate the next run
-                        suspects.append(queue.popleft())
-                        break
+                self._fill(pool, queue, inflight, run_fn)
+                if not inflight:  # broken before anything ran: isolate the next run
+                    suspects.append(queue.popleft())
+                while inflight:
                     done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                    records = []
                     for fut in done:
                         run = inflight.pop(fut)
                         try:
-                            record = fut.result()
+                            records.append(fut.result())
                         except BrokenProcessPool:
                             suspects.append(run)
-                        else:
-                            yield record
+                    if not suspects:  # refill idle workers before the caller stores records
+                        self._fill(pool, queue, inflight, run_fn)
+                    yield from records
                     if suspects:
                         suspects.extend(inflight.values())
                         inflight.clear()
-                        break
             finally:
                 pool.shutdown(wait=not suspects, cancel_futures=True)
             for run in suspects:
                 yield run_isolated(self.ctx, run_fn, run)
+
+    def _fill(self, pool: ProcessPoolExecutor, queue: deque, inflight: dict,
+              run_fn: str) -> None:
+        """Submit queued runs until ``workers`` are in flight (stop if the pool broke)."""
+        env = _forwarded_env()
+        while queue and len(inflight) < self.workers:
+            try:
+                fut = pool.submit(execute, run_fn, queue[0].to_json(), env)
+            except BrokenProcessPool:  # a worker died since the last wait
+                return
+            inflight[fut] = queue.popleft()
 
 
 def _forwarded_env() -> dict[str, str]:
@@ -141,8 +156,8 @@ def _isolated_main(conn, run_fn: str, run_json: str, env: dict[str, str],
 def run_isolated(ctx: mp.context.BaseContext, run_fn: str, run: ResolvedRun) -> Record:
     """Run one run in a fresh process; a dead process gives a ``worker crashed`` record."""
     parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_isolated_main, args=(child, run_fn, run.to_json(), _forwarded_env(),
-                                                         os.getpid()))
+    args = (child, run_fn, run.to_json(), _forwarded_env(), os.getpid())
+    proc = ctx.Process(target=_isolated_main, args=args)
     proc.start()
     child.close()
     try:
@@ -179,11 +194,27 @@ def _exit_text(code: int | None) -> str:
 class DaskExecutor:
     """A ``dask.distributed`` cluster (see the module docstring)."""
 
-    def __init__(self, scheduler: str | None = None, workers: int = 1) -> None:
+    def __init__(self, scheduler: str | None = None, workers: int = 1, *,
+                 connect_timeout_s: float = 10.0) -> None:
         if workers < 1:
             raise StudySpecError(f"must be >= 1, got {workers}", key="--workers")
         self.scheduler = scheduler
         self.workers = workers
+        self.retries_after_kill = 1
+        self.connect_timeout_s = connect_timeout_s
+        self._session: tuple | None = None
+
+    def start(self) -> None:
+        if self._session is None:
+            self._session = self._client()
+
+    def close(self) -> None:
+        if self._session is not None:
+            client, cluster = self._session
+            self._session = None
+            client.close()
+            if cluster is not None:
+                cluster.close()
 
     def _client(self):
         import logging
@@ -194,11 +225,11 @@ class DaskExecutor:
         if self.scheduler is None:
             with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
                 cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=None,
+                                       processes=True, dashboard_address=":0",
                                        silence_logs=logging.CRITICAL)
             return Client(cluster), cluster
         try:
-            return Client(self.scheduler, timeout="15s"), None
+            return Client(self.scheduler, timeout=f"{self.connect_timeout_s}s"), None
         except (OSError, TimeoutError, ValueError) as exc:
             raise StudySpecError(f"cannot reach the Dask scheduler {self.scheduler!r}: {exc}",
                                  key="--scheduler",
@@ -206,24 +237,37 @@ class DaskExecutor:
                                      "or leave it out for a local cluster") from None
 
     def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
-        from distributed import as_completed
+        from distributed import KilledWorker, as_completed
 
-        client, cluster = self._client()
+        self.start()
+        client, _ = self._session  # type: ignore[misc]
         try:
-            futures = {client.submit(execute, run_fn, run.to_json(), pure=False,
-                                     key=f"pushrec-run-{run.key}"): run for run in runs}
-            for fut in as_completed(futures):
-                run = futures[fut]
+            def submit(run: ResolvedRun, attempt: int):
+                key = f"pushrec-run-{run.key}" + (f"-retry{attempt}" if attempt else "")
+                return client.submit(execute, run_fn, run.to_json(), pure=False, key=key)
+
+            futures = {submit(run, 0): (run, 0) for run in runs}
+            pending = as_completed(list(futures))
+            for fut in pending:
+                run, attempt = futures.pop(fut)
                 try:
                     record = fut.result()
-                except Exception as exc:  # KilledWorker, lost connection...
+                except KilledWorker as exc:
+                    # A task queued on a worker that another task killed is suspected too:
+                    # give it one more chance before recording it as the crash.
+                    if attempt < self.retries_after_kill:
+                        retry = submit(run, attempt + 1)
+                        futures[retry] = (run, attempt + 1)
+                        pending.add(retry)
+                        fut.release()
+                        continue
+                    record = failed(run, f"worker crashed: KilledWorker: {exc}")
+                except Exception as exc:  # lost connection, cancelled...
                     record = failed(run, f"worker crashed: {type(exc).__name__}: {exc}")
                 fut.release()
                 yield record
         finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            self.close()
 
 
 def make_executor(kind: str, *, workers: int = 1, scheduler: str | None = None,

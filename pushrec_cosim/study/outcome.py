@@ -35,7 +35,11 @@ STATUSES = ("done", "failed")
 
 @dataclass
 class RunOutcome:
-    """The result of one run: ``summary`` (the run fields) and its ``timeseries``."""
+    """The result of one run: ``summary`` (the run fields) and its ``timeseries``.
+
+    ``extra`` is for in-process callers (e.g. ``pushrec run``); the study store does not
+    keep it (put what must be kept in the summary, JSON-serialisable).
+    """
 
     summary: dict[str, Any]
     timeseries: Any = None  # pandas.DataFrame (or None: no samples)

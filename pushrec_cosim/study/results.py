@@ -10,6 +10,7 @@ factors. ``load_timeseries(DIR, key)`` is one run's time series.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pandas as pd
@@ -41,7 +42,14 @@ def write_results(root: str | Path) -> Path:
     df = load(root)
     df.attrs = {}
     buf = io.BytesIO()
-    df.to_parquet(buf, index=False)
+    try:
+        df.to_parquet(buf, index=False)
+    except (TypeError, ValueError):  # e.g. an extra summary field of mixed types (ArrowInvalid
+        buf = io.BytesIO()           # is a ValueError): store object columns as JSON text
+        df = df.copy()
+        for col in df.columns[df.dtypes == object]:
+            df[col] = [None if v is None else json.dumps(v) for v in df[col]]
+        df.to_parquet(buf, index=False)
     path = Path(root) / "results.parquet"
     write_atomic(path, buf.getvalue())
     return path

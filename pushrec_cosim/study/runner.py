@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from pushrec_cosim.study.executors import make_executor
+from pushrec_cosim.study.executors import Executor, make_executor
 from pushrec_cosim.study.progress import StudyProgress
 from pushrec_cosim.study.results import write_results
 from pushrec_cosim.study.store import Store
@@ -46,6 +46,16 @@ def run_study(study: Study, out: str | Path, *, executor: str = "local", workers
                        max_runs_per_worker=max_runs_per_worker)
     store = Store(out)
     runs = study.runs()
+    ex.start()  # e.g. connect to the Dask scheduler: bad input fails before any write
+    try:
+        return _run(study, store, ex, run_fn, runs, retry_failed, progress)
+    finally:
+        ex.close()
+
+
+def _run(study: Study, store: Store, ex: Executor, run_fn: str, runs: list,
+         retry_failed: bool, progress: bool) -> dict[str, Any]:
+    out = store.root
     with store.locked():
         store.write_index(study_index(study, run_fn), study.to_toml())
         finished = store.finished()

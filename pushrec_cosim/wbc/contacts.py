@@ -79,6 +79,11 @@ def _edges_cached(normal: tuple[float, float, float], mu: float) -> np.ndarray:
 
 def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
     """(3, 4) unit edge directions of the inscribed friction pyramid (read-only)."""
+    if type(normal) is tuple and type(mu) is float:   # fast path: a ContactSurface's fields
+        try:
+            return _edges_cached(normal, mu)
+        except TypeError:   # unhashable entries
+            pass
     return _edges_cached(tuple(float(x) for x in np.asarray(normal).reshape(3)), float(mu))
 
 
@@ -95,26 +100,42 @@ def sole_corners_local() -> np.ndarray:
 
 
 def contact_wrench_matrix(rotation_world: np.ndarray, surface: ContactSurface,
-                          corners_local: np.ndarray | None = None) -> np.ndarray:
+                          corners_local: np.ndarray | None = None,
+                          out: np.ndarray | None = None) -> np.ndarray:
     """(6, 16) map from the ray intensities ``lambda`` (N) to the contact wrench.
 
     The wrench is (force, torque about the sole origin), world axes. Column ``4 i + j`` is
-    edge ``j`` at corner ``i``.
+    edge ``j`` at corner ``i``. ``out``: optional C-contiguous (6, 16) array to write into.
     """
-    corners = sole_corners_local() if corners_local is None else np.asarray(corners_local)
     edges = pyramid_edges(surface.normal_world, surface.mu)
-    r = corners @ rotation_world.T            # (4, 3) corner positions, world axes
-    G = np.empty((6, N_CORNERS * N_EDGES))
-    G[0:3] = np.tile(edges, N_CORNERS)
-    # torque r x e for every corner / edge pair
-    ex, ey, ez = edges
-    for i in range(N_CORNERS):
-        rx, ry, rz = r[i]
-        sl = slice(N_EDGES * i, N_EDGES * (i + 1))
-        G[3, sl] = ry * ez - rz * ey
-        G[4, sl] = rz * ex - rx * ez
-        G[5, sl] = rx * ey - ry * ex
+    K = _corner_skews() if corners_local is None else _skews(np.asarray(corners_local))
+    if out is None:
+        G = np.empty((6, N_RAYS))
+    elif out.shape != (6, N_RAYS) or not out.flags.c_contiguous:
+        raise ValueError("out must be a C-contiguous (6, 16) array")
+    else:
+        G = out
+    # forces: the edges, repeated for every corner (column 4 i + j = edge j)
+    G[0:3].reshape(3, N_CORNERS, N_EDGES)[:] = edges[:, None, :]
+    # torques: (R c_i) x e_j = R (c_i x (R^T e_j)), all corners in one product
+    t_local = (K @ (rotation_world.T @ edges)).reshape(N_CORNERS, 3, N_EDGES)
+    np.matmul(rotation_world, t_local.transpose(1, 0, 2).reshape(3, N_RAYS), out=G[3:6])
     return G
+
+
+def _skews(corners: np.ndarray) -> np.ndarray:
+    """(3 k, 3) stacked skew matrices of k corner positions."""
+    return np.vstack([_skew(c) for c in corners])
+
+
+_CORNER_SKEWS = None
+
+
+def _corner_skews() -> np.ndarray:
+    global _CORNER_SKEWS
+    if _CORNER_SKEWS is None:
+        _CORNER_SKEWS = _skews(sole_corners_local())
+    return _CORNER_SKEWS
 
 
 def corner_forces(G_lambda: np.ndarray, surface: ContactSurface) -> np.ndarray:

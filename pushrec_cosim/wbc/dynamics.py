@@ -84,7 +84,7 @@ class DynamicsTerms:
 def energy_matrices(M: np.ndarray, mass_kg: float) -> tuple[np.ndarray, np.ndarray]:
     """``(M_v, M_w)`` of eqs. (3)-(4) from the inertia matrix (Pinocchio ordering)."""
     lin = M[0:3, :]
-    M_v = lin.T @ lin / mass_kg
+    M_v = lin.T @ (lin * (1.0 / mass_kg))
     return M_v, M - M_v
 
 
@@ -95,8 +95,12 @@ def kinetic_energies(terms: DynamicsTerms, v: np.ndarray) -> tuple[float, float,
     return e_k, e_com, 0.5 * float(v @ terms.M_w @ v)
 
 
-def check_state(model: pin.Model, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def check_state(model: pin.Model, q: np.ndarray, v: np.ndarray, *,
+                free_flyer: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Validate shapes and finiteness of ``(q, v)``; return them as float arrays.
+
+    ``free_flyer``: whether the root joint is a free flyer (its quaternion is checked);
+    looked up in the model when ``None``.
 
     Raises:
         ValueError: wrong size, NaN/inf, or a base quaternion far from unit norm.
@@ -109,13 +113,18 @@ def check_state(model: pin.Model, q: np.ndarray, v: np.ndarray) -> tuple[np.ndar
     if v.shape != (model.nv,):
         raise ValueError(f"v has {v.size} entries, the model needs nv={model.nv} "
                          "(LOCAL linear, LOCAL angular, joint rates)")
-    for name, x in (("q", q), ("v", v)):
-        if not np.all(np.isfinite(x)):
-            bad = np.flatnonzero(~np.isfinite(x)).tolist()
-            raise ValueError(f"{name} has non-finite entries at indices {bad}; "
-                             "the plant state is corrupt (check the plant for divergence)")
-    if model.joints[1].shortname() == "JointModelFreeFlyer":
-        nrm = float(np.linalg.norm(q[3:7]))
+    if not (np.isfinite(q.sum()) and np.isfinite(v.sum())):   # cheap test first
+        for name, x in (("q", q), ("v", v)):
+            if not np.all(np.isfinite(x)):
+                bad = np.flatnonzero(~np.isfinite(x)).tolist()
+                raise ValueError(f"{name} has non-finite entries at indices {bad}; "
+                                 "the plant state is corrupt (check the plant for divergence)")
+        # a finite q and v whose sum overflows: fall through
+    if free_flyer is None:
+        free_flyer = model.joints[1].shortname() == "JointModelFreeFlyer"
+    if free_flyer:
+        qb = q[3:7]
+        nrm = float(np.sqrt(qb @ qb))
         if abs(nrm - 1.0) > 1e-3:
             raise ValueError(f"base quaternion q[3:7] has norm {nrm:.6g}, expected 1 "
                              "(normalise it)")
@@ -140,33 +149,35 @@ class DynamicsComputer:
                                  f"{model.name!r}; use one of its sole frames")
             self.frame_ids[name] = model.getFrameId(name)
         self.mass_kg = float(pin.computeTotalMass(model))
+        self._free_flyer = model.joints[1].shortname() == "JointModelFreeFlyer"
+        self._zero_v = np.zeros(model.nv)
+        self._lower = np.tril(np.ones((model.nv, model.nv), dtype=bool), -1)
 
     def compute(self, q: np.ndarray, v: np.ndarray) -> DynamicsTerms:
         """All terms at ``(q, v)`` (validated by :func:`check_state`)."""
         model, data = self.model, self.data
-        q, v = check_state(model, q, v)
+        q, v = check_state(model, q, v, free_flyer=self._free_flyer)
         # Kinematics with zero acceleration: frame accelerations are then the drifts.
-        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
-        pin.computeJointJacobians(model, data, q)
+        pin.forwardKinematics(model, data, q, v, self._zero_v)
+        pin.computeJointJacobians(model, data)      # at the placements just computed
         pin.updateFramePlacements(model, data)
         frames: dict[str, FrameState] = {}
         for name, fid in self.frame_ids.items():
-            J = pin.getFrameJacobian(model, data, fid, _LWA)
-            acc = pin.getFrameClassicalAcceleration(model, data, fid, _LWA)
-            vel = pin.getFrameVelocity(model, data, fid, _LWA)
             oMf = data.oMf[fid]
             frames[name] = FrameState(
                 position_world=oMf.translation.copy(), rotation_world=oMf.rotation.copy(),
-                twist_world=vel.vector.copy(), jacobian=J.copy(), drift=acc.vector.copy())
-        M = pin.crba(model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
+                twist_world=pin.getFrameVelocity(model, data, fid, _LWA).vector,
+                jacobian=pin.getFrameJacobian(model, data, fid, _LWA),
+                drift=pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector)
+        M = pin.crba(model, data, q)                 # upper triangle
+        M = M.copy()
+        np.copyto(M, M.T, where=self._lower)         # symmetric
         h = pin.nonLinearEffects(model, data, q, v).copy()
-        Ag = pin.computeCentroidalMap(model, data, q)
-        hg = Ag @ v
-        com = pin.centerOfMass(model, data, q, v, False)
+        pin.ccrba(model, data, q, v)                 # centroidal map, momentum and COM
+        hg = data.hg.vector.copy()
         M_v, M_w = energy_matrices(M, self.mass_kg)
-        return DynamicsTerms(M=M.copy(), h=h, mass_kg=self.mass_kg, com_world=com.copy(),
-                             com_velocity_world=data.vcom[0].copy(), centroidal_momentum=hg,
+        return DynamicsTerms(M=M, h=h, mass_kg=self.mass_kg, com_world=data.com[0].copy(),
+                             com_velocity_world=hg[:3] / self.mass_kg, centroidal_momentum=hg,
                              M_v=M_v, M_w=M_w, frames=frames)
 
 

@@ -34,6 +34,7 @@ reported cost terms are in joules.
 
 from __future__ import annotations
 
+import importlib.util
 import time
 from dataclasses import dataclass, field
 
@@ -44,7 +45,18 @@ from pushrec_cosim.errors import ControllerQPFailed
 from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
 
-SOLVERS = ("proxsuite", "clarabel")
+#: The QP solvers :class:`QPSolver` knows (each an optional import).
+SOLVERS = ("daqp", "proxsuite", "clarabel")
+
+
+def installed_solvers() -> tuple[str, ...]:
+    """The names in :data:`SOLVERS` whose Python module is importable here."""
+    return tuple(name for name in SOLVERS if importlib.util.find_spec(name) is not None)
+
+
+#: The default solver: DAQP (dual active set, fastest on this problem: about 4x proxsuite
+#: on the 45-dof VH), proxsuite where DAQP is not installed.
+DEFAULT_SOLVER = "daqp" if importlib.util.find_spec("daqp") is not None else "proxsuite"
 
 
 @dataclass(frozen=True)
@@ -130,6 +142,10 @@ class QPProblem:
     M_w: np.ndarray = field(repr=False)
     weights: QPWeights = field(repr=False, default_factory=QPWeights)
     track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False, default=None)
+    #: ``(AC, low, upp)``: ``[A; C]`` and the bounds ``[lb, b, l]``, ``[ub, b, u]`` as built
+    #: (``A, C, b, ...`` are views of them); ``None`` for a hand-made problem.
+    stacked: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False,
+                                                                      default=None)
 
     @property
     def n(self) -> int:
@@ -204,60 +220,83 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     nc = len(limbs)
     nl = N_RAYS * nc
     n = nv + nl
-    Gs, JG = [], np.zeros((nv, nl))
-    A = np.zeros((6 + 6 * nc, n))
-    b = np.zeros(6 + 6 * nc)
+    ne = 6 + 6 * nc
+    if limits.tau_max.size != na:
+        raise ValueError(f"JointLimits.tau_max has {limits.tau_max.size} entries, the model "
+                         f"has {na} actuated joints")
+    M, h = terms.M, terms.h
+    # One block for the equality and torque rows (A on top of C), one vector each for the
+    # lower and upper bounds [lb, b, l] / [ub, b, u]: the solvers that stack them take
+    # these as they are; A, C, b, l, u, lb, ub are views.
+    AC = np.zeros((ne + na, n))
+    low = np.empty(n + ne + na)
+    upp = np.empty(n + ne + na)
+    A, C = AC[:ne], AC[ne:]
+    lb, b, l = low[:n], low[n:n + ne], low[n + ne:]
+    ub, b_up, u = upp[:n], upp[n:n + ne], upp[n + ne:]
+    Gs = []
+    A[:6, :nv] = M[:6]
+    np.negative(h[:6], out=b[:6])
     for i, limb in enumerate(limbs):
         frame, surface = contacts[limb]
         fs = terms.frames[frame]
         G = contact_wrench_matrix(fs.rotation_world, surface)
         Gs.append(G)
-        JG[:, N_RAYS * i:N_RAYS * (i + 1)] = fs.jacobian.T @ G
+        cols = slice(nv + N_RAYS * i, nv + N_RAYS * (i + 1))
+        JG = fs.jacobian.T @ G
+        np.negative(JG[:6], out=A[:6, cols])
+        np.negative(JG[6:], out=C[:, cols])
         A[6 + 6 * i:12 + 6 * i, :nv] = fs.jacobian
-        b[6 + 6 * i:12 + 6 * i] = -fs.drift
-    M, h = terms.M, terms.h
-    A[:6, :nv] = M[:6]
-    A[:6, nv:] = -JG[:6]
-    b[:6] = -h[:6]
-    M_a, h_a, JG_a = M[6:], h[6:], JG[6:]
-    C = np.hstack([M_a, -JG_a])
-    l = -limits.tau_max - h_a
-    u = limits.tau_max - h_a
+        np.negative(fs.drift, out=b[6 + 6 * i:12 + 6 * i])
+    b_up[:] = b
+    # rows 0-5 of AC[:, nv:] hold -(J^T G)_u, the torque rows -(J^T G)_a
+    M_a, h_a = M[6:], h[6:]
+    JG_a = -C[:, nv:]
+    C[:, :nv] = M_a
+    np.subtract(-limits.tau_max, h_a, out=l)
+    np.subtract(limits.tau_max, h_a, out=u)
     # cost
-    Q = weights.w_v * terms.M_v + weights.w_omega * terms.M_w
+    Q = weights.w_v * terms.M_v
+    if weights.w_omega != 0.0:
+        Q += weights.w_omega * terms.M_w
     H = np.zeros((n, n))
     g = np.zeros(n)
-    H[:nv, :nv] = dt * dt * (Q + weights.reg_vdot * np.eye(nv))
-    g[:nv] = dt * (Q @ v)
-    c = 0.5 * float(v @ Q @ v)
-    H[nv:, nv:] = weights.reg_force * np.eye(nl)
+    Hv = H[:nv, :nv]
+    np.multiply(Q, dt * dt, out=Hv)
+    Hv.flat[::nv + 1] += dt * dt * weights.reg_vdot
+    Qv = Q @ v
+    np.multiply(Qv, dt, out=g[:nv])
+    c = 0.5 * float(v @ Qv)
+    H.flat[nv * (n + 1)::n + 1] = weights.reg_force
     track = None
     if swing is not None:
         Js = terms.frames[swing.frame].jacobian
         r = terms.frames[swing.frame].drift - swing.a_des
         Wd = np.array([1.0, 1.0, 1.0] + [weights.rotation_weight] * 3) * weights.w_t
         JW = Js.T * Wd
-        H[:nv, :nv] += 2.0 * JW @ Js
+        Hv += 2.0 * JW @ Js
         g[:nv] += 2.0 * JW @ r
         c += float(r @ (Wd * r))
         track = (Js, r, Wd)
     # bounds
-    lb = np.full(n, -np.inf)
-    ub = np.full(n, np.inf)
+    lb[:6] = -np.inf
+    ub[:6] = np.inf
     lb[nv:] = 0.0
+    ub[nv:] = np.inf
     hz = dt * limits.horizon_steps
-    dt2 = 0.5 * hz * hz
+    inv_dt2 = 2.0 / (hz * hz)
     qj_next = q_joints + hz * v[6:]
-    a_lo = (limits.q_min - qj_next) / dt2
-    a_hi = (limits.q_max - qj_next) / dt2
-    lb[6:nv] = np.minimum(a_lo, limits.accel_cap)
-    ub[6:nv] = np.maximum(a_hi, -limits.accel_cap)
-    assert na == limits.tau_max.size
-    return QPProblem(time_s=time_s, dt=dt, nv=nv, contacts=limbs,
-                     frames=[contacts[k][0] for k in limbs],
-                     surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,
-                     C=C, l=l, u=u, lb=lb, ub=ub, M_a=M_a, h_a=h_a, JG_a=JG_a, G=Gs, v=v,
-                     M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track)
+    a_lo = (limits.q_min - qj_next) * inv_dt2
+    a_hi = (limits.q_max - qj_next) * inv_dt2
+    np.minimum(a_lo, limits.accel_cap, out=lb[6:nv])
+    np.maximum(a_hi, -limits.accel_cap, out=ub[6:nv])
+    problem = QPProblem(time_s=time_s, dt=dt, nv=nv, contacts=limbs,
+                        frames=[contacts[k][0] for k in limbs],
+                        surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,
+                        C=C, l=l, u=u, lb=lb, ub=ub, M_a=M_a, h_a=h_a, JG_a=JG_a, G=Gs, v=v,
+                        M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track,
+                        stacked=(AC, low, upp))
+    return problem
 
 
 def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
@@ -297,27 +336,47 @@ class QPSolver:
     """Solves :class:`QPProblem` s with one solver, reusing its workspace across steps.
 
     Args:
-        solver: ``"proxsuite"`` (dense, box constraints, warm-started from the previous
-            step while the dimensions are unchanged) or ``"clarabel"`` (interior point).
-        eps_abs: absolute tolerance of the solver (residuals in N, m/s^2...).
-        warm_start: proxsuite only: start from the previous step's solution (else from the
-            equality-constrained guess, which measured faster on the standing VH).
+        solver: ``"daqp"`` (dense dual active set; the equalities are kept active from the
+            start, and the active set of the previous step seeds the next one while the
+            dimensions are unchanged), ``"proxsuite"`` (dense proximal augmented
+            Lagrangian, box constraints, workspace reused while the dimensions are
+            unchanged) or ``"clarabel"`` (interior point).
+        eps_abs: absolute tolerance of the solver (residuals in N, m/s^2...); for DAQP its
+            primal feasibility tolerance (its equalities hold to round-off).
+        warm_start: proxsuite: start from the previous step's solution (else from the
+            equality-constrained guess, which measured faster on the standing VH); DAQP:
+            seed the active set with the previous step's (on by default: fewer
+            iterations; a seed DAQP rejects is dropped and the QP solved cold).
     """
 
     def __init__(self, solver: str = "proxsuite", eps_abs: float = 1e-7,
-                 warm_start: bool = False) -> None:
+                 warm_start: bool | None = None) -> None:
         if solver not in SOLVERS:
             raise ValueError(f"unknown QP solver {solver!r}; use one of {SOLVERS}")
+        if importlib.util.find_spec(solver) is None:
+            raise ValueError(f"QP solver {solver!r} is not installed (pip install {solver}); "
+                             f"installed: {installed_solvers()}")
         self.solver = solver
         self.eps_abs = eps_abs
-        self.warm_start = warm_start
+        self.warm_start = (solver == "daqp") if warm_start is None else bool(warm_start)
         self._qp = None
         self._dims: tuple[int, int, int] | None = None
+        self._active: np.ndarray | None = None    # DAQP: sense flags of the last solution
+        self._active_key: tuple | None = None
+
+    def reset(self) -> None:
+        """Forget the workspace and the warm start."""
+        self._qp = None
+        self._dims = None
+        self._active = None
+        self._active_key = None
 
     def solve(self, problem: QPProblem, build_time_s: float = 0.0) -> QPResult:
         """Solve; raise :class:`ControllerQPFailed` if the solver does not succeed."""
         t0 = time.perf_counter()
-        if self.solver == "proxsuite":
+        if self.solver == "daqp":
+            x, iters = self._solve_daqp(problem)
+        elif self.solver == "proxsuite":
             x, iters = self._solve_proxsuite(problem)
         else:
             x, iters = self._solve_clarabel(problem)
@@ -331,6 +390,53 @@ class QPSolver:
                         tau=problem.tau(x), wrenches=problem.wrenches(x), lam=x[nv:].copy(),
                         solve_time_s=t_solve, build_time_s=build_time_s, iterations=iters,
                         **terms)
+
+    # -- daqp ------------------------------------------------------------------------
+    _DAQP_EXIT = {-1: "primal_infeasible", -2: "cycling", -3: "unbounded",
+                  -4: "iteration_limit", -5: "nonconvex", -6: "overdetermined_initial_set",
+                  -7: "time_limit"}
+
+    def _solve_daqp(self, p: QPProblem) -> tuple[np.ndarray, int]:
+        import daqp
+
+        s = 1.0 / (p.dt * p.dt)
+        n, ne = p.n, p.A.shape[0]
+        if p.stacked is not None:
+            AC, low, upp = p.stacked
+        else:
+            AC = np.vstack([p.A, p.C])
+            low = np.concatenate([p.lb, p.b, p.l])
+            upp = np.concatenate([p.ub, p.b, p.u])
+        # DAQP wants finite bounds: +-1e30 is its "unbounded"
+        low = np.maximum(low, -1e30)
+        upp = np.minimum(upp, 1e30)
+        sense = np.zeros(low.size, dtype=np.int32)
+        sense[n:n + ne] = 5                     # equality: active + immutable
+        key = (n, ne, AC.shape[0], tuple(p.contacts))
+        warm = self.warm_start and self._active is not None and self._active_key == key
+        H, f = p.H * s, p.g * s
+        if warm:
+            x, _, flag, info = daqp.solve(H, f, AC, upp, low, sense | self._active,
+                                          primal_tol=self.eps_abs)
+            if flag < 1:                          # a rejected seed: solve cold
+                warm = False
+        if not warm:
+            x, _, flag, info = daqp.solve(H, f, AC, upp, low, sense,
+                                          primal_tol=self.eps_abs)
+        if flag < 1:
+            self._active = None
+            reason = self._DAQP_EXIT.get(int(flag), f"exitflag_{int(flag)}")
+            raise ControllerQPFailed(
+                f"daqp did not solve the whole-body QP: {reason} (exit flag {int(flag)}) "
+                f"after {info['iterations']} iterations; check the contact set, torque and "
+                "joint limits", time_s=p.time_s, reason=reason)
+        if self.warm_start:
+            lam = np.asarray(info["lam"])
+            active = (lam != 0.0).astype(np.int32)          # 1: active
+            active[lam < 0.0] |= 2                          # 2: at the lower bound
+            active[n:n + ne] = 0                            # equalities: set above
+            self._active, self._active_key = active, key
+        return np.asarray(x), int(info["iterations"])
 
     # -- proxsuite -------------------------------------------------------------------
     def _solve_proxsuite(self, p: QPProblem) -> tuple[np.ndarray, int]:

@@ -1,0 +1,51 @@
+"""Successive support changes (paper Section II-B) and the CLI's negative numbers."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from pushrec_cosim.cli import main
+from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.simple_model.api import plan
+from pushrec_cosim.simple_model.support_change import default_limb
+from pushrec_cosim.simple_model.timeline import TimelineConfig
+
+TABLE4 = ("env1", (0.0, 0.01, 0.86), (0.01, -0.58, 0.02))
+
+
+def test_short_limb_fails_every_attempt_with_a_reason():
+    """A leg too short to reach any surface: both attempts fail, the error says why."""
+    limb = replace(default_limb(), reach_m=0.6)
+    cfg = TimelineConfig(max_support_changes=2)
+    with pytest.raises(PlannerInfeasible) as info:
+        plan(*TABLE4, config=cfg, limb=limb)
+    msg = str(info.value)
+    assert info.value.reason == "no_feasible_P"
+    assert "left_foot" in msg and "2 successive attempts" in msg
+    assert "t_E = 0.300 s" in msg and "t_E = 0.500 s" in msg  # the two touch-downs tried
+    assert "candidate regions" in msg
+
+
+def test_one_attempt_when_successive_changes_are_off():
+    limb = replace(default_limb(), reach_m=0.6)
+    with pytest.raises(PlannerInfeasible, match="1 successive attempts"):
+        plan(*TABLE4, config=TimelineConfig(max_support_changes=1), limb=limb)
+
+
+@pytest.mark.parametrize("form", ["separate", "equals"])
+def test_cli_accepts_negative_components(capsys, form):
+    com, vel = "-0.02,0.08,0.86", "-0.32,0.49,0.06"
+    args = (["--com", com, "--com-vel", vel] if form == "separate"
+            else [f"--com={com}", f"--com-vel={vel}"])
+    assert main(["plan", "--env", "env1", *args, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["support_change"] is True and out["P"][0] < -0.1  # Table V: steps left
+
+
+def test_cli_still_rejects_a_non_number(capsys):
+    with pytest.raises(SystemExit) as info:  # argparse usage error: one line, exit 2
+        main(["plan", "--env", "env1", "--com", "-x,0,0.86", "--com-vel", "0,0.1,0"])
+    assert info.value.code == 2 and capsys.readouterr().err.count("\n") == 1

@@ -1,0 +1,185 @@
+"""The three units of a run (paper Fig. 5) with the interfaces the FMUs expose.
+
+A run is a fixed-step, Gauss-Seidel sequence at every communication point t (one
+controller period apart):
+
+1. :class:`PlannerUnit` reads the plant's outputs at t and the controller's outputs of the
+   previous step, and decides (at t_BR, and later for successive support changes) the
+   support-change command;
+2. :class:`ControllerUnit` reads the plant's outputs at t and the planner's command, and
+   returns the joint torques to hold until t + period;
+3. the plant (:class:`~pushrec_cosim.plant.PyBulletPlant`) integrates to t + period.
+
+The in-process loop (:mod:`.loop`) and the FMU master call exactly these methods in this
+order, so that both give the same trajectories. Nothing here imports pybullet or FMI code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from pushrec_cosim.model.pinocchio_model import load_pinocchio
+from pushrec_cosim.model.vh import VirtualHuman
+from pushrec_cosim.recovery.offline import OfflineResult, current_contacts, plan_at_t_br
+from pushrec_cosim.simple_model.timeline import TimelineConfig
+from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.wbc import (
+    ControllerParams,
+    JointLimits,
+    PDGains,
+    SupportChangeCommand,
+    WholeBodyController,
+    kinetic_energies,
+)
+
+#: Support changes planned in one run at most (the first and one successive).
+MAX_SUPPORT_CHANGES = 2
+FEET = ("left_foot", "right_foot")
+
+
+def controller_params(run: ResolvedRun) -> ControllerParams:
+    m = run.method
+    return ControllerParams(period_s=m.controller_period, w_v=m.w_v, w_omega=m.w_omega,
+                            w_t=m.w_t, gains=PDGains(**m.gains.model_dump()))
+
+
+def timeline_config(run: ResolvedRun, reaction: str | None = None) -> TimelineConfig:
+    m = run.method
+    return TimelineConfig(reflex_time_s=m.reflex_time, step_time_s=m.step_time,
+                          post_step_time_s=m.effective_post_step_time, h_pst=m.h_pst,
+                          reaction=reaction or m.reaction)
+
+
+@dataclass(frozen=True)
+class ControllerOutput:
+    """What the controller gives back each step (also the Controller FMU's outputs)."""
+
+    tau: np.ndarray  # (39,) N m, held until the next step
+    established: frozenset[str]  # limbs whose contact the QP treats as established
+    e_kcom_J: float
+    e_kint_J: float
+    sole_positions_world: dict[str, np.ndarray]
+
+
+class ControllerUnit:
+    """The whole-body controller behind the unit interface (command changes by id)."""
+
+    def __init__(self, run: ResolvedRun, vh: VirtualHuman) -> None:
+        model, _ = load_pinocchio(vh)
+        self.sole_frames = dict(vh.sole_frames)
+        self.controller = WholeBodyController(
+            model, vh.sole_frames, controller_params(run),
+            JointLimits(vh.lower_rad, vh.upper_rad, vh.effort_Nm))
+        self._command_id = 0
+
+    def step(self, t: float, q: np.ndarray, v: np.ndarray, in_contact: dict[str, bool],
+             command: SupportChangeCommand | None, command_id: int) -> ControllerOutput:
+        if command_id != self._command_id:
+            self._command_id = command_id
+            self.controller.set_command(command)
+        out = self.controller.step(t, q, v, in_contact)
+        _, e_kcom, e_kint = kinetic_energies(out.terms, np.asarray(v, dtype=float))
+        soles = {lb: out.terms.frames[f].position_world.copy()
+                 for lb, f in self.sole_frames.items()}
+        return ControllerOutput(out.tau, frozenset(out.contacts), e_kcom, e_kint, soles)
+
+
+@dataclass
+class PlannerOutput:
+    """The planner's state after a step (also the Planner FMU's outputs)."""
+
+    command: SupportChangeCommand | None = None
+    command_id: int = 0  # increases with every new command
+    infeasible_reason: str | None = None
+    touchdown_position: np.ndarray | None = None  # of the first support change
+    touchdown_time_s: float | None = None
+    swing_limb: str | None = None
+    landed: bool = False
+    offline_time_s: float = 0.0
+
+
+class PlannerUnit:
+    """The recovery timeline on the whole-body model (Section III-B).
+
+    At t_BR the simple model is initialised from the plant (COM state; soles in contact at
+    their poses from forward kinematics of q); a support change becomes a command. When
+    the VH is not stopped one post-step time after touch-down, a successive support change
+    is planned: a foot off the ground is added (contact addition), else the foot with the
+    smaller normal force changes contact (the paper's "body applying minimum contact
+    force"). ``stopped`` (from the run monitor) cancels pending successive changes.
+    """
+
+    def __init__(self, run: ResolvedRun, vh: VirtualHuman) -> None:
+        self.run = run
+        self.env = run.environment()
+        self.mass_kg = vh.mass_kg
+        self.sole_frames = dict(vh.sole_frames)
+        self.model, self.data = load_pinocchio(vh)
+        self.frame_ids = {lb: self.model.getFrameId(f) for lb, f in self.sole_frames.items()}
+        self.t_br = run.scenario.push.onset + run.method.reflex_time
+        self.next_plan_s: float | None = self.t_br
+        self.n_changes = 0
+        self.out = PlannerOutput()
+        self.plans: list[dict] = []
+
+    def sole_poses(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        return {lb: (self.data.oMf[i].translation.copy(), self.data.oMf[i].rotation.copy())
+                for lb, i in self.frame_ids.items()}
+
+    def step(self, t: float, q: np.ndarray, com: np.ndarray, com_vel: np.ndarray,
+             in_contact: dict[str, bool], sole_fz: dict[str, float],
+             established: frozenset[str], stopped: bool) -> PlannerOutput:
+        o = self.out
+        if stopped:
+            self.next_plan_s = None
+        if o.swing_limb is not None and not o.landed and t > self.t_br + 1e-9 \
+                and o.swing_limb in established:
+            o.landed = True
+            if self.n_changes == 1:
+                o.touchdown_position = self.sole_poses(q)[o.swing_limb][0]
+                o.touchdown_time_s = t
+            if self.n_changes < MAX_SUPPORT_CHANGES and not stopped:
+                self.next_plan_s = t + self.run.method.effective_post_step_time
+        if self.next_plan_s is None or t < self.next_plan_s - 1e-9:
+            return o
+        self.next_plan_s = None
+        if self.n_changes == 0:
+            limb, reaction = self.run.method.limb, self.run.method.reaction
+        else:
+            limb, reaction = self._successive_limb(in_contact, sole_fz)
+        contacts = current_contacts(self.sole_poses(q), in_contact,
+                                    self.env.contact_patches(), self.mass_kg)
+        off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
+                           contacts, self.env, limb, timeline_config(self.run, reaction),
+                           self.mass_kg)
+        o.offline_time_s += off.wall_time_s
+        self.plans.append(_plan_record(t, limb, off))
+        if off.infeasible_reason is not None:
+            o.infeasible_reason = off.infeasible_reason
+        elif off.command is not None:
+            self.n_changes += 1
+            o.command, o.command_id = off.command, o.command_id + 1
+            o.swing_limb, o.landed = off.command.limb, False
+        return o
+
+    @staticmethod
+    def _successive_limb(in_contact: dict[str, bool], sole_fz: dict[str, float]
+                         ) -> tuple[str, str]:
+        feet = [lb for lb in FEET if lb in in_contact]
+        lifted = [lb for lb in feet if not in_contact[lb]]
+        if lifted:
+            return lifted[0], "contact_addition"
+        return min(feet, key=lambda lb: sole_fz[lb]), "contact_change"
+
+
+def _plan_record(t: float, limb: str, off: OfflineResult) -> dict:
+    rec = {"t_s": t, "limb": limb, "wall_time_s": off.wall_time_s,
+           "infeasible_reason": off.infeasible_reason}
+    if off.plan is not None:
+        rec.update(off.plan.to_json())
+        rec["t_offset_s"] = t - off.plan.t_BR  # plan times are relative to its own t_I
+    return rec

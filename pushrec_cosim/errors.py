@@ -59,6 +59,10 @@ class ControllerQPFailed(PushRecError):
         super().__init__(message if time_s is None else f"t={time_s:.3f} s: {message}")
 
 
+class ControllerInputError(PushRecError, ValueError):
+    """The controller was given a state or a contact set it cannot use."""
+
+
 class PlantDiverged(PushRecError):
     """The physics plant produced non-finite or exploding states."""
 

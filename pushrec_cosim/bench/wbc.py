@@ -9,15 +9,12 @@ both soles in contact; the controller object is reused, as in a closed loop (war
 
 from __future__ import annotations
 
-import importlib.util
 import time
 
 import numpy as np
 
 from pushrec_cosim.wbc.controller import ControllerParams, WholeBodyController
-from pushrec_cosim.wbc.qp import SOLVERS
-
-_SOLVER_MODULES = {"proxsuite": "proxsuite", "clarabel": "clarabel"}
+from pushrec_cosim.wbc.qp import installed_solvers
 
 
 def _model():
@@ -67,9 +64,7 @@ def run(repeats: int = 200, seed: int = 0) -> list[dict]:
         states.append((q, rng.normal(scale=0.05, size=model.nv)))
     contacts = dict.fromkeys(frames, True)
     out = []
-    for solver in SOLVERS:
-        if importlib.util.find_spec(_SOLVER_MODULES[solver]) is None:
-            continue
+    for solver in installed_solvers():
         ctrl = WholeBodyController(model, frames, ControllerParams(solver=solver))
         total, dyn, build, solve, iters = [], [], [], [], []
         for i, (q, v) in enumerate(states):

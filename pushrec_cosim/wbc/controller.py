@@ -30,15 +30,22 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pushrec_cosim.errors import PushRecError
+from pushrec_cosim.errors import ControllerInputError
 from pushrec_cosim.wbc.contacts import ContactSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
-from pushrec_cosim.wbc.qp import JointLimits, QPResult, QPSolver, QPWeights, SwingTask, build_qp
+from pushrec_cosim.wbc.qp import (
+    DEFAULT_SOLVER,
+    JointLimits,
+    QPResult,
+    QPSolver,
+    QPWeights,
+    SwingTask,
+    build_qp,
+)
 from pushrec_cosim.wbc.swing import PDGains, SwingTrajectory, desired_acceleration, target_rotation
 
-
-class ControllerInputError(PushRecError, ValueError):
-    """The controller was given a state or a contact set it cannot use."""
+__all__ = ["ControllerInputError", "ControllerParams", "ControlOutput", "SupportChangeCommand",
+           "WholeBodyController"]
 
 
 @dataclass(frozen=True)
@@ -53,7 +60,8 @@ class ControllerParams:
         gains: PD gains of eq. (6).
         clearance_m: mid-swing raise of the swing sole, m.
         mu: friction coefficient of the initial contacts.
-        solver: ``"proxsuite"`` or ``"clarabel"``.
+        solver: ``"daqp"`` (the default where installed, else ``"proxsuite"``),
+            ``"proxsuite"`` or ``"clarabel"``.
         reg_vdot, reg_force: QP regularisation (see :class:`QPWeights`).
         accel_cap: cap of joint-limit acceleration bounds, rad/s^2.
         touchdown_min_phase: a contact of the swing sole reported before this fraction of
@@ -74,7 +82,7 @@ class ControllerParams:
     gains: PDGains = PDGains()
     clearance_m: float = 0.05
     mu: float = 0.8
-    solver: str = "proxsuite"
+    solver: str = DEFAULT_SOLVER
     reg_vdot: float = 1e-6
     reg_force: float = 1e-10
     accel_cap: float = 200.0
@@ -159,6 +167,7 @@ class WholeBodyController:
         self.trajectory: SwingTrajectory | None = None
         self._airborne_seen = False
         self._landed = False
+        self.solver.reset()
 
     def set_command(self, command: SupportChangeCommand | None) -> None:
         """Set (or clear) the support-change command."""

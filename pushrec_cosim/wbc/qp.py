@@ -452,6 +452,9 @@ class QPSolver:
             qp.settings.eps_rel = 0.0
             qp.settings.max_iter = 1000
             qp.settings.verbose = False
+            # initial ALM penalty on the inequalities: 1 instead of 0.1 took 16 instead of
+            # 26 iterations (median) on the standing VH, same residuals
+            qp.settings.default_mu_in = 1.0
             guess = proxsuite.proxqp.InitialGuess
             qp.settings.initial_guess = (guess.WARM_START_WITH_PREVIOUS_RESULT if self.warm_start
                                          else guess.EQUALITY_CONSTRAINED_INITIAL_GUESS)

@@ -17,10 +17,16 @@ from pushrec_cosim.wbc.qp import (
     QPWeights,
     SwingTask,
     build_qp,
+    installed_solvers,
     residuals,
 )
 
 DT = 0.01
+
+
+def _require(solver):
+    if solver not in installed_solvers():
+        pytest.skip(f"QP solver {solver} is not installed")
 
 
 def _limits(model):
@@ -87,6 +93,7 @@ def _reference(problem, terms, v, weights):
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("swing", [False, True])
 def test_qp_satisfies_dynamics_and_contacts(test_model, solver, seed, swing):
+    _require(solver)
     problem, terms, v = _problem(test_model, seed, swing)
     res = QPSolver(solver).solve(problem)
     x = np.concatenate([res.vdot, res.lam])
@@ -121,6 +128,7 @@ def test_qp_satisfies_dynamics_and_contacts(test_model, solver, seed, swing):
 @pytest.mark.parametrize("seed", range(3))
 @pytest.mark.parametrize("swing", [False, True])
 def test_qp_matches_cvxpy_reference(test_model, solver, seed, swing):
+    _require(solver)
     weights = QPWeights(w_v=0.5, w_omega=2.0)
     problem, terms, v = _problem(test_model, 10 + seed, swing, weights)
     res = QPSolver(solver).solve(problem)

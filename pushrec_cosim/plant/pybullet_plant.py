@@ -20,11 +20,13 @@ Determinism: one private DIRECT client per plant, a fixed step, no sub-stepping 
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
 
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
+from pushrec_cosim.plant.quiet import import_pybullet_quietly
+
+pb = import_pybullet_quietly()
 
 #: A fall: the pelvis below this height (world z, m) ...
 FALL_PELVIS_HEIGHT_M = 0.6

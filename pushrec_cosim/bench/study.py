@@ -2,7 +2,8 @@
 
 ``run(repeats)`` runs a 16-run study (a list design over ``method.w_omega``) into a fresh
 temporary folder ``repeats`` times per worker count, timing the whole ``run_study`` (pool
-start, runs, atomic writes, ``results.parquet``). The run function is ``PUSHREC_RUN_FN``
+start, runs, atomic writes, ``results.parquet``), after an untimed 1-run warm-up that
+starts the process's forkserver. The run function is ``PUSHREC_RUN_FN``
 if set, else the stand-in ``pushrec_cosim.study.standin:run_busy`` (a point mass plus
 about 0.2 s of fixed CPU work per run: **not** the closed-loop run), so that the figure
 measures the executor's overhead and scaling. Target: 2 workers >= 1.8x 1 worker.
@@ -48,12 +49,13 @@ def _quantile(xs: list[float], q: float) -> float:
     return s[min(len(s) - 1, max(0, round(q * (len(s) - 1))))]
 
 
-def run(repeats: int = 2, n_runs: int = N_RUNS) -> list[dict]:
+def run(repeats: int = 3, n_runs: int = N_RUNS) -> list[dict]:
     run_fn = os.environ.get("PUSHREC_RUN_FN") or STAND_IN
     old = os.environ.get("PUSHREC_RUN_FN")
     os.environ["PUSHREC_RUN_FN"] = run_fn
     try:
         study = bench_study(n_runs)
+        _time_once(bench_study(1), 1, run_fn)  # warm-up: start the forkserver, not timed
         times = {w: [_time_once(study, w, run_fn) for _ in range(max(1, repeats))]
                  for w in (1, 2)}
     finally:

@@ -84,13 +84,16 @@ class Plant(Protocol):
     def close(self) -> None: ...
 
 
-def steps_per_period(period_s: float, time_step_s: float, *, key: str = "controller_period") -> int:
+def steps_per_period(period_s: float, time_step_s: float, *, key: str = "controller_period",
+                     file: str | None = None) -> int:
     """Internal steps in one control period; the period must be a whole multiple."""
     if not (math.isfinite(period_s) and period_s > 0):
-        raise StudySpecError(f"must be a positive number of seconds, got {period_s!r}", key=key)
+        raise StudySpecError(f"must be a positive number of seconds, got {period_s!r}",
+                             key=key, file=file)
     n = round(period_s / time_step_s)
     if n < 1 or abs(n * time_step_s - period_s) > 1e-9 * max(1.0, period_s):
         raise StudySpecError(
-            f"{period_s} s is not a whole multiple of the plant step {time_step_s} s", key=key,
-            fix=f"use a multiple of {time_step_s} s, e.g. {max(n, 1) * time_step_s:g} s")
+            f"{period_s:g} s is not a whole multiple of the plant step {time_step_s:g} s",
+            key=key, file=file,
+            fix=f"use a multiple of {time_step_s:g} s, e.g. {max(n, 1) * time_step_s:g} s")
     return n

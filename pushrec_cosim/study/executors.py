@@ -14,7 +14,9 @@
   ``KilledWorker`` task is submitted once more before it is recorded). The workers must
   be able to import ``pushrec_cosim`` and the run function; records travel back to the
   client, which alone writes the results folder (no shared file system needed). Dask
-  workers are long-lived: recycle them with ``dask worker --lifetime`` on a cluster.
+  workers are long-lived: recycle them with ``dask worker --lifetime`` on a cluster; run
+  them with ``--nthreads 1`` and ``distributed.scheduler.worker-saturation: 1.0`` (as the
+  local cluster does) so that a dying worker takes no queued run down with it.
 
 Both run :func:`pushrec_cosim.study.worker.execute`, so they give the same bytes.
 """
@@ -24,6 +26,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import sys
 import time
 from collections import deque
 from collections.abc import Iterator
@@ -79,7 +82,7 @@ class LocalExecutor:
             suspects: list[ResolvedRun] = []
             pool = ProcessPoolExecutor(self.workers, mp_context=self.ctx,
                                        max_tasks_per_child=self.max_runs_per_worker,
-                                       initializer=watch_parent, initargs=(os.getpid(),))
+                                       initializer=worker_init, initargs=(os.getpid(),))
             inflight: dict = {}
             try:
                 self._fill(pool, queue, inflight, run_fn)
@@ -121,6 +124,14 @@ def _forwarded_env() -> dict[str, str]:
     return {k: v for k, v in os.environ.items() if k.startswith("PUSHREC_")}
 
 
+def worker_init(parent_pid: int) -> None:
+    """Set up a local worker: its stdout goes to stderr (the study's ``--json`` stdout stays
+    one JSON object whatever a simulator prints), and it dies with the study process."""
+    sys.stdout.flush()
+    os.dup2(2, 1)
+    watch_parent(parent_pid)
+
+
 def watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
     """Exit this worker when the study process is gone (killed with SIGKILL, say): a
     forkserver's children are not the study's children and would be left running."""
@@ -148,7 +159,7 @@ def watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
 
 def _isolated_main(conn, run_fn: str, run_json: str, env: dict[str, str],
                    parent_pid: int) -> None:
-    watch_parent(parent_pid)
+    worker_init(parent_pid)
     conn.send(execute(run_fn, run_json, env))
     conn.close()
 
@@ -223,7 +234,10 @@ class DaskExecutor:
         from distributed import Client, LocalCluster
 
         if self.scheduler is None:
-            with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+            # one task at a time per single-threaded worker: a worker that dies takes no
+            # queued (innocent) task down with it
+            with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                                  "distributed.scheduler.worker-saturation": 1.0}):
                 cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                        processes=True, dashboard_address=":0",
                                        silence_logs=logging.CRITICAL)

@@ -118,15 +118,9 @@ def resolve_run(spec: RunFile, envs: EnvironmentCache, *, file: str | None) -> R
 
 
 def _steps_per_period(period: float, time_step: float, file: str | None) -> int:
-    """The rule of :func:`pushrec_cosim.plant.base.steps_per_period`, without importing
-    the plant package (which loads pybullet)."""
-    n = round(period / time_step)
-    if n < 1 or abs(n * time_step - period) > 1e-9 * max(1.0, period):
-        raise StudySpecError(
-            f"{period:g} s is not a whole multiple of the plant step {time_step:g} s",
-            file=file, key="method.controller_period",
-            fix=f"use a multiple of {time_step:g} s, e.g. {max(n, 1) * time_step:g} s")
-    return int(n)
+    from pushrec_cosim.plant.base import steps_per_period
+
+    return steps_per_period(period, time_step, key="method.controller_period", file=file)
 
 
 def _planner_periods(post_step: float, h_pst: int, period: float, rule: str,

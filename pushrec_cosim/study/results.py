@@ -44,12 +44,22 @@ def write_results(root: str | Path) -> Path:
     buf = io.BytesIO()
     try:
         df.to_parquet(buf, index=False)
-    except (TypeError, ValueError):  # e.g. an extra summary field of mixed types (ArrowInvalid
-        buf = io.BytesIO()           # is a ValueError): store object columns as JSON text
+    except (TypeError, ValueError):  # an extra summary field of mixed types (ArrowInvalid is
+        buf = io.BytesIO()           # a ValueError): store such columns as JSON text
         df = df.copy()
-        for col in df.columns[df.dtypes == object]:
+        for col in [c for c in df.columns if df[c].dtype.kind == "O" and not _arrow_ok(df[c])]:
             df[col] = [None if v is None else json.dumps(v) for v in df[col]]
         df.to_parquet(buf, index=False)
     path = Path(root) / "results.parquet"
     write_atomic(path, buf.getvalue())
     return path
+
+
+def _arrow_ok(column: pd.Series) -> bool:
+    import pyarrow as pa
+
+    try:
+        pa.array(column, from_pandas=True)
+    except (TypeError, ValueError):
+        return False
+    return True

@@ -25,8 +25,9 @@ Table II. Times are in seconds, forces in newtons, angles in degrees, gains in S
     clock; Table II's 0.55 / 4 = 0.1375 s becomes 0.14 s with "nearest"; "exact" refuses a
     step that is not a whole number of periods).
 ``[method.gains]``
-    swing-tracking PD gains of eq. (6): ``kp_lin`` (400 1/s^2), ``kd_lin`` (40 1/s),
-    ``kp_rot`` (400 1/s^2), ``kd_rot`` (40 1/s) (the values of ``wbc.swing.PDGains``).
+    swing-tracking PD gains of eq. (6): ``kp_lin`` (2500 1/s^2), ``kd_lin`` (100 1/s),
+    ``kp_rot`` (2500 1/s^2), ``kd_rot`` (100 1/s) (the values of ``wbc.swing.PDGains``;
+    a test keeps the two equal).
 ``[plant]``
     ``time_step`` (0.001 s; the controller period must be a whole multiple of it).
 ``[design]`` (optional; without it the study is one run)
@@ -124,10 +125,10 @@ class ScenarioFile(_Spec):
 
 
 class Gains(_Spec):
-    kp_lin: float = Field(default=400.0, ge=0.0, description="1/s^2")
-    kd_lin: float = Field(default=40.0, ge=0.0, description="1/s")
-    kp_rot: float = Field(default=400.0, ge=0.0, description="1/s^2")
-    kd_rot: float = Field(default=40.0, ge=0.0, description="1/s")
+    kp_lin: float = Field(default=2500.0, ge=0.0, description="1/s^2")
+    kd_lin: float = Field(default=100.0, ge=0.0, description="1/s")
+    kp_rot: float = Field(default=2500.0, ge=0.0, description="1/s^2")
+    kd_rot: float = Field(default=100.0, ge=0.0, description="1/s")
 
 
 class MethodFile(_Spec):

@@ -67,3 +67,17 @@ def pid(run):
     out = simulate(run)
     out.summary["worker_pid"] = os.getpid()
     return out
+
+
+def noisy(run):
+    """Prints on stdout, from Python and from C (as pybullet does)."""
+    print("chatter from the run function")
+    os.write(1, b"chatter from C\n")
+    return pointmass(run)
+
+
+def mixed(run):
+    """An extra summary field whose type changes from run to run."""
+    out = simulate(run)
+    out.summary["note"] = 1.5 if run.method.step_time == BAD_STEP_TIME else "text"
+    return out

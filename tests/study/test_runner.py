@@ -186,3 +186,21 @@ def test_impulse_table_with_the_stand_in(tmp_path, run_fn):
         assert 20.0 <= row["max_recovered_impulse_Ns"] < row["min_failed_impulse_Ns"] <= 200.0
         assert row["max_recovered_impulse_Ns_per_kg"] == \
             pytest.approx(row["max_recovered_impulse_Ns"] / 79.0)
+
+
+def test_worker_stdout_does_not_pollute_json(small_study, tmp_path):
+    proc = subprocess.run(pushrec("study", "run", str(small_study), "--out", str(tmp_path / "r"),
+                                  "--workers", "2", "--json"),
+                          capture_output=True, text=True, env=cli_env("study.runfns:noisy"))
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["done"] == 6
+    assert "chatter from C" in proc.stderr
+
+
+def test_extra_summary_fields_of_mixed_types_still_combine(small_study, tmp_path, run_fn):
+    run_fn("mixed")
+    out = tmp_path / "r"
+    run_study(load_study(small_study), out, progress=False)
+    assert set(load(out)["note"]) == {1.5, "text"}
+    combined = pd.read_parquet(out / "results.parquet")  # stored as JSON text there
+    assert set(combined["note"]) == {"1.5", '"text"'} and len(combined) == 6

@@ -195,3 +195,13 @@ def test_loading_does_not_import_the_simulator_or_pandas():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_gain_defaults_are_the_controllers():
+    """The study file's swing-gain defaults are the controller's own (one value, two places)."""
+    from dataclasses import asdict
+
+    from pushrec_cosim.study.schema import Gains
+    from pushrec_cosim.wbc.swing import PDGains
+
+    assert Gains().model_dump() == asdict(PDGains())

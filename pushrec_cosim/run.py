@@ -16,5 +16,5 @@ def run(resolved: ResolvedRun) -> RunOutcome:
     from pushrec_cosim.recovery import run_recovery
 
     result = run_recovery(resolved)
-    return RunOutcome(summary=result.summary, timeseries=result.timeseries,
-                      extra={"plans": result.plans})
+    return RunOutcome(summary={**result.summary, "plans": result.plans},
+                      timeseries=result.timeseries)

@@ -1,16 +1,14 @@
 """``pushrec run STUDY.toml [--out DIR] [--json]``: one push-recovery run of a study file.
 
 The study's base run (its design, if any, is ignored: ``pushrec study run`` runs designs)
-is simulated in process; the summary is printed (``--json``: the DESIGN.md ``run`` fields)
-and, with ``--out``, the time series goes to ``DIR/<key>.parquet`` and the summary to
-``DIR/<key>.json`` (each written to a temporary file first, then renamed).
+is simulated; the summary is printed (``--json``: the DESIGN.md ``run`` fields) and, with
+``--out``, recorded in the study layer's results format (``DIR/runs/<key>.parquet``,
+written atomically) so that ``pushrec report DIR`` and ``pushrec study status DIR`` read it.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import os
 from pathlib import Path
 
 from pushrec_cosim.cli import print_json
@@ -25,22 +23,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pushrec_cosim.recovery import run_recovery
+    from pushrec_cosim.run import run as run_fn
     from pushrec_cosim.study import load_study
     from pushrec_cosim.study.outcome import jsonable
 
     study = load_study(args.study)
     resolved = study.base_run()
-    result = run_recovery(resolved)
-    summary = jsonable(result.summary)
+    outcome = run_fn(resolved)
     if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
-        _atomic_write(args.out / f"{resolved.key}.parquet",
-                      lambda p: result.timeseries.to_parquet(p, index=False))
-        record = {"study": study.name, "key": resolved.key, "summary": summary,
-                  "plans": jsonable(result.plans), "parameters": resolved.to_dict()}
-        _atomic_write(args.out / f"{resolved.key}.json",
-                      lambda p: p.write_text(json.dumps(record, indent=2)))
+        _record(study, resolved, outcome, args.out)
+    summary = {k: v for k, v in jsonable(outcome.summary).items() if k != "plans"}
     if args.json:
         print_json(summary)
         return 0
@@ -52,18 +44,24 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _record(study, resolved, outcome, out: Path) -> None:
+    """Write the run as a one-run study into ``out`` (same files as ``pushrec study run``)."""
+    from pushrec_cosim.study.runner import study_index
+    from pushrec_cosim.study.store import Store
+    from pushrec_cosim.study.worker import encode
+
+    store = Store(out)
+    with store.locked():
+        index = study_index(study, study.run_fn())
+        index["runs"] = [r for r in index["runs"] if r["key"] == resolved.key][:1] or [
+            {"key": resolved.key, "point": {}, "params": resolved.flat()}]
+        store.write_index(index, study.to_toml())
+        store.write(encode(resolved, "done", None, outcome.summary, outcome.timeseries))
+
+
 def _fmt(v: object) -> str:
     if isinstance(v, float):
         return f"{v:.4g}"
     if isinstance(v, list):
         return "[" + ", ".join(f"{x:.3f}" for x in v) + "]"
     return str(v)
-
-
-def _atomic_write(path: Path, write) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)

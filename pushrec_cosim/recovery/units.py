@@ -177,9 +177,13 @@ class PlannerUnit:
 
 
 def _plan_record(t: float, limb: str, off: OfflineResult) -> dict:
-    rec = {"t_s": t, "limb": limb, "wall_time_s": off.wall_time_s,
-           "infeasible_reason": off.infeasible_reason}
+    """What the planner decided at t, deterministic (wall times are left out: they are in
+    the run's measured ``offline_time_s``), so that it can live in the run's summary."""
+    rec = {"t_s": t, "limb": limb, "infeasible_reason": off.infeasible_reason}
     if off.plan is not None:
-        rec.update(off.plan.to_json())
+        plan = off.plan.to_json()
+        plan.pop("timings", None)
+        plan.get("fall_indicator", {}).pop("solve_time_s", None)
+        rec.update(plan)
         rec["t_offset_s"] = t - off.plan.t_BR  # plan times are relative to its own t_I
     return rec

@@ -43,6 +43,7 @@ Every row is homogeneous except the ``f_max`` row, so without ``f_max`` the set 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -137,6 +138,24 @@ class ContactSurface:
             blk[3:, 3:] = rt
             self._cache["world"] = (a @ blk, b)
         return self._cache["world"]
+
+
+def stacked_constraints(contacts: Sequence[ContactSurface], scale: float = 1.0
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """(A, b) of all contacts on the stacked wrench vector (W_1, ..., W_n), world frame.
+
+    ``scale`` multiplies the wrench variables (e.g. ``m g`` when the unknowns are wrenches
+    in units of body weight): ``A (scale w) <= b``.
+    """
+    n = len(contacts)
+    rows, rhs = [], []
+    for i, c in enumerate(contacts):
+        a, b = c.constraints_world()
+        blk = np.zeros((len(a), 6 * n))
+        blk[:, 6 * i:6 * i + 6] = a * scale
+        rows.append(blk)
+        rhs.append(b)
+    return np.vstack(rows), np.concatenate(rhs)
 
 
 def polygon_area(v: np.ndarray) -> float:

@@ -31,7 +31,7 @@ import numpy as np
 
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.simple_model._qp import solve_qp
-from pushrec_cosim.simple_model.contact import ContactSurface
+from pushrec_cosim.simple_model.contact import ContactSurface, stacked_constraints
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps, step
 from pushrec_cosim.simple_model.static_region import ray_extent, static_feasible
 
@@ -87,7 +87,6 @@ class FallIndicatorResult:
 def build_period_lp(contacts: Sequence[ContactSurface], mass_kg: float, com: np.ndarray,
                     com_vel: np.ndarray, d: np.ndarray, period_s: float, hold_height: bool):
     """LP data (c, A_eq, b_eq, A_ub, b_ub) over the scaled wrench w = W / (m g0)."""
-    n = len(contacts)
     mg = mass_kg * 9.81
     maps = period_maps(np.array([c.origin_world for c in contacts]), com)
     F = maps.force_sum * mg  # sum f in N for scaled w
@@ -98,13 +97,8 @@ def build_period_lp(contacts: Sequence[ContactSurface], mass_kg: float, com: np.
     if hold_height:
         eq.append(F[2][None, :] / mass_kg)
         rhs.append(np.array([-com_vel[2] / period_s - acc0[2]]))
-    ub, ubr = [], []
-    for i, c in enumerate(contacts):
-        a, b = c.constraints_world()
-        blk = np.zeros((len(a), 6 * n))
-        blk[:, 6 * i:6 * i + 6] = a * mg
-        ub.append(blk)
-        ubr.append(b)
+    a_c, b_c = stacked_constraints(contacts, mg)
+    ub, ubr = [a_c], [b_c]
     # d . (v + T acc) >= 0  ->  -T d.F w / m <= d.v + T d.g
     ub.append(-(period_s / mass_kg) * (d @ F)[None, :])
     ubr.append(np.array([d @ com_vel + period_s * (d @ acc0)]))

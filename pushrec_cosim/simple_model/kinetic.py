@@ -20,7 +20,7 @@ import numpy as np
 
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.simple_model._qp import solve_qp
-from pushrec_cosim.simple_model.contact import ContactSurface
+from pushrec_cosim.simple_model.contact import ContactSurface, stacked_constraints
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps, step
 
 _REG = 1e-9
@@ -55,14 +55,7 @@ def solve_kinetic_steps(contacts: Sequence[ContactSurface], mass_kg: float,
     x = np.asarray(com_world, float).copy()
     v = np.asarray(com_vel_world, float).copy()
     xs, vs = [x.copy()], [v.copy()]
-    ub, ubr = [], []
-    for i, c in enumerate(contacts):
-        a, b = c.constraints_world()
-        blk = np.zeros((len(a), 6 * n))
-        blk[:, 6 * i:6 * i + 6] = a * mg
-        ub.append(blk)
-        ubr.append(b)
-    a_ub, b_ub = np.vstack(ub), np.concatenate(ubr)
+    a_ub, b_ub = stacked_constraints(contacts, mg)
     origins = np.array([c.origin_world for c in contacts])
     for k in range(n_per):
         maps = period_maps(origins, x)

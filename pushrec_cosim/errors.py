@@ -70,6 +70,8 @@ class PlantDiverged(PushRecError):
 class FMUCallError(PushRecError):
     """An FMU function did not return OK."""
 
-    def __init__(self, fmu: str, function: str, status: object, time_s: float) -> None:
+    def __init__(self, fmu: str, function: str, status: object, time_s: float,
+                 log: list[str] | None = None) -> None:
         self.fmu, self.function, self.status, self.time_s = fmu, function, status, time_s
+        self.log = list(log or [])
         super().__init__(f"{fmu}: {function} returned {status} at t={time_s:.4f} s")

@@ -1,7 +1,9 @@
 """``pushrec run STUDY.toml [--out DIR] [--json]``: one push-recovery run of a study file.
 
 The study's base run (its design, if any, is ignored: ``pushrec study run`` runs designs)
-is simulated; the summary is printed (``--json``: the DESIGN.md ``run`` fields) and, with
+is simulated through the FMUs (``--backend fmu``, the default; ``--fmu-dir`` gives the
+FMUs, else they are built once into a cache) or in process (``--backend inprocess``, the
+same trajectories); the summary is printed (``--json``: the DESIGN.md ``run`` fields) and, with
 ``--out``, recorded in the study layer's results format (``DIR/runs/<key>.parquet``,
 written atomically) so that ``pushrec report DIR`` and ``pushrec study status DIR`` read it.
 """
@@ -19,6 +21,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("study", help="a study TOML, e.g. studies/paper/table3.toml")
     p.add_argument("--out", type=Path, help="folder for the time series (Parquet) and summary")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.add_argument("--backend", choices=("fmu", "inprocess"), default="fmu",
+                   help="fmu (default): through the FMUs; inprocess: the plain loop")
+    p.add_argument("--fmu-dir", type=Path, default=None,
+                   help="folder with Plant.fmu, Controller.fmu, Planner.fmu "
+                        "(default: built on first use into a cache)")
     p.set_defaults(func=run)
 
 
@@ -29,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
 
     study = load_study(args.study)
     resolved = study.base_run()
-    outcome = run_fn(resolved)
+    outcome = run_fn(resolved, backend=args.backend, fmu_dir=args.fmu_dir)
     if args.out is not None:
         _record(study, resolved, outcome, args.out)
     summary = {k: v for k, v in jsonable(outcome.summary).items() if k != "plans"}

@@ -1,0 +1,67 @@
+"""Controller FMU (FMI 2.0 CS): the whole-body kinetic-energy QP controller.
+
+Thin pythonfmu adapter: variables in ``pushrec_cosim.cosim.interface.CONTROLLER``,
+conventions in ``pushrec_cosim.cosim.adapter``. ``fmi2DoStep(t, h)`` computes the torques
+for the state at t (inputs set before the call); they are the outputs right after it and
+are meant to be held over [t, t + h]. A new ``command_id`` hands the command to the
+controller. A failed QP makes the call return fmi2Error, logged as
+``controller QP failed: ...``.
+"""
+
+import sys
+from pathlib import Path
+
+_RESOURCES = str(Path(__file__).resolve().parent)
+if _RESOURCES not in sys.path:  # the bundled pushrec_cosim first
+    sys.path.insert(0, _RESOURCES)
+
+from pushrec_cosim.cosim.adapter import Adapter  # noqa: E402
+from pushrec_cosim.cosim.interface import CONTROLLER, SOLES, limb_name  # noqa: E402
+
+
+class Controller(Adapter):
+    VARS = CONTROLLER
+    description = "pushrec-cosim whole-body controller: kinetic-energy QP (paper Sec. III)"
+    author = "pushrec-cosim"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.unit = None
+
+    def initialize(self, run):
+        from pushrec_cosim.model.vh import build_vh
+        from pushrec_cosim.recovery.units import ControllerUnit
+
+        self.unit = ControllerUnit(run, build_vh())
+
+    def do_step(self, current_time, step_size):
+        if self.refuse_step():
+            return False
+        from pushrec_cosim.errors import ControllerQPFailed
+
+        v = self.values
+        try:
+            return self._step(current_time, v)
+        except ControllerQPFailed as exc:
+            return self.fail(f"controller QP failed: {exc}")
+        except Exception as exc:  # noqa: BLE001 - pythonfmu makes exceptions fatal
+            return self.fail(f"controller: {type(exc).__name__}: {exc}")
+
+    def _step(self, current_time, v):
+        from pushrec_cosim.wbc import SupportChangeCommand
+
+        command = None
+        if v["command_id"] > 0 and v["command_limb"] > 0:
+            command = SupportChangeCommand(
+                limb=limb_name(v["command_limb"]),
+                target_position_world=tuple(float(x) for x in v["command_P"]),
+                target_normal_world=tuple(float(x) for x in v["command_normal"]),
+                lift_off_s=v["command_lift_off"], step_time_s=v["command_step_time"],
+                mu=v["command_mu"])
+        out = self.unit.step(current_time, v["q"].copy(), v["v"].copy(),
+                             self.flag("contact"), command, v["command_id"])
+        v["tau"][:] = out.tau
+        for s in SOLES:
+            v[f"{s}_established"] = s in out.established
+        v["e_kcom"], v["e_kint"] = float(out.e_kcom_J), float(out.e_kint_J)
+        return True

@@ -1,0 +1,233 @@
+"""The common part of the three pythonfmu adapters (``fmus/*/pushrec_*_fmu.py``).
+
+:class:`Adapter` registers the variables of one unit (:mod:`.interface`) on a pythonfmu
+``Fmi2Slave``, keeps their values in numpy arrays, checks inputs and resolves the run from
+the parameters (:mod:`.params`). The adapters only build their unit in
+``exit_initialization_mode`` and call it in ``do_step``.
+
+Calling convention (all three FMUs): ``fmi2DoStep(t, h)`` computes the unit for the
+communication point ``t`` and makes its outputs available right after the call: the
+planner's command and the controller's torques *for time t* (they take no time), the
+plant's state *at t + h* (it integrates [t, t + h] with the torques set before the call).
+A master reads the planner's and the controller's outputs after their doStep at t.
+
+Errors. pythonfmu (0.6) turns a Python exception into fmi2Fatal *and frees the Python
+instance*, and a ``do_step`` returning False into fmi2Discard; it has no way to return
+fmi2Error. So the adapters never raise: a non-finite Real input (or parameter) is refused
+with a log message of status fmi2Error naming the variable (fmi2SetReal itself returns
+OK), and the next fmi2DoStep returns fmi2Discard; bad parameters are logged (Error) in
+fmi2ExitInitializationMode and every fmi2DoStep is then refused; a unit that fails in a
+step logs the reason with status Error (``controller QP failed: ...``, ``plant diverged:
+...``, the in-process loop's words) and returns fmi2Discard. The master
+(:mod:`.master`) treats a call that logged an Error as failed, whatever it returned.
+
+The FMUs do not declare
+canGetAndSetFMUstate: pythonfmu's state saves only registered variables, not the units'
+internal state (simulator, QP warm start, planner timeline).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Status
+
+from pushrec_cosim.cosim.interface import Var
+from pushrec_cosim.cosim.params import get_key, with_overrides
+
+_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
+_CAST = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+
+
+class Adapter(Fmi2Slave):
+    """Variables of :attr:`VARS` on a pythonfmu slave; see the module docstring."""
+
+    VARS: tuple[Var, ...] = ()
+    DEFAULT_RUN_FILE = "default_run.json"
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.run_json = self._default_run_json()
+        self._run_dict = json.loads(self.run_json) if self.run_json else None
+        self.overrides: dict[str, Any] = {}
+        self.bad_input: str | None = None  # why the next do_step must fail
+        self.values: dict[str, Any] = {}
+        for var in self.VARS:
+            if var.causality == "parameter":
+                self._register_parameter(var)
+            else:
+                self._register_signal(var)
+
+    # ------------------------------------------------------------- registration
+    def _register_parameter(self, var: Var) -> None:
+        cls, cast = _TYPES[var.type], _CAST[var.type]
+        kw = {"causality": Fmi2Causality.parameter, "variability": Fmi2Variability.fixed,
+              "description": var.description}
+        if var.name == "run_json":
+            self.register_variable(String("run_json", getter=lambda: self.run_json,
+                                          setter=self._set_run_json, **kw))
+            return
+        for i, name in enumerate(var.names):
+            idx = i if var.size else None
+            self.register_variable(cls(
+                name, getter=lambda v=var, j=idx: cast(self._param(v, j)),
+                setter=lambda x, v=var, j=idx: self._set_param(v, j, x), **kw))
+
+    def _register_signal(self, var: Var) -> None:
+        cls, cast = _TYPES[var.type], _CAST[var.type]
+        causality = Fmi2Causality.input if var.causality == "input" else Fmi2Causality.output
+        variability = (Fmi2Variability.continuous if var.type == "Real"
+                       else Fmi2Variability.discrete)
+        if var.size:
+            self.values[var.name] = np.zeros(var.size)
+        else:
+            self.values[var.name] = {"Real": 0.0, "Integer": 0, "Boolean": False,
+                                     "String": ""}[var.type]
+        for i, name in enumerate(var.names):
+            idx = i if var.size else None
+            getter = (lambda v=var.name, j=idx: cast(self.values[v][j])) if var.size else \
+                (lambda v=var.name: cast(self.values[v]))
+            setter = None
+            if var.causality == "input":
+                setter = lambda x, v=var, j=idx: self._set_input(v, j, x)  # noqa: E731
+            self.register_variable(cls(name, causality=causality, variability=variability,
+                                       description=var.description, getter=getter,
+                                       setter=setter))
+
+    # --------------------------------------------------------------- parameters
+    def _default_run_json(self) -> str:
+        from pathlib import Path
+
+        if self.resources is None:
+            return ""
+        p = Path(self.resources) / self.DEFAULT_RUN_FILE
+        return p.read_text() if p.is_file() else ""
+
+    def _set_run_json(self, text: str) -> None:
+        self.run_json = str(text)
+        self._run_dict = json.loads(self.run_json)
+
+    def _param(self, var: Var, i: int | None) -> Any:
+        value = self.overrides.get(var.key)
+        if value is None:
+            if self._run_dict is None:
+                return {"Real": 0.0, "Integer": 0, "Boolean": False, "String": ""}[var.type]
+            value = get_key(self._run_dict, var.key)
+        return value if i is None else value[i]
+
+    def _set_param(self, var: Var, i: int | None, x: Any) -> None:
+        if var.type == "Real" and not math.isfinite(float(x)):
+            self.bad_input = self._refuse(var, i, x)
+            return
+        if i is None:
+            self.overrides[var.key] = _CAST[var.type](x)
+        else:
+            current = list(self._param(var, None))
+            current[i] = float(x)
+            self.overrides[var.key] = current
+
+    def exit_initialization_mode(self):
+        try:
+            self.initialize(self.resolved_run())
+        except Exception as exc:  # noqa: BLE001 - pythonfmu would make any exception fatal
+            self.bad_input = f"{self.modelName}: bad parameters: {' '.join(str(exc).split())}"
+            self.log(self.bad_input, Fmi2Status.error)
+
+    def initialize(self, run) -> None:
+        """Build the unit for ``run`` (a :class:`ResolvedRun`); see the adapters."""
+        raise NotImplementedError
+
+    def resolved_run(self):
+        """The run of the parameters: ``run_json`` with the overrides applied."""
+        from pushrec_cosim.study.resolved import ResolvedRun
+
+        if not self.run_json:
+            raise ValueError("parameter run_json is not set (give a ResolvedRun JSON)")
+        return with_overrides(ResolvedRun.from_json(self.run_json), self.overrides)
+
+    # ------------------------------------------------ fast paths for Real signals
+    def _real_slots(self) -> dict[int, tuple[Any, Any, Var, int | None]]:
+        """vr -> (array or None, index or name, Var, element) of Real inputs/outputs."""
+        slots = getattr(self, "_slots", None)
+        if slots is None:
+            slots = {}
+            by_name = {n: (v, i if v.size else None) for v in self.VARS
+                       if v.type == "Real" and v.causality != "parameter"
+                       for i, n in enumerate(v.names)}
+            for vr, sv in self.vars.items():
+                if sv.name in by_name:
+                    var, i = by_name[sv.name]
+                    slots[vr] = (self.values[var.name] if var.size else None, i, var, i)
+            self._slots = slots
+        return slots
+
+    def get_real(self, vrs):
+        slots, out = self._real_slots(), []
+        for vr in vrs:
+            slot = slots.get(vr)
+            if slot is None:
+                out.extend(super().get_real([vr]))
+            elif slot[0] is not None:
+                out.append(float(slot[0][slot[1]]))
+            else:
+                out.append(float(self.values[slot[2].name]))
+        return out
+
+    def set_real(self, vrs, values):
+        slots = self._real_slots()
+        for vr, x in zip(vrs, values, strict=True):
+            slot = slots.get(vr)
+            if slot is None or slot[2].causality != "input":
+                super().set_real([vr], [x])
+                continue
+            x = float(x)
+            if not math.isfinite(x):
+                self.bad_input = self._refuse(slot[2], slot[3], x)
+            elif slot[0] is not None:
+                slot[0][slot[1]] = x
+            else:
+                self.values[slot[2].name] = x
+
+    # ------------------------------------------------------------------- inputs
+    def _set_input(self, var: Var, i: int | None, x: Any) -> None:
+        if var.type == "Real":
+            x = float(x)
+            if not math.isfinite(x):
+                self.bad_input = self._refuse(var, i, x)
+                return
+        else:
+            x = _CAST[var.type](x)
+        if i is None:
+            self.values[var.name] = x
+        else:
+            self.values[var.name][i] = x
+
+    def _refuse(self, var: Var, i: int | None, x: Any) -> str:
+        name = var.name if i is None else f"{var.name}[{i + 1}]"
+        msg = (f"{self.modelName}: input {name} = {x!r} is not finite; the value is refused "
+               "and the next doStep fails")
+        self.log(msg, Fmi2Status.error)
+        return msg
+
+    # ------------------------------------------------------------------ helpers
+    def flag(self, prefix_suffix: str) -> dict[str, bool]:
+        """``{sole: value}`` of the Boolean per-sole variables ``<sole>_<suffix>``."""
+        from pushrec_cosim.cosim.interface import SOLES
+
+        return {s: bool(self.values[f"{s}_{prefix_suffix}"]) for s in SOLES}
+
+    def refuse_step(self) -> bool:
+        """True (after logging why) when a refused input forbids this step."""
+        if self.bad_input is None:
+            return False
+        self.log(f"{self.bad_input}: doStep refused", Fmi2Status.error)
+        return True
+
+    def fail(self, message: str) -> bool:
+        """Log ``message`` with status Error; the value a failed do_step returns."""
+        self.log(message, Fmi2Status.error)
+        return False

@@ -1,0 +1,242 @@
+"""The FMI interfaces of the three FMUs: one table of variables per unit (no FMI code here).
+
+The adapters in ``fmus/`` register these variables, the FMU builder writes their units
+into the modelDescription, the SSP writer connects them and the master finds their value
+references by name. Vectors use FMI structured names, 1-based: ``q[1]`` ... ``q[46]``.
+
+Per-sole variables are named after the limb (``left_foot_contact``,
+``left_foot_wrench[1..6]``); the soles are :data:`SOLES`. A limb in the support-change
+command is an Integer index into :data:`LIMBS`, 1-based (0: none).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+NQ, NV, NTAU = 46, 45, 39
+SOLES = ("left_foot", "right_foot")
+LIMBS = ("left_foot", "right_foot", "left_hand", "right_hand")
+
+#: Per-element units of q and v (Pinocchio order, see :mod:`pushrec_cosim.plant.base`).
+Q_UNITS = ("m",) * 3 + ("1",) * 4 + ("rad",) * (NQ - 7)
+V_UNITS = ("m/s",) * 3 + ("rad/s",) * 3 + ("rad/s",) * (NV - 6)
+WRENCH_UNITS = ("N",) * 3 + ("N.m",) * 3
+
+
+@dataclass(frozen=True)
+class Var:
+    """One FMI variable or a vector of them (``size`` > 0).
+
+    ``unit`` is the FMI unit of a Real (one per element for a vector, or one for all);
+    Integer, Boolean and String variables carry their meaning in ``description``.
+    ``key`` (parameters only): the dotted key of :class:`ResolvedRun` it overrides.
+    """
+
+    name: str
+    type: str  # "Real" | "Integer" | "Boolean" | "String"
+    causality: str  # "parameter" | "input" | "output"
+    description: str
+    unit: str | tuple[str, ...] = ""
+    size: int = 0
+    key: str | None = None
+
+    @property
+    def names(self) -> list[str]:
+        if self.size == 0:
+            return [self.name]
+        return [f"{self.name}[{i}]" for i in range(1, self.size + 1)]
+
+    def unit_of(self, i: int) -> str:
+        """Unit of element ``i`` (0-based)."""
+        return self.unit if isinstance(self.unit, str) else self.unit[i]
+
+    @property
+    def variability(self) -> str:
+        if self.causality == "parameter":
+            return "fixed"
+        return "continuous" if self.type == "Real" else "discrete"
+
+
+def _q(c: str) -> Var:
+    return Var("q", "Real", c, "configuration: pelvis position (world, m), quaternion "
+               "(x, y, z, w), 39 joint angles (rad), Pinocchio order", Q_UNITS, NQ)
+
+
+def _v(c: str) -> Var:
+    return Var("v", "Real", c, "velocity: pelvis linear (m/s) and angular (rad/s) in the "
+               "pelvis frame, 39 joint rates (rad/s)", V_UNITS, NV)
+
+
+def _contacts(c: str) -> list[Var]:
+    return [Var(f"{s}_contact", "Boolean", c, f"{s} sole touches the environment (plant)")
+            for s in SOLES]
+
+
+def _established(c: str) -> list[Var]:
+    return [Var(f"{s}_established", "Boolean", c,
+                f"the controller treats the {s} contact as established") for s in SOLES]
+
+
+RUN_JSON = Var("run_json", "String", "parameter",
+               "the run: ResolvedRun JSON (pushrec_cosim.study.resolved); the individual "
+               "parameters override its fields when set")
+ENVIRONMENT = Var("environment", "String", "parameter",
+                  "environment name (studies/environments); set: replaces the embedded "
+                  "environment", key="scenario.environment")
+ONSET = Var("push_onset", "Real", "parameter", "push onset t_I", "s",
+            key="scenario.push.onset")
+PUSH_DURATION = Var("push_duration", "Real", "parameter", "push duration t_B - t_I", "s",
+                    key="scenario.push.duration")
+PERIOD = Var("controller_period", "Real", "parameter",
+             "controller period = communication step", "s", key="method.controller_period")
+
+PLANT: tuple[Var, ...] = (
+    RUN_JSON, ENVIRONMENT,
+    Var("push_link", "String", "parameter", "link the push acts on",
+        key="scenario.push.link"),
+    Var("push_force", "Real", "parameter", "push force, world frame", "N", 3,
+        key="scenario.push.force"),
+    ONSET, PUSH_DURATION,
+    Var("time_step", "Real", "parameter", "physics step (the communication step must be a "
+        "whole multiple)", "s", key="plant.time_step"),
+    Var("tau", "Real", "input", "joint torques held over the step, Pinocchio joint order",
+        "N.m", NTAU),
+    _q("output"), _v("output"),
+    Var("com", "Real", "output", "whole-body centre of mass, world", "m", 3),
+    Var("com_vel", "Real", "output", "whole-body COM velocity, world", "m/s", 3),
+    *_contacts("output"),
+    *[Var(f"{s}_wrench", "Real", "output", f"environment wrench on the {s} sole, world axes: "
+          "force (N), torque about the sole origin (N.m)", WRENCH_UNITS, 6) for s in SOLES],
+    Var("fallen", "Boolean", "output", "the VH has fallen (pelvis low or a body other than "
+        "the soles touches)"),
+    Var("fall_reason", "String", "output", "why the VH has fallen (empty: not fallen)"),
+)
+
+CONTROLLER: tuple[Var, ...] = (
+    RUN_JSON, PERIOD,
+    Var("w_v", "Real", "parameter", "weight of the COM kinetic energy", "1",
+        key="method.w_v"),
+    Var("w_omega", "Real", "parameter", "weight of the internal kinetic energy", "1",
+        key="method.w_omega"),
+    Var("w_t", "Real", "parameter", "weight of the swing tracking task", "1",
+        key="method.w_t"),
+    Var("kp_lin", "Real", "parameter", "swing PD gain, position", "1/s2",
+        key="method.gains.kp_lin"),
+    Var("kd_lin", "Real", "parameter", "swing PD gain, velocity", "1/s",
+        key="method.gains.kd_lin"),
+    Var("kp_rot", "Real", "parameter", "swing PD gain, orientation", "1/s2",
+        key="method.gains.kp_rot"),
+    Var("kd_rot", "Real", "parameter", "swing PD gain, angular velocity", "1/s",
+        key="method.gains.kd_rot"),
+    _q("input"), _v("input"), *_contacts("input"),
+    Var("command_id", "Integer", "input", "support-change command number (0: none; a new "
+        "number makes the controller take the command)"),
+    Var("command_limb", "Integer", "input", "limb of the command, 1-based index into "
+        "(left_foot, right_foot, left_hand, right_hand); 0: none"),
+    Var("command_P", "Real", "input", "target contact position P, world", "m", 3),
+    Var("command_normal", "Real", "input", "target surface normal, world", "1", 3),
+    Var("command_lift_off", "Real", "input", "lift-off time", "s"),
+    Var("command_step_time", "Real", "input", "swing duration (touch-down = lift-off + "
+        "step time)", "s"),
+    Var("command_mu", "Real", "input", "friction coefficient of the target surface", "1"),
+    Var("tau", "Real", "output", "joint torques for [t, t + period), Pinocchio order",
+        "N.m", NTAU),
+    *_established("output"),
+    Var("e_kcom", "Real", "output", "COM kinetic energy", "J"),
+    Var("e_kint", "Real", "output", "internal kinetic energy", "J"),
+)
+
+PLANNER: tuple[Var, ...] = (
+    RUN_JSON, ENVIRONMENT, ONSET, PUSH_DURATION, PERIOD,
+    Var("reflex_time", "Real", "parameter", "reflex time t_BR - t_I", "s",
+        key="method.reflex_time"),
+    Var("step_time", "Real", "parameter", "step time t_E - t_BR", "s",
+        key="method.step_time"),
+    Var("post_step_time", "Real", "parameter", "post-step time", "s",
+        key="method.post_step_time"),
+    Var("h_pst", "Integer", "parameter", "planner horizon steps over the post-step time "
+        "(-)", key="method.h_pst"),
+    Var("reaction", "String", "parameter", "contact_change or contact_addition",
+        key="method.reaction"),
+    Var("limb", "String", "parameter", "limb of the first support change",
+        key="method.limb"),
+    _q("input"),
+    Var("com", "Real", "input", "whole-body COM, world", "m", 3),
+    Var("com_vel", "Real", "input", "whole-body COM velocity, world", "m/s", 3),
+    *_contacts("input"),
+    *[Var(f"{s}_fz", "Real", "input", f"vertical force on the {s} sole, world", "N")
+      for s in SOLES],
+    *_established("input"),
+    Var("stopped", "Boolean", "input", "the VH has come to a full stop (master's monitor): "
+        "cancels successive support changes"),
+    Var("command_id", "Integer", "output", "support-change command number (0: none)"),
+    Var("command_limb", "Integer", "output", "limb of the command, 1-based index into "
+        "(left_foot, right_foot, left_hand, right_hand); 0: none"),
+    Var("command_P", "Real", "output", "target contact position P, world", "m", 3),
+    Var("command_normal", "Real", "output", "target surface normal, world", "1", 3),
+    Var("command_lift_off", "Real", "output", "lift-off time", "s"),
+    Var("command_step_time", "Real", "output", "swing duration", "s"),
+    Var("command_mu", "Real", "output", "friction coefficient of the target surface", "1"),
+    Var("infeasible", "Boolean", "output", "the planner found no stabilising support change"),
+    Var("infeasible_reason", "String", "output", "why the plan is infeasible (empty: it is "
+        "not)"),
+    Var("swing_limb", "Integer", "output", "limb of the current swing, 1-based into LIMBS; "
+        "0: none"),
+    Var("landed", "Boolean", "output", "the swing limb has touched down"),
+    Var("has_touchdown", "Boolean", "output", "touchdown_position is set"),
+    Var("touchdown_position", "Real", "output", "sole position at the first touch-down, "
+        "world", "m", 3),
+    Var("offline_time", "Real", "output", "wall time spent planning so far", "s"),
+    Var("plans_json", "String", "output", "JSON list of the planner's decisions so far"),
+)
+
+UNITS: dict[str, tuple[Var, ...]] = {"Plant": PLANT, "Controller": CONTROLLER,
+                                     "Planner": PLANNER}
+
+
+def limb_index(limb: str | None) -> int:
+    return 0 if limb is None else LIMBS.index(limb) + 1
+
+
+def limb_name(index: int) -> str | None:
+    return None if index <= 0 else LIMBS[index - 1]
+
+
+def _vec(var: str, n: int) -> list[str]:
+    return [f"{var}[{i}]" for i in range(1, n + 1)]
+
+
+def connections() -> list[tuple[str, str, str, str]]:
+    """(from unit, output, to unit, input), one per scalar: the system of Fig. 5.
+
+    The Planner's ``stopped`` input is not connected: the master's run monitor sets it
+    (left unconnected, it stays false and successive support changes are not cancelled).
+    """
+    out: list[tuple[str, str, str, str]] = []
+
+    def link(src: str, names: list[str], dst: str, dst_names: list[str] | None = None):
+        out.extend((src, a, dst, b) for a, b in zip(names, dst_names or names, strict=True))
+
+    link("Plant", _vec("q", NQ), "Controller")
+    link("Plant", _vec("v", NV), "Controller")
+    link("Plant", _vec("q", NQ), "Planner")
+    link("Plant", _vec("com", 3) + _vec("com_vel", 3), "Planner")
+    for s in SOLES:
+        link("Plant", [f"{s}_contact"], "Controller")
+        link("Plant", [f"{s}_contact"], "Planner")
+        link("Plant", [f"{s}_wrench[3]"], "Planner", [f"{s}_fz"])
+        link("Controller", [f"{s}_established"], "Planner")
+    link("Controller", _vec("tau", NTAU), "Plant")
+    command = (["command_id", "command_limb", *_vec("command_P", 3), *_vec("command_normal", 3),
+                "command_lift_off", "command_step_time", "command_mu"])
+    link("Planner", command, "Controller")
+    return out
+
+
+def var_type(unit: str, name: str) -> str:
+    """The FMI type of the scalar ``name`` (``q[3]`` or ``fallen``) of ``unit``."""
+    base = name.split("[", 1)[0]
+    for v in UNITS[unit]:
+        if v.name == base:
+            return v.type
+    raise KeyError(f"{unit} has no variable {name!r}")

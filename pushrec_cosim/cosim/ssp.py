@@ -1,0 +1,88 @@
+"""PushRecovery.ssp (SSP 1.0): the three FMUs, their connections, parameters, step.
+
+The archive holds ``SystemStructure.ssd`` and ``resources/{Plant,Controller,Planner}.fmu``.
+Each component gets a ParameterBinding with its ``run_json`` (the default run, the same
+for all three). The communication step (the controller period) and the stop time are in
+``DefaultExperiment``; SSP 1.0 has no attribute for the step, so it is also given in the
+OSP annotation libcosim reads (``osp:FixedStepAlgorithm baseStepSize``).
+"""
+
+from __future__ import annotations
+
+import os
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from pushrec_cosim.cosim.interface import UNITS, connections
+
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+for _p, _u in NS.items():
+    ET.register_namespace(_p, _u)
+
+
+def _q(prefix: str, tag: str) -> str:
+    return f"{{{NS[prefix]}}}{tag}"
+
+
+def system_structure(run_json: str) -> ET.Element:
+    from pushrec_cosim.study.resolved import ResolvedRun
+
+    run = ResolvedRun.from_json(run_json)
+    root = ET.Element(_q("ssd", "SystemStructureDescription"),
+                      {"version": "1.0", "name": "PushRecovery"})
+    system = ET.SubElement(root, _q("ssd", "System"), name="PushRecovery",
+                           description="push recovery: planner, controller, plant (Fig. 5)")
+    elements = ET.SubElement(system, _q("ssd", "Elements"))
+    for unit, variables in UNITS.items():
+        comp = ET.SubElement(elements, _q("ssd", "Component"), {
+            "name": unit, "type": "application/x-fmu-sharedlibrary",
+            "source": f"resources/{unit}.fmu"})
+        conns = ET.SubElement(comp, _q("ssd", "Connectors"))
+        for var in variables:
+            kind = {"parameter": "parameter", "input": "input", "output": "output"}[
+                var.causality]
+            for i, name in enumerate(var.names):
+                c = ET.SubElement(conns, _q("ssd", "Connector"), name=name, kind=kind)
+                t = ET.SubElement(c, _q("ssc", var.type))
+                if var.type == "Real" and var.unit_of(i):
+                    t.set("unit", var.unit_of(i))
+        bindings = ET.SubElement(comp, _q("ssd", "ParameterBindings"))
+        values = ET.SubElement(ET.SubElement(bindings, _q("ssd", "ParameterBinding")),
+                               _q("ssd", "ParameterValues"))
+        pset = ET.SubElement(values, _q("ssv", "ParameterSet"), version="1.0",
+                             name=f"{unit}-parameters")
+        params = ET.SubElement(pset, _q("ssv", "Parameters"))
+        p = ET.SubElement(params, _q("ssv", "Parameter"), name="run_json")
+        ET.SubElement(p, _q("ssv", "String"), value=run_json)
+    cons = ET.SubElement(system, _q("ssd", "Connections"))
+    for src, out, dst, inp in connections():
+        ET.SubElement(cons, _q("ssd", "Connection"), startElement=src, startConnector=out,
+                      endElement=dst, endConnector=inp)
+    de = ET.SubElement(root, _q("ssd", "DefaultExperiment"), startTime="0.0",
+                       stopTime=repr(run.scenario.duration))
+    ann = ET.SubElement(ET.SubElement(de, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
+                        type="com.opensimulationplatform")
+    ET.SubElement(ET.SubElement(ann, _q("osp", "Algorithm")), _q("osp", "FixedStepAlgorithm"),
+                  baseStepSize=repr(run.method.controller_period))
+    ET.indent(root)
+    return root
+
+
+def write_ssp(path: Path, fmus: dict[str, Path], run_json: str) -> Path:
+    """Write the archive atomically; ``fmus`` maps each unit to its .fmu."""
+    path = Path(path)
+    ssd = ET.tostring(system_structure(run_json), encoding="UTF-8", xml_declaration=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("SystemStructure.ssd", ssd)
+            for unit in UNITS:
+                z.write(fmus[unit], f"resources/{unit}.fmu")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path

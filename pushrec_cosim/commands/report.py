@@ -1,0 +1,59 @@
+"""``pushrec report DIR [DIR ...] --html FILE [--pdf FILE]``: HTML/PDF report of results.
+
+Each DIR is a results folder (``pushrec study run --out DIR`` or ``pushrec run --out DIR``);
+several folders give one report (the paper report: the three paper studies). The HTML is
+self-contained (figures embedded as PNG); the PDF is WeasyPrint's rendering of the same
+HTML. Exit 0 when written (whatever the comparison with the paper says: ``pushrec check``
+is the regression gate), 2 for a missing or empty folder (one line on stderr).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from pushrec_cosim.cli import print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("report", help="HTML/PDF report of one or more results folders")
+    add_report_options(p, required_html=False)
+    p.add_argument("dirs", nargs="+", type=Path, metavar="DIR", help="results folders")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def add_report_options(p: argparse.ArgumentParser, required_html: bool) -> None:
+    p.add_argument("--html", type=Path, required=required_html, metavar="FILE",
+                   help="write the HTML report here (e.g. reports/paper.html)")
+    p.add_argument("--pdf", type=Path, metavar="FILE", help="also write the PDF here")
+    p.add_argument("--title", help="report title")
+    p.add_argument("--no-keyframes", action="store_true",
+                   help="do not render the VH keyframes (faster)")
+    p.add_argument("--no-landing-region", action="store_true",
+                   help="do not sample the feasible landing region (faster)")
+
+
+def report_options(args: argparse.Namespace) -> dict:
+    return {"keyframes": not args.no_keyframes, "landing": not args.no_landing_region,
+            "title": args.title}
+
+
+def run(args: argparse.Namespace) -> int:
+    from pushrec_cosim.errors import StudySpecError
+    from pushrec_cosim.report import write_report
+
+    if args.html is None and args.pdf is None:
+        raise StudySpecError("nothing to write", key="--html",
+                             fix="give --html FILE and/or --pdf FILE")
+    out = write_report(args.dirs, html=args.html, pdf=args.pdf, **report_options(args))
+    if args.json:
+        print_json(out)
+    else:
+        for k in ("html", "pdf"):
+            if out[k]:
+                sys.stderr.write(f"wrote {out[k]}\n")
+        sys.stderr.write(f"report of {', '.join(out['studies'])} in "
+                         f"{out['timings']['total_s']:.1f} s\n")
+    return 0

@@ -1,0 +1,185 @@
+"""Assemble the report of one or more results folders: the data the template shows.
+
+:func:`build_context` reads each folder (:func:`~pushrec_cosim.report.data.read_results`),
+compares with the reference, draws the figures and returns a plain dict for
+:mod:`~pushrec_cosim.report.html`. Per-run figures (top view, velocities, energies,
+forces, torques, keyframes) are drawn for studies of at most ``max_detailed_runs`` runs
+(the paper studies have one); designed studies get success maps and response curves.
+A failed run shows its reason where its figures would be.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import time
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from pushrec_cosim import __version__
+from pushrec_cosim.report import figures_run as fr
+from pushrec_cosim.report import figures_sweep as fs
+from pushrec_cosim.report.comparison import compare_results
+from pushrec_cosim.report.data import StudyResults, is_missing
+from pushrec_cosim.report.environment_info import platform_info, software_versions
+
+#: Studies with at most this many runs get the per-run figures.
+MAX_DETAILED_RUNS = 4
+#: Summary columns (run field, header).
+SUMMARY_FIELDS = (("recovered", "recovered"), ("support_change", "support change"),
+                  ("P", "P (m)"), ("time_to_stop_s", "time to stop (s)"),
+                  ("offline_time_s", "offline time (s)"))
+
+
+def build_context(studies: list[StudyResults], *, keyframes: bool = True,
+                  landing: bool = True, max_detailed_runs: int = MAX_DETAILED_RUNS,
+                  title: str | None = None) -> dict[str, Any]:
+    t0 = time.perf_counter()
+    out = [_study(s, keyframes=keyframes, landing=landing, max_detailed=max_detailed_runs)
+           for s in studies]
+    comparisons = [r for s in out for r in s["comparison"]]
+    return {
+        "title": title or "pushrec-cosim report: " + ", ".join(s["name"] for s in out),
+        "generated": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+        "version": __version__,
+        "studies": out,
+        "has_comparison": bool(comparisons),
+        "comparison_ok": all(r["ok"] for r in comparisons) if comparisons else None,
+        "n_miss": sum(not r["ok"] for r in comparisons),
+        "has_sweeps": any(s["sweep_figures"] for s in out),
+        "software": software_versions(),
+        "platform": platform_info(),
+        "report_time_s": time.perf_counter() - t0,
+    }
+
+
+def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int) -> dict:
+    t0 = time.perf_counter()
+    df = s.runs
+    rows = compare_results(s)
+    detailed = len(df) <= max_detailed
+    runs = [_run(s, row, keyframes=keyframes, landing=landing)
+            for _, row in df.iterrows()] if detailed else []
+    sweep, impulse = [], None
+    if s.factors and len(df) > 1:
+        pol = fs.impulse_polar(df)
+        if pol is not None:
+            sweep.append({"id": "impulse-polar", "caption": pol[0], "uri": pol[1]})
+            impulse = pol[2].to_dict("records")
+        sweep += [{"id": "success-map", "caption": c, "uri": u}
+                  for c, u in fs.success_maps(df, s.factors)]
+        sweep += [{"id": "response-curve", "caption": c, "uri": u}
+                  for c, u in fs.response_curves(df, s.factors)]
+    status = df["status"].value_counts().to_dict()
+    params = s.index.get("runs", [{}])[0].get("params", {}) if s.index.get("runs") else {}
+    return {
+        "name": s.name, "description": s.description, "dir": str(s.root), "run_fn": s.run_fn,
+        "factors": s.factors, "n_runs": len(df), "n_total": len(s.index.get("runs", [])),
+        "n_done": int(status.get("done", 0)), "n_failed": int(status.get("failed", 0)),
+        "n_recovered": int(fs.recovered_mask(df).sum()),
+        "summary": [_summary_row(row, s.factors) for _, row in df.iterrows()],
+        "summary_headers": [h for _, h in SUMMARY_FIELDS],
+        "reference": s.reference,
+        "comparison": [r.to_json() for r in rows],
+        "comparison_ok": all(r.ok for r in rows) if rows else None,
+        "detailed": detailed, "runs": runs,
+        "sweep_figures": sweep, "impulse_table": impulse,
+        "parameters": sorted((k, _fmt(v)) for k, v in params.items()
+                             if k not in s.factors),
+        "timings": _timings(df, time.perf_counter() - t0),
+    }
+
+
+def _summary_row(row: pd.Series, factors: list[str]) -> dict:
+    reason = row.get("reason") if row.get("status") == "failed" else row.get("fall_reason")
+    return {"point": int(row.get("point", 0)), "key": row.get("key"),
+            "status": row.get("status"),
+            "factors": [_fmt(row.get(f)) for f in factors],
+            "cells": [_fmt(row.get(f)) for f, _ in SUMMARY_FIELDS],
+            "recovered": bool(row.get("recovered")) if row.get("status") == "done"
+            and not is_missing(row.get("recovered")) else False,
+            "reason": None if is_missing(reason) else " ".join(str(reason).split())}
+
+
+def _run(s: StudyResults, row: pd.Series, *, keyframes: bool, landing: bool) -> dict:
+    from pushrec_cosim.report.geometry import run_geometry
+
+    key = str(row["key"])
+    title = f"{s.name}, run {int(row.get('point', 0))}"
+    base = {"key": key, "point": int(row.get("point", 0)), "title": title,
+            "status": row.get("status"), "figures": [], "keyframes": [],
+            "keyframes_note": None, "landing_source": "", "notes": [], "timings": {}}
+    reason = row.get("reason") if row.get("status") == "failed" else row.get("fall_reason")
+    base["reason"] = None if is_missing(reason) else " ".join(str(reason).split())
+    ts = s.timeseries(key)
+    env = s.environment(key)
+    events = fr.event_times(row)
+    t0 = time.perf_counter()
+    g = run_geometry(row, ts, env, s.resolved_run(key), s.reference, landing=landing)
+    base["timings"]["geometry_s"] = time.perf_counter() - t0
+    if g.landing is not None:
+        base["timings"]["landing_region_s"] = g.landing.solve_time
+        base["landing_source"] = (f"feasible landing region sampled every "
+                                  f"{g.landing.spacing_m:g} m ({g.landing.n_tested} samples) "
+                                  f"from {g.landing_source}")
+    base["notes"] = list(g.notes)
+    na = "no time series for this run" + (f" (failed: {base['reason']})"
+                                           if row.get("status") == "failed" else "")
+    joint_names, limits = _joint_limits()
+    figs = [("top-view", "top view: soles, static regions, X_bd, COM paths, P, landing region",
+             fr.top_view(g, title)),
+            ("com-velocity", "COM velocity with t_I, t_B, t_BR, t_E",
+             fr.com_velocity(ts, events)),
+            ("energies", "kinetic energies E_KCOM and E_KINT", fr.energies(ts, events)),
+            ("normal-forces", "normal force per contact", fr.normal_forces(ts, events)),
+            ("torque-envelope", "joint torque envelope (min..max over the run) against the "
+             "limits", fr.torque_envelope(ts, joint_names, limits))]
+    base["figures"] = [{"id": i, "caption": c, "uri": u, "note": None if u else na}
+                       for i, c, u in figs]
+    if keyframes:
+        t0 = time.perf_counter()
+        base["keyframes"], base["keyframes_note"] = _keyframes(ts, env, events)
+        base["timings"]["keyframes_s"] = time.perf_counter() - t0
+    else:
+        base["keyframes_note"] = "keyframes not rendered (--no-keyframes)"
+    return base
+
+
+def _keyframes(ts, env, events):
+    from pushrec_cosim.report.keyframes import keyframes
+
+    return keyframes(ts, env, events)
+
+
+def _joint_limits():
+    try:
+        from pushrec_cosim.report.geometry import _vh_model
+
+        vh = _vh_model()[0]
+        return list(vh.joint_names), np.asarray(vh.effort_Nm, float)
+    except Exception:  # noqa: BLE001 (no model here: the envelope without limits)
+        return None, None
+
+
+def _timings(df: pd.DataFrame, report_s: float) -> dict:
+    def total(c):
+        return float(df[c].dropna().sum()) if c in df and df[c].notna().any() else None
+
+    return {"runs_wall_time_s": total("wall_time_s"), "offline_time_s": total("offline_time_s"),
+            "report_s": report_s}
+
+
+def _fmt(v: Any) -> str:
+    if v is None or (not hasattr(v, "__len__") and is_missing(v)):
+        return "-"
+    if isinstance(v, bool | np.bool_):
+        return "yes" if v else "no"
+    if isinstance(v, float | np.floating):
+        return f"{float(v):.4g}"
+    if isinstance(v, list | tuple | np.ndarray):
+        try:
+            return "(" + ", ".join(f"{float(x):.3f}" for x in v) + ")"
+        except (TypeError, ValueError):
+            return str(list(v))
+    return str(v)

@@ -1,0 +1,110 @@
+"""Figures of a designed study: success maps and response curves over its factors.
+
+* two or more factors: a success map for every pair of factors (a cell per pair of
+  levels, the share of recovered runs over the other factors' levels);
+* every factor: a response curve (share recovered, and mean time to stop of the
+  recovered runs, against the factor's levels);
+* the impulse study (factors ``scenario.push.direction_deg`` and ``scenario.push.magnitude``):
+  the largest recoverable impulse per direction as a polar plot
+  (:func:`pushrec_cosim.study.analysis.impulse_table`).
+
+A failed run counts as not recovered.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pandas as pd
+
+from pushrec_cosim.report.figures import new_figure, to_data_uri
+
+IMPULSE_FACTORS = ("scenario.push.direction_deg", "scenario.push.magnitude")
+#: At most this many factor pairs get a success map.
+MAX_MAPS = 6
+
+
+def recovered_mask(df: pd.DataFrame) -> pd.Series:
+    """True for the runs that are done and recovered (None/NaN: not recovered)."""
+    if "recovered" not in df:
+        return pd.Series(False, index=df.index)
+    rec = df["recovered"].map(lambda v: v is True or (not pd.isna(v) and bool(v))
+                              if not isinstance(v, list | tuple) else False)
+    return (df["status"] == "done") & rec.astype(bool)
+
+
+_ok = recovered_mask
+
+
+def _label(factor: str) -> str:
+    return factor.split(".", 1)[-1]
+
+
+def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
+    """[(caption, data URI)] one per pair of factors."""
+    out = []
+    d = df.assign(_ok=_ok(df).astype(float))
+    for fx, fy in list(itertools.combinations(factors, 2))[:MAX_MAPS]:
+        tab = d.pivot_table(index=fy, columns=fx, values="_ok", aggfunc="mean")
+        fig, ax = new_figure(4.6, 3.4)
+        im = ax.imshow(tab.to_numpy(dtype=float), origin="lower", aspect="auto",
+                       cmap="RdYlGn", vmin=0.0, vmax=1.0)
+        ax.set_xticks(range(len(tab.columns)))
+        ax.set_xticklabels([f"{v:g}" for v in tab.columns], rotation=90)
+        ax.set_yticks(range(len(tab.index)))
+        ax.set_yticklabels([f"{v:g}" for v in tab.index])
+        ax.set_xlabel(_label(fx))
+        ax.set_ylabel(_label(fy))
+        ax.grid(False)
+        fig.colorbar(im, ax=ax, label="share recovered")
+        out.append((f"success map: {_label(fy)} against {_label(fx)}", to_data_uri(fig)))
+    return out
+
+
+def response_curves(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
+    out = []
+    d = df.assign(_ok=_ok(df).astype(float))
+    for f in factors:
+        g = d.groupby(f, sort=True)
+        share = g["_ok"].mean()
+        fig, ax = new_figure(4.6, 2.8)
+        ax.plot(share.index, share.to_numpy(), "o-", color="tab:green", label="share recovered")
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel(_label(f))
+        ax.set_ylabel("share recovered")
+        if "time_to_stop_s" in d:
+            tts = d.loc[d["_ok"] > 0].groupby(f)["time_to_stop_s"].mean()
+            if tts.notna().any():
+                ax2 = ax.twinx()
+                ax2.plot(tts.index, tts.to_numpy(), "s--", color="tab:blue", ms=3,
+                         label="time to stop (recovered)")
+                ax2.set_ylabel("time to stop (s)")
+                ax2.grid(False)
+        out.append((f"response curve over {_label(f)}", to_data_uri(fig)))
+    return out
+
+
+def impulse_polar(df: pd.DataFrame) -> tuple[str, str, pd.DataFrame] | None:
+    """(caption, data URI, table) for the impulse study, else None."""
+    if not all(f in df for f in (*IMPULSE_FACTORS, "scenario.push.duration")):
+        return None
+    from pushrec_cosim.study.analysis import impulse_table
+
+    tab = impulse_table(df)
+    if tab.empty:
+        return None
+    th = np.radians(tab["direction_deg"].to_numpy(dtype=float))
+    r = tab["max_recovered_impulse_Ns"].to_numpy(dtype=float)
+    rf = tab["min_failed_impulse_Ns"].to_numpy(dtype=float)
+    fig, ax = new_figure(4.2, 4.2, subplot_kw={"projection": "polar"})
+    ax.set_theta_zero_location("N")  # 0 deg = forward (+y), counter-clockwise: 90 = left
+    closed = np.append(th, th[:1])
+    ax.plot(closed, np.append(np.nan_to_num(r), np.nan_to_num(r[:1])), "o-",
+            color="tab:green", label="largest recovered")
+    if np.isfinite(rf).any():
+        ax.plot(th, rf, "x", color="tab:red", label="smallest not recovered")
+    ax.set_title("recoverable impulse per direction (N s)")
+    ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.15), frameon=False)
+    return ("largest recoverable impulse per push direction (0 deg: forward, 90 deg: left)",
+            to_data_uri(fig), tab)

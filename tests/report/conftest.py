@@ -1,0 +1,28 @@
+import pytest
+from report.util import PAPER, make_results
+
+
+@pytest.fixture(scope="module")
+def paper_like(tmp_path_factory):
+    """Results of Tables III and IV made by the controlled run function ``paper_values``."""
+    mp = pytest.MonkeyPatch()
+    root = tmp_path_factory.mktemp("paper_like")
+    try:
+        dirs = [make_results(PAPER / f"table{n}.toml", root / f"t{n}", "report.runfns:paper_values",
+                             mp) for n in (3, 4)]
+    finally:
+        mp.undo()
+    return dirs
+
+
+@pytest.fixture(scope="module")
+def impulse_standin(tmp_path_factory):
+    """The impulse sweep run by the stand-in point mass (120 fast runs)."""
+    mp = pytest.MonkeyPatch()
+    out = tmp_path_factory.mktemp("impulse") / "imp"
+    try:
+        make_results(PAPER.parent / "sweeps" / "impulse.toml", out,
+                     "pushrec_cosim.study.standin:run", mp)
+    finally:
+        mp.undo()
+    return out

@@ -1,0 +1,103 @@
+"""`pushrec report`: every section and figure (parsed HTML), the PDF's text, failures."""
+
+from __future__ import annotations
+
+import pypdf
+import pytest
+from report.util import PAPER, make_results, parse_report
+
+from pushrec_cosim.cli import main
+
+RUN_FIGURES = {"top-view", "com-velocity", "energies", "normal-forces", "torque-envelope",
+               "keyframes"}
+SECTIONS = {"summary", "comparison", "runs", "sweeps", "environment"}
+
+
+@pytest.fixture(scope="module")
+def full_report(paper_like, impulse_standin, tmp_path_factory):
+    out = tmp_path_factory.mktemp("rep")
+    html, pdf = out / "paper.html", out / "paper.pdf"
+    rc = main(["report", *map(str, paper_like), str(impulse_standin), "--html", str(html),
+               "--pdf", str(pdf)])
+    assert rc == 0
+    return html, pdf
+
+
+def test_html_has_every_section_and_figure(full_report, paper_like):
+    rep = parse_report(full_report[0])
+    assert SECTIONS <= set(rep.sections)
+    assert len(rep.runs) == len(paper_like)  # one detailed section per paper run
+    for run in rep.runs:
+        figs = {f["data-figure"]: f for f in rep.figures if f.get("data-run") == run["data-key"]}
+        assert set(figs) == RUN_FIGURES
+        for name, f in figs.items():
+            assert f["imgs"], f"{name} of run {run['data-key']} has no image: {f['text']}"
+            assert all(i["src"].startswith("data:image/png;base64,") for i in f["imgs"])
+        labels = [i["data-label"] for i in figs["keyframes"]["imgs"]]
+        assert labels == ["t_I", "t_BR", "t_E", "end"]
+        assert "feasible landing region" in figs["top-view"]["text"]
+    sweep = {f["data-figure"] for f in rep.figures if f.get("data-study") == "sweep-impulse"}
+    assert {"impulse-polar", "success-map", "response-curve"} <= sweep
+    tables = {t.get("class") for t in rep.tables}
+    assert {"summary", "comparison", "impulse", "software", "parameters", "timings"} <= tables
+
+
+def test_comparison_table_rows(full_report):
+    rep = parse_report(full_report[0])
+    comp = [t for t in rep.tables if t.get("class") == "comparison"]
+    assert [t["data-study"] for t in comp] == ["paper-table-3", "paper-table-4"]
+    header, *rows = comp[0]["rows"]
+    assert header[:8] == ["run", "quantity", "axis", "paper", "ours", "difference",
+                          "tolerance", "verdict"]
+    assert len(rows) == 12  # 4 vectors x 3 axes
+    assert {r[7] for r in rows} == {"ok"}  # the run function hits the published values
+    summary = [t for t in rep.tables if t.get("class") == "summary"
+               and t.get("data-study") == "sweep-impulse"][0]
+    assert len(summary["rows"]) == 1 + 120
+
+
+def test_pdf_opens_and_has_the_comparison_table(full_report):
+    reader = pypdf.PdfReader(str(full_report[1]))
+    assert len(reader.pages) >= 3
+    text = "\n".join(p.extract_text() for p in reader.pages)
+    assert "Comparison with the paper" in text
+    for word in ("com_vel_after_push", "touchdown_position", "tolerance", "verdict",
+                 "paper-table-3", "paper-table-4"):
+        assert word in text
+
+
+def test_failed_runs_appear_with_their_reasons(tmp_path, monkeypatch, capsys):
+    d = make_results(PAPER / "table4.toml", tmp_path / "failed", "report.runfns:always_infeasible",
+                     monkeypatch)
+    html = tmp_path / "r.html"
+    assert main(["report", str(d), "--html", str(html), "--pdf", str(tmp_path / "r.pdf")]) == 0
+    rep = parse_report(html)
+    assert SECTIONS <= set(rep.sections)
+    (run,) = rep.runs
+    assert run["data-status"] == "failed"
+    text = "".join(rep.text)
+    assert "no stabilising foot position on the reachable patches (test)" in text
+    summary = [t for t in rep.tables if t.get("class") == "summary"][0]
+    assert summary["rows"][1][1] == "failed"
+    comp = [t for t in rep.tables if t.get("class") == "comparison"][0]
+    assert {r[7] for r in comp["rows"][1:]} == {"MISS"}
+
+
+@pytest.mark.parametrize("kind", ["missing", "empty", "no_runs"])
+def test_missing_or_empty_folder_exits_2_with_one_line(tmp_path, capsys, kind, monkeypatch):
+    d = tmp_path / "results"
+    if kind == "empty":
+        d.mkdir()
+    if kind == "no_runs":  # an index but no finished run
+        from pushrec_cosim.study import load_study
+        from pushrec_cosim.study.runner import study_index
+        from pushrec_cosim.study.store import Store
+
+        s = load_study(PAPER / "table4.toml")
+        Store(d).runs_dir.mkdir(parents=True)
+        Store(d).write_index(study_index(s, "x:y"), s.to_toml())
+    rc = main(["report", str(d), "--html", str(tmp_path / "r.html")])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert len(err.strip().splitlines()) == 1 and str(d) in err
+    assert not (tmp_path / "r.html").exists()

@@ -17,5 +17,17 @@ if [ ! -x "$VENV/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; 
   "$VENV/bin/python" -m pip install -q -e "$ROOT[dev]" >&2
   echo "$want" > "$stamp"
 fi
+# WeasyPrint (PDF reports) loads pango, harfbuzz and fontconfig at import: install them
+# from Debian's packages when they are missing (a fresh machine has apt and runs as root).
+if ! "$VENV/bin/python" -c 'import weasyprint' >/dev/null 2>&1; then
+  pkgs="libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b libfontconfig1 fonts-dejavu-core"
+  sudo=""; [ "$(id -u)" -ne 0 ] && command -v sudo >/dev/null && sudo="sudo"
+  if command -v apt-get >/dev/null; then
+    echo "installing WeasyPrint's system libraries: $pkgs" >&2
+    $sudo apt-get update -qq >&2 && $sudo apt-get install -y -qq --no-install-recommends $pkgs >&2
+  fi
+  "$VENV/bin/python" -c 'import weasyprint' >/dev/null 2>&1 || {
+    echo "WeasyPrint cannot load its system libraries ($pkgs); install them" >&2; exit 2; }
+fi
 export PATH="$VENV/bin:$PATH"
 cd "$ROOT"

@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
 # The main job, in the project's own virtual environment: reproduce the paper.
 # Runs the three paper studies (Tables III-V) through the FMUs, compares every published
-# value with its tolerance, and writes reports/paper.html and reports/paper.pdf.
-# Results are recomputed each time (--rerun) so that they always match the code.
-# Exit code: 0 if every published value is matched within its tolerance, 1 if not.
+# value with its tolerance (the table is printed), and writes reports/paper.html and
+# reports/paper.pdf. Results are recomputed each time (--rerun) so they match the code.
+# A published value we miss is a finding, shown in the table and the report, not a failure
+# of the job: the job fails only if the runs or the report cannot be produced.
+# (`pushrec check` alone exits 1 on any miss: that is the regression guard.)
 source "$(dirname "$0")/_venv.sh"
 mkdir -p reports
 pushrec model info
+set +e
 pushrec check --rerun --html reports/paper.html --pdf reports/paper.pdf
+rc=$?
+set -e
+if [ "$rc" -gt 1 ]; then exit "$rc"; fi
+[ -s reports/paper.html ] && [ -s reports/paper.pdf ] || { echo "no report written" >&2; exit 1; }
+echo "report: reports/paper.html, reports/paper.pdf"

@@ -28,7 +28,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="pushrec", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="pushrec", description="pushrec-cosim: humanoid push recovery with "
+                     "multiple non-coplanar contacts (planner, whole-body controller, "
+                     "PyBullet plant, FMUs, studies, reports).")
     parser.add_argument("--version", action="version", version=f"pushrec-cosim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:

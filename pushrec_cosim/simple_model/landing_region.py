@@ -32,10 +32,9 @@ from pushrec_cosim.simple_model.kinetic import solve_kinetic_steps
 from pushrec_cosim.simple_model.support_change import (
     LimbSpec,
     SupportChangeConfig,
-    _candidates,
-    _poly_dist,
-    _solve_candidate,
+    candidate_regions,
 )
+from pushrec_cosim.simple_model.support_change_nlp import poly_dist, solve_candidate
 
 #: Default grid spacing, m.
 DEFAULT_SPACING_M = 0.05
@@ -80,7 +79,7 @@ def landing_region(stance: Sequence[ContactSurface], mass_kg: float, com_world: 
     h = int(config.h_pst)
     T = config.post_step_time_s / h
     hip = X + np.asarray(limb.hip_offset_from_com_m)
-    cands = _candidates(stance, patches, limb, hip) if stance else []
+    cands = candidate_regions(stance, patches, limb, hip) if stance else []
     by_patch: dict[str, list[dict]] = {}
     for c in cands:
         by_patch.setdefault(c["patch"].name, []).append(c)
@@ -104,7 +103,7 @@ def landing_region(stance: Sequence[ContactSurface], mass_kg: float, com_world: 
             for j in range(j0, j1 + 1):
                 u = np.array([i * spacing_m, j * spacing_m])
                 inside = [c for c in group if np.linalg.norm(u - c["disk"][0]) <= c["disk"][1]
-                          and _poly_dist(u, c["reg"]) == 0.0]
+                          and poly_dist(u, c["reg"]) == 0.0]
                 if not inside or n_tested >= max_samples:
                     continue
                 n_tested += 1
@@ -125,7 +124,7 @@ def _feasible_at(P: np.ndarray, c: dict, stance, mass_kg, X, V, T, h, config, li
     contact = ContactSurface(limb.name, patch.origin_world, patch.rotation_world,
                              limb.sole_local, patch.mu, limb.f_max_n, config.alpha,
                              config.n_facets)
-    out = _solve_candidate(stance, contact, mass_kg, X, V, T, h, config.final, patch,
+    out = solve_candidate(stance, contact, mass_kg, X, V, T, h, config.final, patch,
                            c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip, limb.reach_m,
                            P, c["reg"], c["disk"])
     return out is not None and math.sqrt(out[0]) <= tol_m

@@ -54,17 +54,14 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-import casadi as ca
 import numpy as np
 
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
 from pushrec_cosim.model.environment import ContactPatch, clip_polygon, halfplanes_of_polygon
 from pushrec_cosim.simple_model.contact import DEFAULT_ALPHA, DEFAULT_FACETS, ContactSurface
-from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
+from pushrec_cosim.simple_model.support_change_nlp import poly_dist, solve_candidate
 
 _G0 = 9.81
-_REG = 1e-6
-_CHECK_TOL = 1e-5  # on scaled wrenches (units of m g) and m/s
 
 
 @dataclass(frozen=True)
@@ -153,130 +150,6 @@ class SupportChangeResult:
     solve_time: float = 0.0
 
 
-_SOLVERS: dict[tuple, _Solvers] = {}
-
-
-def _build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
-               final: str):
-    """CasADi NLP of one candidate; every number is a parameter (see module docstring)."""
-    key = (rows_stance, rows_new, h, n_edges, final)
-    if key in _SOLVERS:
-        return _SOLVERS[key]
-    ns = len(rows_stance)
-    nc = ns + 1
-    h_w = h + (1 if final == "static_after" else 0)
-    nw = 6 * nc * h_w
-    x = ca.SX.sym("x", nw + 2)
-    w = ca.reshape(x[:nw], 6 * nc, h_w)
-    u = x[nw:]
-    ps: dict[str, ca.SX] = {}
-
-    def par(name, *shape):
-        ps[name] = ca.SX.sym(name, *shape)
-        return ps[name]
-
-    X0, V0, T, m = par("X0", 3), par("V0", 3), par("T", 1), par("m", 1)
-    O = [par(f"O{i}", 3) for i in range(ns)]
-    A = [par(f"A{i}", r, 6) for i, r in enumerate(rows_stance)] + [par("An", rows_new, 6)]
-    b = [par(f"b{i}", r) for i, r in enumerate(rows_stance)] + [par("bn", rows_new)]
-    po, pr = par("po", 3), par("pr", 3, 2)
-    pa, pb = par("pa", n_edges, 2), par("pb", n_edges)
-    gu, hu = par("gu", 2), par("hu", 1)
-    ank, hip, reach, nom = par("ank", 3), par("hip", 3), par("reach", 1), par("nom", 2)
-    P = po + pr @ u
-    origins = O + [P]
-    g = ca.DM(GRAVITY_WORLD)
-    mg = m * _G0
-    eqs, ineqs = [], []
-    X, V = X0, V0
-    for k in range(h_w):
-        fsum = 0
-        mom = 0
-        for i in range(nc):
-            wi = w[6 * i:6 * i + 6, k]
-            fsum = fsum + wi[:3]
-            mom = mom + ca.cross(origins[i] - X, wi[:3]) + wi[3:]
-            ineqs.append(A[i] @ wi - b[i] / mg)
-        eqs.append(mom)
-        acc = fsum * mg / m + g
-        if k < h:
-            X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
-            if k == h - 1:
-                eqs.append(V)
-                if final == "last_period":
-                    eqs.append(acc)
-        else:
-            eqs.append(acc)
-    ineqs.append(pa @ u - pb)
-    ineqs.append(hu - gu.T @ u)
-    dh = P + ank - hip
-    ineqs.append(ca.dot(dh, dh) - reach**2)
-    ge, gi = ca.vertcat(*eqs), ca.vertcat(*ineqs)
-    cost = ca.sumsqr(P[:2] - nom) + _REG * ca.sumsqr(x[:nw])
-    names = list(ps)
-    pvec = ca.vertcat(*[ca.vec(ps[n]) for n in names])
-    nlp = {"x": x, "p": pvec, "f": cost, "g": ca.vertcat(ge, gi)}
-    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 200,
-            "ipopt.mu_strategy": "adaptive"}
-    solver = ca.nlpsol("support_change", "ipopt", nlp, opts)
-    sqp = ca.nlpsol("support_change_sqp", "sqpmethod", nlp, _SQP_OPTS)
-    warm = ca.nlpsol("support_change_warm", "ipopt", nlp, {**opts, **_WARM_OPTS})
-    lbg = np.concatenate([np.zeros(ge.shape[0]), np.full(gi.shape[0], -np.inf)])
-    ubg = np.zeros(ge.shape[0] + gi.shape[0])
-    traj = ca.Function("traj", [x, pvec], [ca.horzcat(*_traj(w, X0, V0, T, m, nc, h, g))])
-    _SOLVERS[key] = _Solvers(sqp, solver, warm, names, lbg, ubg, traj)
-    return _SOLVERS[key]
-
-
-#: SQP (exact Hessian, dense active-set QPs by DAQP): ~0.5 ms per candidate here against
-#: ~7-10 ms for IPOPT, which stays as the fallback when the SQP stops early.
-_SQP_OPTS = {"print_time": False, "print_header": False, "print_iteration": False,
-             "print_status": False, "max_iter": 50, "tol_pr": 1e-9, "tol_du": 1e-9,
-             "qpsol": "daqp", "qpsol_options": {"error_on_fail": False}}
-#: An SQP end point closer than this to feasibility (scaled units) warm-starts IPOPT.
-_WARM_VIOL = 0.1
-_WARM_OPTS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
-              "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6}
-
-
-@dataclass(frozen=True)
-class _Solvers:
-    sqp: ca.Function
-    ipopt: ca.Function
-    ipopt_warm: ca.Function
-    names: list
-    lbg: np.ndarray
-    ubg: np.ndarray
-    traj: ca.Function
-
-
-def _traj(w, X0, V0, T, m, nc, h, g):
-    X, V = X0, V0
-    out = [ca.vertcat(X, V)]
-    for k in range(h):
-        fsum = sum(w[6 * i:6 * i + 3, k] for i in range(nc))
-        acc = fsum * _G0 + g
-        X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
-        out.append(ca.vertcat(X, V))
-    return out
-
-
-def _poly_dist(p: np.ndarray, poly: np.ndarray) -> float:
-    """Distance from a 2-D point to a convex polygon (CCW); 0 inside."""
-    if len(poly) < 3:
-        return math.inf
-    q0 = poly
-    e = np.roll(poly, -1, axis=0) - q0
-    r = p - q0
-    if np.all(e[:, 0] * r[:, 1] - e[:, 1] * r[:, 0] >= -1e-12 * np.hypot(e[:, 0], e[:, 1])):
-        return 0.0
-    t = np.clip(np.einsum("ij,ij->i", r, e) / np.maximum(np.einsum("ij,ij->i", e, e), 1e-18),
-                0.0, 1.0)
-    d = r - t[:, None] * e
-    return float(np.sqrt(np.min(np.einsum("ij,ij->i", d, d))))
-
-
 def nominal_point(stance: Sequence[ContactSurface], com: np.ndarray, vel: np.ndarray
                   ) -> np.ndarray:
     """Capture point at t_E on the stance plane height (see the module docstring), m."""
@@ -305,7 +178,7 @@ def solve_support_change(stance: Sequence[ContactSurface], mass_kg: float,
     h = int(config.h_pst)
     T = config.post_step_time_s / h
     hip = X + np.asarray(limb.hip_offset_from_com_m)
-    cands = _candidates(stance, patches, limb, hip)
+    cands = candidate_regions(stance, patches, limb, hip)
     args = (stance, mass_kg, X, V, T, h, config, limb, hip)
     log: list[dict] = []
     if config.nominal == "capture_point":
@@ -379,7 +252,7 @@ def _raise_infeasible(limb: LimbSpec, cands: list) -> None:
     raise exc
 
 
-def _candidates(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[dict]:
+def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[dict]:
     """(patch, stance-sole edge) regions where the new sole may go (module docstring)."""
     ref = min(stance, key=lambda c: np.linalg.norm(c.origin_world[:2] - hip[:2]))
     ref_xy = ref.vertices_world[:, :2]
@@ -409,7 +282,7 @@ def _candidates(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[dict]:
             dist = patch.signed_distance(hip - ank)
             rad = math.sqrt(max(limb.reach_m**2 - dist**2, 0.0))
             centre = (hip - ank - patch.origin_world) @ r2
-            if _poly_dist(centre, reg) > rad:
+            if poly_dist(centre, reg) > rad:
                 continue
             reg_xy = patch.origin_world[:2] + reg @ r2[:2].T
             if polygon_area_xy(reg_xy) < 0:
@@ -435,7 +308,7 @@ def _candidates(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[dict]:
 def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
     """Best-first over candidates by the lower bound of their cost; None if none feasible."""
     stance, mass, X, V, T, h, config, limb, hip = args
-    order = sorted(((_poly_dist(nom[:2], c["bound_xy"]), i) for i, c in enumerate(cands)))
+    order = sorted(((poly_dist(nom[:2], c["bound_xy"]), i) for i, c in enumerate(cands)))
     best = None
     found: list[tuple[dict, np.ndarray, tuple]] = []
     for lb, i in order:
@@ -452,7 +325,7 @@ def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
         contact = ContactSurface(limb.name, patch.origin_world, patch.rotation_world,
                                  limb.sole_local, patch.mu, limb.f_max_n, config.alpha,
                                  config.n_facets)
-        out = _solve_candidate(stance, contact, mass, X, V, T, h, config.final, patch,
+        out = solve_candidate(stance, contact, mass, X, V, T, h, config.final, patch,
                                c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip,
                                limb.reach_m, nom, c["reg"], c["disk"])
         log.append({"surface": patch.name, "edge_normal": c["edge"].tolist(),
@@ -495,65 +368,3 @@ def _shrunk_polygon(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if len(poly) < 3:
             return np.zeros((0, 2))
     return poly
-
-
-def _solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, gu, hu, ank,
-                     hip, reach, nom, reg, disk):
-    allc = list(stance) + [contact]
-    cons = [c.constraints_world() for c in allc]
-    rows = tuple(len(a) for a, _ in cons)
-    solvers = _build_nlp(rows[:-1], rows[-1], h, len(pa), final)
-    names, lbg, ubg, traj = solvers.names, solvers.lbg, solvers.ubg, solvers.traj
-    vals = {"X0": X, "V0": V, "T": T, "m": mass, "po": patch.origin_world,
-            "pr": patch.rotation_world[:, :2], "pa": pa, "pb": pb_s, "gu": gu, "hu": hu,
-            "ank": ank, "hip": hip, "reach": reach, "nom": nom[:2]}
-    for i, c in enumerate(stance):
-        vals[f"O{i}"] = c.origin_world
-        vals[f"A{i}"], vals[f"b{i}"] = cons[i]
-    vals["An"], vals["bn"] = cons[-1]
-    p = np.concatenate([np.asarray(vals[n], float).reshape(-1, order="F") for n in names])
-    nc = len(allc)
-    h_w = h + (1 if final == "static_after" else 0)
-    w0 = np.zeros((6 * nc, h_w))
-    w0[2::6, :] = 1.0 / nc
-    # initial P: the nominal projected into the candidate region (local coordinates)
-    u_nom = (np.append(nom[:2], 0.0) - patch.origin_world) @ patch.rotation_world[:, :2]
-    centre, rad = disk
-    off = u_nom - centre
-    if np.linalg.norm(off) > 0.95 * rad:  # start inside the reach disk
-        u_nom = centre + 0.95 * rad * off / np.linalg.norm(off)
-    u0 = u_nom if _poly_dist(u_nom, reg) == 0.0 else reg.mean(axis=0)
-    x0 = np.concatenate([w0.reshape(-1, order="F"), u0])
-    n_eq = int(np.sum(np.isinf(lbg) == 0))
-
-    def violation(sol) -> float:
-        gv = np.array(sol["g"]).ravel()
-        return max(float(np.max(np.abs(gv[:n_eq]))), float(np.max(gv[n_eq:], initial=0.0)))
-
-    # SQP first; IPOPT (warm from the SQP end point when it is nearly feasible, else from
-    # the same start) when the SQP stops early or its point fails the re-check.
-    sol = solvers.sqp(x0=x0, p=p, lbg=lbg, ubg=ubg)
-    ok = solvers.sqp.stats()["success"] and violation(sol) <= _CHECK_TOL
-    if not ok:
-        if violation(sol) <= _WARM_VIOL and np.all(np.isfinite(np.array(sol["x"]))):
-            ipopt = solvers.ipopt_warm
-            sol = ipopt(x0=sol["x"], lam_g0=sol["lam_g"], lam_x0=sol["lam_x"], p=p,
-                        lbg=lbg, ubg=ubg)
-        else:
-            ipopt = solvers.ipopt
-            sol = ipopt(x0=x0, p=p, lbg=lbg, ubg=ubg)
-        if not ipopt.stats()["success"] or violation(sol) > _CHECK_TOL:
-            return None
-    xs = np.array(sol["x"]).ravel()
-    u = xs[-2:]
-    P = patch.origin_world + patch.rotation_world[:, :2] @ u
-    nw = 6 * nc * h_w
-    w = xs[:nw].reshape((6 * nc, h_w), order="F")
-    wr = (w.T.reshape(h_w, nc, 6)) * mass * _G0
-    tr = np.array(traj(xs, p)).T
-    # independent check of the moment with numpy maps
-    for k in range(h):
-        mp = period_maps(np.array([c.origin_world for c in stance] + [P]), tr[k, :3])
-        if np.max(np.abs(mp.moment @ wr[k].ravel())) > _CHECK_TOL * mass * _G0:
-            return None
-    return float(np.sum((P[:2] - nom[:2]) ** 2)), P, wr, tr, u

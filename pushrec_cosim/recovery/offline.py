@@ -9,6 +9,7 @@ the support change algorithm gives P. The result becomes a
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 
@@ -47,33 +48,64 @@ def patch_under(point_world: np.ndarray, patches: list[ContactPatch],
     return best
 
 
+def effective_sole_local(cop_margin_m: float = 0.0) -> np.ndarray:
+    """(4, 2) sole rectangle (sole frame, m) shrunk by the controller's COP margin.
+
+    The whole-body controller keeps each sole's centre of pressure ``cop_margin_m``
+    inside the sole edges (:class:`pushrec_cosim.wbc.ContactSurface`); the simple model is
+    given the same region, so that the static region it plans with is the one the
+    controller can realise (with the full sole, a planned final COM near the edge of the
+    support polygon is outside the controller's and the VH drifts off it).
+    """
+    sole = bg.sole_rectangle_local()
+    return sole - cop_margin_m * np.sign(sole)
+
+
 def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],
                      in_contact: dict[str, bool], patches: list[ContactPatch],
-                     mass_kg: float) -> list[ContactSurface]:
+                     mass_kg: float, sole_local: np.ndarray | None = None
+                     ) -> list[ContactSurface]:
     """Simple-model contacts from the plant: each sole in contact, at its measured pose.
 
     ``sole_poses`` maps a limb to (position, rotation) of its sole frame, world. The friction
-    coefficient is the one of the patch under the sole; f_max = m g (feet).
+    coefficient is the one of the patch under the sole; f_max = m g (feet). ``sole_local``:
+    the sole polygon (default: the full sole, :func:`effective_sole_local` with margin 0).
     """
+    sole = effective_sole_local() if sole_local is None else np.asarray(sole_local, float)
     out = []
     for limb, (pos, rot) in sole_poses.items():
         if not in_contact.get(limb, False):
             continue
         patch = patch_under(pos, patches)
         mu = patch.mu if patch is not None else 0.8
-        out.append(sole_contact(limb, pos, rot, bg.sole_rectangle_local(), mu, mass_kg * _G))
+        out.append(sole_contact(limb, pos, rot, sole, mu, mass_kg * _G))
     return out
 
 
 def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray,
                  contacts: list[ContactSurface], environment: Environment, limb: str,
-                 config: TimelineConfig, mass_kg: float) -> OfflineResult:
-    """Run the simple-model timeline from the state at t_BR; never raises on infeasibility."""
+                 config: TimelineConfig, mass_kg: float, sole_local: np.ndarray | None = None
+                 ) -> OfflineResult:
+    """Run the simple-model timeline from the state at t_BR; never raises on infeasibility.
+
+    ``sole_local``: the new contact's sole polygon (default: the full sole); when given
+    (the reduced sole of :func:`effective_sole_local`), the stance-to-new-sole clearance is
+    widened by twice the margin. The real sole may then overhang a patch border by up to
+    the margin (the reduced one lies inside the patch).
+    """
     t0 = time.perf_counter()
     patches = environment.contact_patches()
     try:
+        limb_spec = default_limb(limb, mass_kg)
+        if sole_local is not None:
+            # the stance soles and the new sole are both reduced: widen the clearance
+            # between them by the two margins, so that the real soles keep theirs
+            sole = np.asarray(sole_local, float)
+            margin = float(np.max(np.abs(limb_spec.sole_local - sole)))
+            limb_spec = dataclasses.replace(limb_spec, sole_local=sole,
+                                            clearance_m=limb_spec.clearance_m + 2 * margin)
         plan = plan_recovery(contacts, mass_kg, com_world, com_vel_world, patches,
-                             default_limb(limb, mass_kg), config)
+                             limb_spec, config)
     except PlannerInfeasible as exc:
         return OfflineResult(None, None, None, time.perf_counter() - t0,
                              f"planner infeasible ({exc.reason}): {exc}")

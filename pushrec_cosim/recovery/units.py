@@ -23,7 +23,12 @@ import pinocchio as pin
 
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import VirtualHuman
-from pushrec_cosim.recovery.offline import OfflineResult, current_contacts, plan_at_t_br
+from pushrec_cosim.recovery.offline import (
+    OfflineResult,
+    current_contacts,
+    effective_sole_local,
+    plan_at_t_br,
+)
 from pushrec_cosim.simple_model.timeline import TimelineConfig
 from pushrec_cosim.study.resolved import ResolvedRun
 from pushrec_cosim.wbc import (
@@ -105,7 +110,9 @@ class PlannerUnit:
     """The recovery timeline on the whole-body model (Section III-B).
 
     At t_BR the simple model is initialised from the plant (COM state; soles in contact at
-    their poses from forward kinematics of q); a support change becomes a command. When
+    their poses from forward kinematics of q; each sole reduced by the controller's COP
+    margin, :func:`~pushrec_cosim.recovery.offline.effective_sole_local`, for the current
+    and the new contacts alike); a support change becomes a command. When
     the VH is not stopped one post-step time after touch-down, a successive support change
     is planned: a foot off the ground is added (contact addition), else the foot with the
     smaller normal force changes contact (the paper's "body applying minimum contact
@@ -119,6 +126,8 @@ class PlannerUnit:
         self.sole_frames = dict(vh.sole_frames)
         self.model, self.data = load_pinocchio(vh)
         self.frame_ids = {lb: self.model.getFrameId(f) for lb, f in self.sole_frames.items()}
+        # the simple model plans with the soles the controller can use (its COP margin)
+        self.sole_local = effective_sole_local(controller_params(run).cop_margin_m)
         self.t_br = run.scenario.push.onset + run.method.reflex_time
         self.next_plan_s: float | None = self.t_br
         self.n_changes = 0
@@ -152,10 +161,10 @@ class PlannerUnit:
         else:
             limb, reaction = self._successive_limb(in_contact, sole_fz)
         contacts = current_contacts(self.sole_poses(q), in_contact,
-                                    self.env.contact_patches(), self.mass_kg)
+                                    self.env.contact_patches(), self.mass_kg, self.sole_local)
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
                            contacts, self.env, limb, timeline_config(self.run, reaction),
-                           self.mass_kg)
+                           self.mass_kg, self.sole_local)
         o.offline_time_s += off.wall_time_s
         self.plans.append(_plan_record(t, limb, off))
         if off.infeasible_reason is not None:

@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from pushrec_cosim.model.body_geometry import sole_rectangle_local
+from pushrec_cosim.model.body_geometry import SOLE_HALF_WIDTH_M, sole_rectangle_local
 
 #: Number of pyramid edges per corner and of corners per sole.
 N_EDGES = 4
@@ -40,10 +40,14 @@ class ContactSurface:
     Attributes:
         normal_world: (3,) unit outward normal of the surface, world frame.
         mu: Coulomb friction coefficient (dimensionless, >= 0).
+        cop_margin_m: the corner forces act at the sole corners moved this far inwards
+            (m, >= 0), so that the centre of pressure stays at least this far inside the
+            sole edges (0: the paper's COP anywhere in the sole).
     """
 
     normal_world: tuple[float, float, float] = (0.0, 0.0, 1.0)
     mu: float = 0.8
+    cop_margin_m: float = 0.0
 
     def __post_init__(self) -> None:
         n = np.asarray(self.normal_world, dtype=float)
@@ -52,6 +56,9 @@ class ContactSurface:
                              f"got {self.normal_world}")
         if not (np.isfinite(self.mu) and self.mu >= 0.0):
             raise ValueError(f"mu must be finite and >= 0, got {self.mu}")
+        if not (0.0 <= self.cop_margin_m < SOLE_HALF_WIDTH_M):
+            raise ValueError(f"cop_margin_m must be in [0, {SOLE_HALF_WIDTH_M}) m (inside "
+                             f"the sole), got {self.cop_margin_m}")
 
 
 def _skew(r: np.ndarray) -> np.ndarray:
@@ -87,16 +94,19 @@ def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
     return _edges_cached(tuple(float(x) for x in np.asarray(normal).reshape(3)), float(mu))
 
 
-_CORNERS = None
+@lru_cache(maxsize=8)
+def _corners_cached(margin_m: float) -> np.ndarray:
+    c2 = sole_rectangle_local()
+    c2 = c2 - margin_m * np.sign(c2)        # the rectangle shrunk by the margin
+    c = np.hstack([c2, np.zeros((N_CORNERS, 1))])
+    c.flags.writeable = False
+    return c
 
 
-def sole_corners_local() -> np.ndarray:
-    """(4, 3) sole corners in the sole frame (z = 0 on the sole plane), m."""
-    global _CORNERS
-    if _CORNERS is None:
-        c2 = sole_rectangle_local()
-        _CORNERS = np.hstack([c2, np.zeros((N_CORNERS, 1))])
-    return _CORNERS
+def sole_corners_local(margin_m: float = 0.0) -> np.ndarray:
+    """(4, 3) sole corners in the sole frame (z = 0 on the sole plane), m, moved
+    ``margin_m`` inwards (read-only)."""
+    return _corners_cached(float(margin_m))
 
 
 def contact_wrench_matrix(rotation_world: np.ndarray, surface: ContactSurface,
@@ -108,7 +118,8 @@ def contact_wrench_matrix(rotation_world: np.ndarray, surface: ContactSurface,
     edge ``j`` at corner ``i``. ``out``: optional C-contiguous (6, 16) array to write into.
     """
     edges = pyramid_edges(surface.normal_world, surface.mu)
-    K = _corner_skews() if corners_local is None else _skews(np.asarray(corners_local))
+    K = (_corner_skews(surface.cop_margin_m) if corners_local is None
+         else _skews(np.asarray(corners_local)))
     if out is None:
         G = np.empty((6, N_RAYS))
     elif out.shape != (6, N_RAYS) or not out.flags.c_contiguous:
@@ -128,14 +139,9 @@ def _skews(corners: np.ndarray) -> np.ndarray:
     return np.vstack([_skew(c) for c in corners])
 
 
-_CORNER_SKEWS = None
-
-
-def _corner_skews() -> np.ndarray:
-    global _CORNER_SKEWS
-    if _CORNER_SKEWS is None:
-        _CORNER_SKEWS = _skews(sole_corners_local())
-    return _CORNER_SKEWS
+@lru_cache(maxsize=8)
+def _corner_skews(margin_m: float = 0.0) -> np.ndarray:
+    return _skews(sole_corners_local(margin_m))
 
 
 def corner_forces(G_lambda: np.ndarray, surface: ContactSurface) -> np.ndarray:

@@ -19,23 +19,61 @@ touch-down). For the limb of a :class:`SupportChangeCommand`:
 
 There is no COM or posture reference: minimising the kinetic energy alone brings the VH
 to a stop (the paper's point).
+
+Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`, each
+a standard measure for a torque-controlled robot on a rigid-contact simulator; without
+them the closed loop on the PyBullet plant fails on the paper's cases (measured: QP
+infeasible at joint limits during the swing, soles rolling on their edges, a hop at
+lift-off, slow drifts off the support after the step):
+
+* **COP margin** (``cop_margin_m`` = 2 cm): the centre of pressure of an established sole
+  stays 2 cm inside its edges. The plant's sole is a box on a plane: a COP on the edge (the
+  KE minimiser's favourite, it is where the braking moment is largest) lets the foot roll
+  at the least model error, and then the "established" contact rotates while the QP
+  believes it fixed. The planner is given the same reduced soles
+  (:func:`pushrec_cosim.recovery.offline.effective_sole_local`), so that the static region
+  it plans the final state in is the one the controller can hold.
+* **Minimum normal force** (``min_normal_force_N`` = 50 N, about 6 % of the weight, per
+  established contact): a COP error of the plant is an ankle-torque error divided by the
+  normal force; a nearly unloaded but established sole (the KE minimiser readily puts all
+  the load on one foot) is tipped or spun by errors of a few N m over a held period, then
+  lifts although the QP counts on it (Table V: the right sole lifted before t_BR). Dropped
+  for a step when it makes the QP infeasible.
+* **Contact velocity gain** (``contact_velocity_gain`` = 10 1/s): an established contact
+  obeys ``J_c vdot + Jdot_c v = -k_c J_c v`` instead of ``= 0``: identical for a contact
+  at rest (the paper's case), and a contact that the plant let slip or roll is brought
+  back to rest instead of keeping its velocity (zero acceleration preserves it).
+* **Energy horizon** (``energy_horizon_s`` = 0.02 s = 2 periods): E_KCOM and E_KINT are
+  evaluated at ``T+ = v + h_E vdot`` instead of ``v + dt vdot``. With ``h_E = dt`` the
+  step-by-step minimiser is nearly linear in ``vdot`` (the quadratic part is ``dt^2`` small)
+  and exploits that: at lift-off it pressed the stance sole with 1.3-1.8 kN (the vertical
+  KE it creates has zero first-order cost at ``v_z = 0``) to get more friction for braking,
+  threw the VH up and then had to unload the sole, which slipped. Two periods make the QP
+  pay for the velocity its accelerations leave; the weights ``w_v``, ``w_omega`` and the
+  cost's form are the paper's. Measured on Tables III-V: ``h_E`` = 0.015-0.03 s recover,
+  ``h_E = dt`` falls in Table IV.
+* **Soft joint limits** (:class:`JointLimits`, ``slack_weight``): near joint-limit bounds
+  get a penalised slack, so that joint limits never make the QP infeasible; if the QP is
+  still infeasible every joint-limit bound is made soft for that step. The use of slack is
+  counted in :attr:`WholeBodyController.stats`.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
 
-from pushrec_cosim.errors import ControllerInputError
+from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
 from pushrec_cosim.wbc.contacts import ContactSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
     DEFAULT_SOLVER,
     JointLimits,
+    QPProblem,
     QPResult,
     QPSolver,
     QPWeights,
@@ -72,6 +110,19 @@ class ControllerParams:
         touchdown_depth_m: the swing target is this far below P along the surface normal,
             so that the sole presses on the surface at the end of the step time (a target
             exactly on the surface leaves the sole hovering a fraction of a millimetre).
+        cop_margin_m: the COP of an established sole stays this far inside its edges, m
+            (see :class:`ContactSurface`).
+        contact_velocity_gain: ``k_c`` (1/s): an established contact's condition is
+            ``J_c vdot + Jdot_c v = -k_c J_c v`` (the paper's zero acceleration for a
+            contact at rest; a contact that the plant lets slip or roll is brought back to
+            rest instead of keeping its velocity).
+        energy_horizon_s: ``h_E``, s: the energies are minimised at ``v + h_E vdot``
+            (``None``: the control period, the next step).
+        min_normal_force_N: lower bound of the normal force of every established
+            contact, N.
+
+    The reasons for the last four (and ``reg_force``, raised from 1e-10 to 1e-8 J/N^2:
+    DAQP cycled on the degenerate ray variables) are in the module docstring.
     """
 
     period_s: float = 0.01
@@ -84,16 +135,20 @@ class ControllerParams:
     mu: float = 0.8
     solver: str = DEFAULT_SOLVER
     reg_vdot: float = 1e-6
-    reg_force: float = 1e-10
+    reg_force: float = 1e-8
     accel_cap: float = 200.0
     touchdown_min_phase: float = 0.8
     midpoint_tracking: bool = True
     touchdown_depth_m: float = 0.005
+    cop_margin_m: float = 0.02
+    contact_velocity_gain: float = 10.0
+    energy_horizon_s: float | None = 0.02
+    min_normal_force_N: float = 50.0
 
     def weights(self) -> QPWeights:
         return QPWeights(w_v=self.w_v, w_omega=self.w_omega, w_t=self.w_t,
                          rotation_weight=self.rotation_weight, reg_vdot=self.reg_vdot,
-                         reg_force=self.reg_force)
+                         reg_force=self.reg_force, energy_horizon_s=self.energy_horizon_s)
 
 
 @dataclass(frozen=True)
@@ -161,13 +216,18 @@ class WholeBodyController:
 
     def reset(self) -> None:
         """Forget the command, the swing and the contact surfaces."""
-        surf = ContactSurface(mu=self.params.mu)
+        surf = ContactSurface(mu=self.params.mu, cop_margin_m=self.params.cop_margin_m)
         self.surfaces: dict[str, ContactSurface] = {k: surf for k in self.sole_frames}
         self.command: SupportChangeCommand | None = None
         self.trajectory: SwingTrajectory | None = None
         self._airborne_seen = False
         self._landed = False
         self.solver.reset()
+        #: steps solved, steps whose joint-limit bounds used slack, largest slack
+        #: (rad/s^2), retries with every joint-limit bound soft, then without the minimum
+        #: normal force
+        self.stats = {"steps": 0, "steps_with_slack": 0, "max_slack": 0.0,
+                      "all_soft_retries": 0, "no_min_force_retries": 0}
 
     def set_command(self, command: SupportChangeCommand | None) -> None:
         """Set (or clear) the support-change command."""
@@ -211,7 +271,8 @@ class WholeBodyController:
             if contact_now and (phase >= self.params.touchdown_min_phase - 1e-9) and (
                     self._airborne_seen or phase >= 1.0 - 1e-9):
                 self._landed = True
-                self.surfaces[limb] = ContactSurface(tuple(cmd.target_normal_world), cmd.mu)
+                self.surfaces[limb] = ContactSurface(tuple(cmd.target_normal_world), cmd.mu,
+                                                     self.params.cop_margin_m)
             else:
                 established.discard(limb)
                 # The torques are held over the period: aim at the middle of it (desired
@@ -243,11 +304,47 @@ class WholeBodyController:
         contacts, swing = self._contact_set(time_s, in_contact, terms)
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
-        problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
-                           contacts=contacts, limits=self.limits,
-                           weights=self.params.weights(), swing=swing)
+
+        def build(limits: JointLimits, f_min: float) -> QPProblem:
+            return build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
+                            contacts=contacts, limits=limits, weights=self.params.weights(),
+                            swing=swing,
+                            contact_velocity_gain=self.params.contact_velocity_gain,
+                            min_normal_force_N=f_min)
+
+        f_min = self.params.min_normal_force_N
+        problem = build(self.limits, f_min)
         t1 = time.perf_counter()
-        result = self.solver.solve(problem, build_time_s=t1 - t0)
+        self.stats["steps"] += 1
+        try:
+            result = self.solver.solve(problem, build_time_s=t1 - t0)
+        except ControllerQPFailed:
+            # Fall-backs, in order, each only when the previous problem is infeasible:
+            # every joint-limit bound soft (joint limits that were not near enough to be
+            # soft conflicted with the other constraints), then no minimum normal force
+            # (a contact that has to unload faster than the bound allows).
+            fallbacks = []
+            if self.limits.slack_weight > 0.0:
+                fallbacks.append(("all_soft_retries",
+                                  replace(self.limits, soft_accel_threshold=np.inf), f_min))
+            if f_min > 0.0:
+                fallbacks.append(("no_min_force_retries",
+                                  fallbacks[-1][1] if fallbacks else self.limits, 0.0))
+            for i, (key, limits, f) in enumerate(fallbacks):
+                self.stats[key] += 1
+                try:
+                    result = self.solver.solve(build(limits, f),
+                                               build_time_s=time.perf_counter() - t0)
+                    break
+                except ControllerQPFailed:
+                    if i == len(fallbacks) - 1:
+                        raise
+            else:
+                raise
+        if result.joint_limit_slack:
+            self.stats["steps_with_slack"] += 1
+            self.stats["max_slack"] = max(self.stats["max_slack"],
+                                          max(result.joint_limit_slack.values()))
         return ControlOutput(tau=result.tau, result=result, terms=terms,
                              contacts=tuple(contacts), tracking=swing is not None,
                              step_time_s=time.perf_counter() - t0)

@@ -1,21 +1,23 @@
 """The whole-body QP of one control step: build (matrices) separately from solve.
 
-Variables ``x = (vdot, lambda)``: ``vdot`` (nv,) the generalised acceleration (the paper's
-T-dot, Pinocchio ordering) and ``lambda`` (16 per established contact) the friction
-pyramid ray intensities of :mod:`pushrec_cosim.wbc.contacts`. The joint torques are
-eliminated with the actuated rows of the dynamics (1) (``F = F_contact``):
+Variables ``x = (vdot, lambda, s)``: ``vdot`` (nv,) the generalised acceleration (the
+paper's T-dot, Pinocchio ordering), ``lambda`` (16 per established contact) the friction
+pyramid ray intensities of :mod:`pushrec_cosim.wbc.contacts` and ``s`` (one per soft
+joint-limit bound, often none) the joint-limit slacks. The joint torques are eliminated
+with the actuated rows of the dynamics (1) (``F = F_contact``):
 
     tau = M_a vdot + h_a - (J^T G)_a lambda,
 
 so the problem is
 
     min  w_v E_KCOM(T+) + w_w E_KINT(T+) + s w_t |J_s vdot + Jdot_s v - a_des|^2_W
-         + eps_a/2 |vdot|^2 + eps_f/2 |lambda|^2,      T+ = v + dt vdot
+         + eps_a/2 |vdot|^2 + eps_f/2 |lambda|^2 + rho/2 |s|^2,   T+ = v + h_E vdot
     s.t. M_u vdot + h_u = (J^T G)_u lambda              (6 floating-base rows of (1))
-         J_c vdot + Jdot_c v = 0                        (established contacts, 6 each)
+         J_c vdot + Jdot_c v = -k_c J_c v               (established contacts, 6 each)
          tau_min <= tau(vdot, lambda) <= tau_max        (torque bounds)
-         vdot_min <= vdot_joints <= vdot_max            (joint limits, see below)
-         lambda >= 0                                    (cones, COP in the soles)
+         n_i . f_i(lambda) >= f_min                     (established contacts)
+         vdot_min <= vdot_joints (+- s) <= vdot_max     (joint limits, see below)
+         lambda >= 0, s >= 0                            (cones, COP in the soles)
 
 ``W = diag(1, 1, 1, r, r, r)`` weighs rotation errors (``r = rotation_weight``). The
 regularisation ``eps_a`` (1/s^2 scaled, see ``QPWeights``) makes the Hessian positive
@@ -23,10 +25,29 @@ definite when ``w_v`` or ``w_w`` is zero and ``eps_f`` picks the smallest corner
 among those giving the same wrench; both are small enough not to change the motion
 (checked in the tests).
 
+Measures beyond the paper's formulation (each off with its default argument here; the
+controller's defaults in :class:`~pushrec_cosim.wbc.controller.ControllerParams` turn
+them on, see there for the reasons):
+
+* energy horizon ``h_E`` (``QPWeights.energy_horizon_s``; default ``dt``): the energies
+  are evaluated at ``v + h_E vdot``;
+* contact velocity gain ``k_c`` (``contact_velocity_gain``; default 0, the paper's zero
+  acceleration ``J_c vdot + Jdot_c v = 0``);
+* minimum normal force ``f_min`` (``min_normal_force_N``; default 0, unilateral only),
+  one inequality row per contact after the torque rows;
+* COP margin: the corners of :class:`ContactSurface` moved inwards (``cop_margin_m``);
+* soft joint limits (below).
+
 Joint limits: ``q + h v + h^2/2 vdot`` stays in ``[q_min, q_max]`` (``h`` = dt times
-``JointLimits.horizon_steps``); the resulting
-bounds are capped at ``accel_cap`` towards the inside of the range so that a joint already
-beyond its limit is not asked for an infeasible deceleration.
+``JointLimits.horizon_steps``); the resulting bounds are capped at ``accel_cap`` towards
+the inside of the range so that a joint already beyond its limit is not asked for an
+infeasible deceleration. A bound is *soft* when it is tight (a lower bound above
+``-soft_accel_threshold`` or an upper bound below ``+soft_accel_threshold``: the joint is
+close to, moving towards, or beyond its limit): it becomes an inequality row
+``vdot_j + sigma_j s_j`` in the bounds with a slack ``s_j >= 0`` (``sigma_j = +1`` at a
+lower, ``-1`` at an upper bound) penalised by ``slack_weight / 2 s_j^2``, so that joint
+limits can never make the QP infeasible; far bounds stay simple (hard) bounds. The
+slacks used are reported in :attr:`QPResult.joint_limit_slack`.
 
 The cost is divided by ``dt^2`` inside the solver (same minimiser, better conditioned); the
 reported cost terms are in joules.
@@ -71,6 +92,8 @@ class QPWeights:
         reg_vdot: regularisation of ``vdot``, as a fraction of ``dt^2``: adds
             ``reg_vdot dt^2 / 2 |vdot|^2`` (J).
         reg_force: regularisation of the ray intensities, J / N^2.
+        energy_horizon_s: the energies are evaluated at ``T+ = v + h_E vdot`` with
+            ``h_E = energy_horizon_s`` (s; ``None``: the control period, the next step).
     """
 
     w_v: float = 1.0
@@ -79,6 +102,7 @@ class QPWeights:
     rotation_weight: float = 1.0
     reg_vdot: float = 1e-6
     reg_force: float = 1e-10
+    energy_horizon_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -91,6 +115,11 @@ class JointLimits:
         accel_cap: cap of the joint-limit acceleration bounds towards the range, rad/s^2.
         horizon_steps: the bound keeps ``q + h v + h^2/2 vdot`` in the range with
             ``h = horizon_steps dt`` (1: the next step only; more: earlier, gentler braking).
+        soft_accel_threshold: a joint whose bound towards its limit is tighter than this
+            (rad/s^2: a lower bound above ``-threshold`` or an upper bound below
+            ``+threshold``) gets a soft bound (a slack variable), see the module docstring.
+        slack_weight: penalty ``slack_weight / 2 s^2`` (J per (rad/s^2)^2) of a slack;
+            0 makes every joint-limit bound hard.
     """
 
     q_min: np.ndarray
@@ -98,6 +127,8 @@ class JointLimits:
     tau_max: np.ndarray
     accel_cap: float = 200.0
     horizon_steps: int = 4
+    soft_accel_threshold: float = 25.0
+    slack_weight: float = 100.0
 
 
 @dataclass(frozen=True)
@@ -146,14 +177,28 @@ class QPProblem:
     #: (``A, C, b, ...`` are views of them); ``None`` for a hand-made problem.
     stacked: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False,
                                                                       default=None)
+    #: soft joint limits: actuated joint indices with a slack variable (after the rays),
+    #: the sign of the slack in their row (+1 lower, -1 upper bound)
+    soft_joints: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0, int))
+    soft_sign: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    #: number of ray intensities (``None``: all variables after ``vdot``)
+    n_rays: int | None = field(repr=False, default=None)
 
     @property
     def n(self) -> int:
         return self.H.shape[0]
 
+    @property
+    def lam_slice(self) -> slice:
+        nl = self.JG_a.shape[1] if self.n_rays is None else self.n_rays
+        return slice(self.nv, self.nv + nl)
+
     def tau(self, x: np.ndarray) -> np.ndarray:
-        nv = self.nv
-        return self.M_a @ x[:nv] + self.h_a - self.JG_a @ x[nv:]
+        return self.M_a @ x[:self.nv] + self.h_a - self.JG_a @ x[self.lam_slice]
+
+    def slack(self, x: np.ndarray) -> np.ndarray:
+        """Joint-limit slacks (rad/s^2, >= 0), one per :attr:`soft_joints`."""
+        return x[self.lam_slice.stop:]
 
     def wrenches(self, x: np.ndarray) -> dict[str, np.ndarray]:
         nv = self.nv
@@ -176,11 +221,14 @@ class QPResult:
         wrenches: limb -> (6,) contact wrench (force N, torque about the sole origin N m,
             world axes).
         lam: ray intensities, N.
-        e_kcom, e_kint: kinetic energies at ``T+ = v + dt vdot``, J.
+        e_kcom, e_kint: kinetic energies at ``T+ = v + h_E vdot``, J (``h_E``: the
+            energy horizon, by default the control period).
         tracking: ``s w_t |a_c - a_des|^2_W`` (J), regularisation: the regularisation (J),
         objective: total cost, J.
         solve_time_s, build_time_s: wall times, s.
         iterations: solver iterations.
+        joint_limit_slack: actuated joint index -> slack used (rad/s^2) by the soft
+            joint-limit bounds (only the non-zero ones; empty: every bound held).
     """
 
     status: str
@@ -197,11 +245,13 @@ class QPResult:
     solve_time_s: float
     build_time_s: float = 0.0
     iterations: int = 0
+    joint_limit_slack: dict[int, float] = field(default_factory=dict)
 
 
 def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_s: float,
              dt: float, contacts: dict[str, tuple[str, ContactSurface]],
-             limits: JointLimits, weights: QPWeights, swing: SwingTask | None = None
+             limits: JointLimits, weights: QPWeights, swing: SwingTask | None = None,
+             contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0
              ) -> QPProblem:
     """Build the QP of one control step.
 
@@ -213,30 +263,54 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         limits: joint limits and torque bounds.
         weights: cost weights.
         swing: the tracking task when ``s = 1`` (else ``None``).
+        contact_velocity_gain: ``k_c`` (1/s) of the established contacts' condition
+            ``J_c vdot + Jdot_c v = -k_c J_c v`` (0: the paper's zero acceleration).
+        min_normal_force_N: each established contact presses with at least this normal
+            force (N) (one inequality row per contact, after the torque rows).
     """
     nv = terms.M.shape[0]
     na = nv - 6
     limbs = list(contacts)
     nc = len(limbs)
     nl = N_RAYS * nc
-    n = nv + nl
-    ne = 6 + 6 * nc
     if limits.tau_max.size != na:
         raise ValueError(f"JointLimits.tau_max has {limits.tau_max.size} entries, the model "
                          f"has {na} actuated joints")
+    # joint-limit acceleration bounds (see the module docstring), and which are soft
+    hz = dt * limits.horizon_steps
+    inv_dt2 = 2.0 / (hz * hz)
+    qj_next = q_joints + hz * v[6:]
+    a_lo = np.minimum((limits.q_min - qj_next) * inv_dt2, limits.accel_cap)
+    a_hi = np.maximum((limits.q_max - qj_next) * inv_dt2, -limits.accel_cap)
+    if limits.slack_weight > 0.0:
+        soft_lo = a_lo > -limits.soft_accel_threshold
+        soft_hi = (a_hi < limits.soft_accel_threshold) & ~soft_lo
+        soft = np.flatnonzero(soft_lo | soft_hi)
+    else:
+        soft_lo = soft_hi = np.zeros(na, dtype=bool)
+        soft = np.zeros(0, dtype=int)
+    ns = soft.size
+    n = nv + nl + ns
+    ne = 6 + 6 * nc
     M, h = terms.M, terms.h
-    # One block for the equality and torque rows (A on top of C), one vector each for the
-    # lower and upper bounds [lb, b, l] / [ub, b, u]: the solvers that stack them take
-    # these as they are; A, C, b, l, u, lb, ub are views.
-    AC = np.zeros((ne + na, n))
-    low = np.empty(n + ne + na)
-    upp = np.empty(n + ne + na)
+    # One block for the equality and inequality rows (A on top of C: torque rows, the
+    # minimum normal force rows, the soft joint-limit rows), one vector each for the
+    # lower and upper bounds
+    # [lb, b, l] / [ub, b, u]: the solvers that stack them take these as they are; A, C,
+    # b, l, u, lb, ub are views.
+    nf = nc if min_normal_force_N > 0.0 else 0
+    ni = na + nf + ns
+    AC = np.zeros((ne + ni, n))
+    low = np.empty(n + ne + ni)
+    upp = np.empty(n + ne + ni)
     A, C = AC[:ne], AC[ne:]
     lb, b, l = low[:n], low[n:n + ne], low[n + ne:]
     ub, b_up, u = upp[:n], upp[n:n + ne], upp[n + ne:]
+    Ct = C[:na]
     Gs = []
     A[:6, :nv] = M[:6]
     np.negative(h[:6], out=b[:6])
+    kc = contact_velocity_gain
     for i, limb in enumerate(limbs):
         frame, surface = contacts[limb]
         fs = terms.frames[frame]
@@ -245,16 +319,19 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         cols = slice(nv + N_RAYS * i, nv + N_RAYS * (i + 1))
         JG = fs.jacobian.T @ G
         np.negative(JG[:6], out=A[:6, cols])
-        np.negative(JG[6:], out=C[:, cols])
+        np.negative(JG[6:], out=Ct[:, cols])
         A[6 + 6 * i:12 + 6 * i, :nv] = fs.jacobian
-        np.negative(fs.drift, out=b[6 + 6 * i:12 + 6 * i])
+        bi = b[6 + 6 * i:12 + 6 * i]
+        np.negative(fs.drift, out=bi)
+        if kc != 0.0:
+            bi -= kc * fs.twist_world
     b_up[:] = b
     # rows 0-5 of AC[:, nv:] hold -(J^T G)_u, the torque rows -(J^T G)_a
     M_a, h_a = M[6:], h[6:]
-    JG_a = -C[:, nv:]
-    C[:, :nv] = M_a
-    np.subtract(-limits.tau_max, h_a, out=l)
-    np.subtract(limits.tau_max, h_a, out=u)
+    JG_a = -Ct[:, nv:nv + nl]
+    Ct[:, :nv] = M_a
+    np.subtract(-limits.tau_max, h_a, out=l[:na])
+    np.subtract(limits.tau_max, h_a, out=u[:na])
     # cost
     Q = weights.w_v * terms.M_v
     if weights.w_omega != 0.0:
@@ -262,12 +339,13 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     H = np.zeros((n, n))
     g = np.zeros(n)
     Hv = H[:nv, :nv]
-    np.multiply(Q, dt * dt, out=Hv)
+    he = dt if weights.energy_horizon_s is None else weights.energy_horizon_s
+    np.multiply(Q, he * he, out=Hv)
     Hv.flat[::nv + 1] += dt * dt * weights.reg_vdot
     Qv = Q @ v
-    np.multiply(Qv, dt, out=g[:nv])
+    np.multiply(Qv, he, out=g[:nv])
     c = 0.5 * float(v @ Qv)
-    H.flat[nv * (n + 1)::n + 1] = weights.reg_force
+    H.flat[nv * (n + 1):(nv + nl) * (n + 1):n + 1] = weights.reg_force
     track = None
     if swing is not None:
         Js = terms.frames[swing.frame].jacobian
@@ -281,21 +359,40 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     # bounds
     lb[:6] = -np.inf
     ub[:6] = np.inf
-    lb[nv:] = 0.0
-    ub[nv:] = np.inf
-    hz = dt * limits.horizon_steps
-    inv_dt2 = 2.0 / (hz * hz)
-    qj_next = q_joints + hz * v[6:]
-    a_lo = (limits.q_min - qj_next) * inv_dt2
-    a_hi = (limits.q_max - qj_next) * inv_dt2
-    np.minimum(a_lo, limits.accel_cap, out=lb[6:nv])
-    np.maximum(a_hi, -limits.accel_cap, out=ub[6:nv])
+    lb[nv:nv + nl] = 0.0
+    ub[nv:nv + nl] = np.inf
+    if nf:
+        # n . f_i = sum_j lambda_ij / sqrt(1 + mu^2) >= f_min (unit pyramid edges)
+        for i, limb in enumerate(limbs):
+            mu = contacts[limb][1].mu
+            C[na + i, nv + N_RAYS * i:nv + N_RAYS * (i + 1)] = 1.0 / np.sqrt(1.0 + mu * mu)
+        l[na:na + nf] = min_normal_force_N
+        u[na:na + nf] = np.inf
+    lb[6:nv] = a_lo
+    ub[6:nv] = a_hi
+    if ns:
+        # soft joint limits: vdot_j + sigma_j s_j within the bounds, s_j >= 0 (sigma_j = +1
+        # at a lower, -1 at an upper bound), penalty slack_weight / 2 s_j^2 (J)
+        sig = np.where(soft_lo[soft], 1.0, -1.0)
+        rows = np.arange(ns)
+        Cs = C[na + nf:]
+        Cs[rows, 6 + soft] = 1.0
+        Cs[rows, nv + nl + rows] = sig
+        l[na + nf:] = a_lo[soft]
+        u[na + nf:] = a_hi[soft]
+        lb[6 + soft] = -np.inf
+        ub[6 + soft] = np.inf
+        lb[nv + nl:] = 0.0
+        ub[nv + nl:] = np.inf
+        H.flat[(nv + nl) * (n + 1)::n + 1] = limits.slack_weight
     problem = QPProblem(time_s=time_s, dt=dt, nv=nv, contacts=limbs,
                         frames=[contacts[k][0] for k in limbs],
                         surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,
                         C=C, l=l, u=u, lb=lb, ub=ub, M_a=M_a, h_a=h_a, JG_a=JG_a, G=Gs, v=v,
                         M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track,
-                        stacked=(AC, low, upp))
+                        stacked=(AC, low, upp), soft_joints=soft,
+                        soft_sign=(np.where(soft_lo[soft], 1.0, -1.0) if ns else
+                                   np.zeros(0)), n_rays=nl)
     return problem
 
 
@@ -303,7 +400,8 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
     """Cost terms (J) at ``x``: E_KCOM and E_KINT at ``T+``, tracking, regularisation."""
     nv, dt, w = problem.nv, problem.dt, problem.weights
     vdot = x[:nv]
-    t_next = problem.v + dt * vdot
+    he = dt if w.energy_horizon_s is None else w.energy_horizon_s
+    t_next = problem.v + he * vdot
     e_kcom = 0.5 * float(t_next @ problem.M_v @ t_next)
     e_kint = 0.5 * float(t_next @ problem.M_w @ t_next)
     tracking = 0.0
@@ -311,10 +409,13 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
         Js, r, Wd = problem.track
         e = Js @ vdot + r
         tracking = float(e @ (Wd * e))
+    lam = x[problem.lam_slice]
     reg = 0.5 * dt * dt * w.reg_vdot * float(vdot @ vdot) + 0.5 * w.reg_force * float(
-        x[nv:] @ x[nv:])
+        lam @ lam)
+    s = problem.slack(x)
+    slack = 0.5 * float(np.diag(problem.H)[problem.lam_slice.stop:] @ (s * s)) if s.size else 0.0
     return {"e_kcom": e_kcom, "e_kint": e_kint, "tracking": tracking, "regularisation": reg,
-            "objective": w.w_v * e_kcom + w.w_omega * e_kint + tracking + reg}
+            "objective": w.w_v * e_kcom + w.w_omega * e_kint + tracking + reg + slack}
 
 
 def residuals(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
@@ -386,9 +487,13 @@ class QPSolver:
                                      time_s=problem.time_s, reason="non_finite")
         terms = cost_terms(problem, x)
         nv = problem.nv
+        s = problem.slack(x)
+        used = {int(j): float(sj) for j, sj in zip(problem.soft_joints, s, strict=True)
+                if sj > 1e-6}
         return QPResult(status="solved", solver=self.solver, vdot=x[:nv].copy(),
-                        tau=problem.tau(x), wrenches=problem.wrenches(x), lam=x[nv:].copy(),
-                        solve_time_s=t_solve, build_time_s=build_time_s, iterations=iters,
+                        tau=problem.tau(x), wrenches=problem.wrenches(x),
+                        lam=x[problem.lam_slice].copy(), solve_time_s=t_solve,
+                        build_time_s=build_time_s, iterations=iters, joint_limit_slack=used,
                         **terms)
 
     # -- daqp ------------------------------------------------------------------------

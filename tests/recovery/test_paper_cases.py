@@ -1,0 +1,161 @@
+"""The closed loop (planner + whole-body controller + PyBullet plant) on the paper's cases.
+
+Each Table run simulates 3 s (about 1-2 s of wall time). Where our VH does not do what
+the paper's did, the test asserts what it does instead (so that a change is noticed) and
+prints the measured figures next to the published ones (``pytest -s``):
+
+* our controller resists the push more than the paper's (the KE minimiser brakes with
+  ground friction from the first control period; the plant delivers these forces), so the
+  COM velocity after the push is lower than published; the planner then asks for a
+  shorter step onto the ground (Table III, not the slope) and no step at all (Table V).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+pytest.importorskip("pybullet")
+
+from pushrec_cosim.model.pinocchio_model import load_pinocchio  # noqa: E402
+from pushrec_cosim.model.vh import build_vh  # noqa: E402
+from pushrec_cosim.recovery import run_recovery  # noqa: E402
+from pushrec_cosim.study import load_study  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+STUDIES = "studies/paper/table{}.toml"
+#: published (Tables III-V): P and the COM velocity after the push
+PUBLISHED = {3: {"P": (-0.17, 0.73, 0.13), "v": (0.01, 0.83, 0.0)},
+             4: {"P": (-0.14, -0.44, 0.0), "v": (0.01, -0.58, 0.02)},
+             5: {"P": (-0.44, 0.29, 0.0), "v": (-0.32, 0.49, 0.06)}}
+
+
+def _run(table: int, force=None, duration=None):
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    run = load_study(root / STUDIES.format(table)).base_run()
+    if force is not None or duration is not None:
+        push = run.scenario.push
+        if force is not None:
+            push = push.model_copy(update={"force": tuple(float(f) for f in force),
+                                           "magnitude": float(np.linalg.norm(force))})
+        scen = run.scenario.model_copy(update={
+            "push": push, "duration": duration or run.scenario.duration})
+        run = run.model_copy(update={"scenario": scen})
+    return run, run_recovery(run)
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return {t: _run(t) for t in (3, 4, 5)}
+
+
+def _report(table, run, res):
+    s = res.summary
+    pub = PUBLISHED[table]
+    push = np.asarray(run.scenario.push.force) * run.scenario.push.duration / 79.0
+    print(f"\nTable {['III', 'IV', 'V'][table - 3]}: recovered={s['recovered']} "
+          f"({s['fall_reason']}), support change={s['support_change']}, P={s['P']}, "
+          f"touch-down={s['touchdown_position']}, time to stop={s['time_to_stop_s']} s")
+    print(f"  COM velocity after the push {np.round(s['com_vel_after_push'], 3)} m/s, "
+          f"published {pub['v']}, impulse / m {np.round(push, 3)}")
+    if s["P"] is not None:
+        print(f"  |P - published P| = {np.linalg.norm(np.subtract(s['P'], pub['P'])):.3f} m")
+
+
+def _sole_tilt_deg(res, limb: str) -> float:
+    """Tilt of the sole at the end of the run against the world vertical, deg."""
+    vh = build_vh()
+    model, _ = load_pinocchio(vh)
+    data = model.createData()
+    ts = res.timeseries
+    q = ts[[f"q_{i}" for i in range(model.nq)]].to_numpy()[-1]
+    pin.framesForwardKinematics(model, data, q)
+    R = data.oMf[model.getFrameId(vh.sole_frames[limb])].rotation
+    return float(np.degrees(np.arccos(np.clip(R[2, 2], -1.0, 1.0))))
+
+
+def _push_direction_speed(run, res) -> tuple[float, float]:
+    """(COM speed after the push along the push, impulse / mass), m/s."""
+    f = np.asarray(run.scenario.push.force, dtype=float)
+    d = f / np.linalg.norm(f)
+    v = float(np.asarray(res.summary["com_vel_after_push"]) @ d)
+    return v, float(np.linalg.norm(f) * run.scenario.push.duration / 79.0)
+
+
+def _common(table, tables):
+    run, res = tables[table]
+    _report(table, run, res)
+    s = res.summary
+    assert s["recovered"], s["fall_reason"]
+    assert s["fall_reason"] is None
+    assert s["time_to_stop_s"] is not None and s["time_to_stop_s"] < 1.5
+    # the controller brakes the push (friction), but does not absorb most of it
+    v, v_impulse = _push_direction_speed(run, res)
+    assert 0.5 * v_impulse < v < v_impulse
+    return run, res, s
+
+
+def test_table3_forward_push_recovers_with_a_step(tables):
+    _, res, s = _common(3, tables)
+    assert s["support_change"] and s["limb"] == "left_foot"
+    # honest outcome: COM 0.54 m/s after the push (published 0.83), the planner asks for
+    # a step onto the level ground in front of the slope (the published P is on it)
+    assert res.plans[0]["surface"] == "ground"
+    assert 0.2 < s["P"][1] < 0.5 and abs(s["P"][2]) < 1e-6
+    assert np.linalg.norm(np.subtract(s["touchdown_position"], s["P"])) < 0.03
+    assert _sole_tilt_deg(res, "left_foot") < 2.0
+    assert s["com_vel_after_push"][1] < PUBLISHED[3]["v"][1] - 0.15
+
+
+def test_table4_backward_push_steps_behind(tables):
+    _, res, s = _common(4, tables)
+    assert s["support_change"] and s["limb"] == "left_foot"
+    td = np.asarray(s["touchdown_position"])
+    assert td[1] < -0.2                                    # behind
+    # within the study file's reference tolerance (0.15 m per axis) of the published P
+    assert np.all(np.abs(td - PUBLISHED[4]["P"]) <= 0.15)
+    assert np.all(np.abs(np.subtract(s["P"], PUBLISHED[4]["P"])) <= 0.15)
+    assert np.linalg.norm(td - np.asarray(s["P"])) < 0.03
+    assert _sole_tilt_deg(res, "left_foot") < 2.0
+
+
+def test_table5_diagonal_push_recovers_without_a_step(tables):
+    _, res, s = _common(5, tables)
+    # honest outcome: COM (-0.24, 0.32) m/s after the push (published (-0.32, 0.49)); the
+    # fall indicator finds the VH can stop inside its support, so no step (published:
+    # the left foot steps left and forward)
+    assert not s["support_change"] and s["P"] is None
+    assert res.plans[0]["status"] == "stable"
+    v = np.asarray(s["com_vel_after_push"])
+    assert v[0] > PUBLISHED[5]["v"][0] and v[1] < PUBLISHED[5]["v"][1]
+
+
+def test_no_push_stands_five_seconds():
+    _, res = _run(4, force=(0.0, 0.0, 0.0), duration=5.0)
+    s = res.summary
+    assert s["recovered"] and s["fall_reason"] is None and not s["support_change"]
+    ts = res.timeseries
+    assert ts["t"].iloc[-1] >= 5.0 - 1e-9
+    com = ts[["com_x", "com_y", "com_z"]].to_numpy()
+    assert np.abs(com - com[0]).max() < 0.01
+    assert (ts["left_foot_contact"].iloc[1:] == 1).all()
+    assert (ts["right_foot_contact"].iloc[1:] == 1).all()
+
+
+def test_2000_N_push_is_a_clean_failed_result():
+    _, res = _run(4, force=(0.0, -2000.0, 0.0))
+    s = res.summary
+    assert s["recovered"] is False
+    assert isinstance(s["fall_reason"], str) and s["fall_reason"]
+    assert s["com_vel_after_push"] is not None
+    assert len(res.timeseries) > 0
+
+
+def test_two_runs_give_identical_time_series(tables):
+    run, res = tables[4]
+    again = run_recovery(run)
+    assert again.timeseries.equals(res.timeseries)
+    assert again.summary["P"] == res.summary["P"]

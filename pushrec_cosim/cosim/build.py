@@ -94,7 +94,21 @@ def build_fmu(unit: str, out_dir: Path, run_json: str) -> Path:
             while str(stage) in sys.path:
                 sys.path.remove(str(stage))
     _postprocess(Path(built), unit, run_json)
+    if not fmu_complete(Path(built), unit):
+        raise StudySpecError(f"{built} has no binaries/linux64/{unit}.so", key=unit,
+                             fix="reinstall pythonfmu (its export library is missing)")
     return Path(built)
+
+
+def fmu_complete(path: Path, unit: str) -> bool:
+    """True if the FMU zip holds its modelDescription and its Linux binary (a cache may
+    hold FMUs built while pythonfmu was being reinstalled: they lack the binary)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = set(z.namelist())
+    except (OSError, zipfile.BadZipFile):
+        return False
+    return {"modelDescription.xml", f"binaries/linux64/{unit}.so"} <= names
 
 
 def _postprocess(path: Path, unit: str, run_json: str) -> None:
@@ -180,8 +194,9 @@ def ensure_fmus(fmu_dir: Path | str | None = None) -> Path:
     if fmu_dir is not None:
         return Path(fmu_dir)
     cache = Path(tempfile.gettempdir()) / "pushrec_cosim" / f"fmus-{sources_digest()}"
-    if all((cache / f"{u}.fmu").is_file() for u in SCRIPTS):
+    if all(fmu_complete(cache / f"{u}.fmu", u) for u in SCRIPTS):
         return cache
+    shutil.rmtree(cache, ignore_errors=True)  # incomplete: build it again
     cache.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=cache.parent, prefix=".fmus-"))
     try:

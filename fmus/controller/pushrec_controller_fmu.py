@@ -4,8 +4,11 @@ Thin pythonfmu adapter: variables in ``pushrec_cosim.cosim.interface.CONTROLLER`
 conventions in ``pushrec_cosim.cosim.adapter``. ``fmi2DoStep(t, h)`` computes the torques
 for the state at t (inputs set before the call); they are the outputs right after it and
 are meant to be held over [t, t + h]. A new ``command_id`` hands the command to the
-controller. A failed QP makes the call return fmi2Error, logged as
-``controller QP failed: ...``.
+controller. A communication step h may be a whole fraction of the controller period (for
+a Jacobi master such as libcosim, so that the loop is delayed by h, not by one period):
+the torques are then computed at the multiples of the period and when a new command
+arrives, and held in between (h = period, the FMPy master: computed at every step).
+A failed QP makes the call return fmi2Error, logged as ``controller QP failed: ...``.
 """
 
 import sys
@@ -27,19 +30,28 @@ class Controller(Adapter):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.unit = None
+        self._command_id = 0  # the last command_id handed to the unit
 
     def initialize(self, run):
         from pushrec_cosim.model.vh import build_vh
         from pushrec_cosim.recovery.units import ControllerUnit
 
         self.unit = ControllerUnit(run, build_vh())
+        self.period_s = run.method.controller_period
 
     def do_step(self, current_time, step_size):
         if self.refuse_step():
             return False
+        period, v = self.period_s, self.values
+        n = period / step_size
+        if step_size > period * (1 + 1e-9) or abs(n - round(n)) > 1e-6:
+            return self.fail(f"Controller: communication step {step_size} s does not divide "
+                             f"the controller period {period} s")
+        on_period = abs(current_time - round(current_time / period) * period) <= 1e-9
+        if not on_period and v["command_id"] == self._command_id:
+            return True  # between two periods and no new command: the outputs are held
         from pushrec_cosim.errors import ControllerQPFailed
 
-        v = self.values
         try:
             return self._step(current_time, v)
         except ControllerQPFailed as exc:
@@ -51,7 +63,9 @@ class Controller(Adapter):
         from pushrec_cosim.wbc import SupportChangeCommand
 
         command = None
-        if v["command_id"] > 0 and v["command_limb"] > 0:
+        # the unit takes a command only when its id changes: build it only then
+        if v["command_id"] != self._command_id and v["command_id"] > 0 \
+                and v["command_limb"] > 0:
             command = SupportChangeCommand(
                 limb=limb_name(v["command_limb"]),
                 target_position_world=tuple(float(x) for x in v["command_P"]),
@@ -60,6 +74,7 @@ class Controller(Adapter):
                 mu=v["command_mu"])
         out = self.unit.step(current_time, v["q"].copy(), v["v"].copy(),
                              self.flag("contact"), command, v["command_id"])
+        self._command_id = v["command_id"]
         v["tau"][:] = out.tau
         for s in SOLES:
             v[f"{s}_established"] = s in out.established

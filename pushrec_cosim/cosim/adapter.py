@@ -165,32 +165,72 @@ class Adapter(Fmi2Slave):
             self._slots = slots
         return slots
 
+    def _plan(self, vrs, setting: bool) -> list[tuple[Any, Any, Any]]:
+        """A get/set call on Real signals as segments, cached by its value references:
+        ``(array, start, stop)`` for a run of one vector's elements (inputs only when
+        setting), ``(None, vr, None)`` for any other variable (element by element)."""
+        key = (setting, tuple(vrs))
+        plans = self.__dict__.setdefault("_plans", {})
+        plan = plans.get(key)
+        if plan is None:
+            slots, plan = self._real_slots(), []
+            for vr in vrs:
+                slot = slots.get(vr)
+                if slot is None or slot[0] is None or (setting and slot[2].causality != "input"):
+                    plan.append((None, vr, None))
+                elif plan and plan[-1][0] is slot[0] and plan[-1][2] == slot[1]:
+                    plan[-1] = (slot[0], plan[-1][1], slot[1] + 1)
+                else:
+                    plan.append((slot[0], slot[1], slot[1] + 1))
+            if len(plans) < 256:  # a master repeats a few calls; others are not cached
+                plans[key] = plan
+        return plan
+
     def get_real(self, vrs):
-        slots, out = self._real_slots(), []
-        for vr in vrs:
-            slot = slots.get(vr)
-            if slot is None:
-                out.extend(super().get_real([vr]))
-            elif slot[0] is not None:
-                out.append(float(slot[0][slot[1]]))
+        out: list[float] = []
+        for a, i0, i1 in self._plan(vrs, False):
+            if a is not None:
+                out += a[i0:i1].tolist()
             else:
-                out.append(float(self.values[slot[2].name]))
+                out.append(self._get_real_one(i0))
         return out
 
+    def _get_real_one(self, vr) -> float:
+        slot = self._real_slots().get(vr)
+        if slot is None:
+            return super().get_real([vr])[0]
+        if slot[0] is not None:
+            return float(slot[0][slot[1]])
+        return float(self.values[slot[2].name])
+
     def set_real(self, vrs, values):
-        slots = self._real_slots()
-        for vr, x in zip(vrs, values, strict=True):
-            slot = slots.get(vr)
-            if slot is None or slot[2].causality != "input":
-                super().set_real([vr], [x])
-                continue
-            x = float(x)
-            if not math.isfinite(x):
-                self.bad_input = self._refuse(slot[2], slot[3], x)
-            elif slot[0] is not None:
-                slot[0][slot[1]] = x
+        if len(vrs) != len(values):
+            raise ValueError(f"set_real: {len(vrs)} value references, {len(values)} values")
+        if not math.isfinite(sum(values)):  # a NaN or an inf: element by element, refused
+            for vr, x in zip(vrs, values, strict=True):
+                self._set_real_one(vr, x)
+            return
+        k = 0
+        for a, i0, i1 in self._plan(vrs, True):
+            if a is not None:
+                a[i0:i1] = values[k:k + i1 - i0]
+                k += i1 - i0
             else:
-                self.values[slot[2].name] = x
+                self._set_real_one(i0, values[k])
+                k += 1
+
+    def _set_real_one(self, vr, x) -> None:
+        slot = self._real_slots().get(vr)
+        if slot is None or slot[2].causality != "input":
+            super().set_real([vr], [x])
+            return
+        x = float(x)
+        if not math.isfinite(x):
+            self.bad_input = self._refuse(slot[2], slot[3], x)
+        elif slot[0] is not None:
+            slot[0][slot[1]] = x
+        else:
+            self.values[slot[2].name] = x
 
     # ------------------------------------------------------------------- inputs
     def _set_input(self, var: Var, i: int | None, x: Any) -> None:

@@ -2,17 +2,25 @@
 
 libcosim loads the FMUs with its own loader (FMI Library) in this Python process, so the
 pythonfmu FMUs find libpython and the packages here. Its fixed-step master is Jacobi
-type: every FMU steps [t, t + h] in parallel on the inputs of t, so the planner's command
-reaches the controller one step later and the controller's torques reach the plant one
-step later than with the FMPy master (Gauss-Seidel, :mod:`.master`): the trajectories
-differ (one-period delay in the loop), the recovery should not. The Planner's
-``stopped`` input is not connected in the SSP (false): successive support changes are
-not cancelled by a full stop.
+type: every FMU steps [t, t + h] in parallel on the inputs of t, and the outputs are
+passed on after the step. With h the SSP's communication step
+(:func:`.ssp.communication_step`, the physics step, 0.001 s) and the Controller FMU
+computing new torques only at multiples of its period T and when a new command arrives
+(held in between), the torques computed from the state at k T act on the plant over
+[k T + h, (k + 1) T + h] instead of [k T, (k + 1) T] (FMPy master, Gauss-Seidel,
+:mod:`.master`), and the planner's command made at t is taken by the controller at t + h:
+a delay of one communication step, not one period (with h = T the whole-body QP fails on
+Table IV).
+
+The Planner's ``stopped`` input, the one input no connection feeds, is set from the run
+monitor through an override manipulator, as the FMPy master does.
 
 The summary uses the same :class:`~pushrec_cosim.recovery.monitor.RunMonitor` as the
-other masters, fed after each step from a last-value observer. Call :func:`run_ssp` in a
-subprocess (``python -m pushrec_cosim.cosim.libcosim SSP_DIR RUN_JSON``): libcosim 0.x may
-abort while freeing the Python FMUs at process exit.
+other masters, fed after each step from a last-value observer; ``trajectory`` holds the
+COM state at the controller's sampling points (to compare with the FMPy run's time
+series). Call :func:`run_ssp` in a subprocess (``python -m pushrec_cosim.cosim.libcosim
+SSP_DIR [RUN_JSON_FILE [STEP_S]]``): libcosim 0.x may abort while freeing the Python FMUs
+at process exit.
 """
 
 from __future__ import annotations
@@ -29,6 +37,13 @@ import numpy as np
 from pushrec_cosim.cosim.interface import SOLES
 from pushrec_cosim.study.resolved import ResolvedRun
 
+_NAMES_R = ("command_P[1]", "command_P[2]", "command_P[3]", "command_normal[1]",
+            "command_normal[2]", "command_normal[3]", "command_lift_off",
+            "command_step_time", "command_mu", "touchdown_position[1]",
+            "touchdown_position[2]", "touchdown_position[3]", "offline_time")
+_NAMES_I = ("command_id", "command_limb", "swing_limb")
+_NAMES_B = ("landed", "has_touchdown", "infeasible")
+
 
 def unpack(ssp: Path, folder: Path) -> Path:
     with zipfile.ZipFile(ssp) as z:
@@ -36,66 +51,75 @@ def unpack(ssp: Path, folder: Path) -> Path:
     return folder
 
 
-def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None) -> dict:
-    """Simulate the SSP (its bound run, or ``run`` overriding ``run_json``); a summary."""
+def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None,
+            step_s: float | None = None) -> dict:
+    """Simulate the unpacked SSP: its bound run (or ``run``, overriding ``run_json``) at
+    its communication step (or ``step_s``, s); the run summary plus ``libcosim_ok``,
+    ``step_s``, ``contacts`` (final) and ``trajectory`` (``t``, ``com``, ``com_vel`` at the
+    multiples of the controller period)."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
     from pushrec_cosim.cosim.master import _PlannerView
+    from pushrec_cosim.cosim.ssp import read_ssd
     from pushrec_cosim.recovery.monitor import RunMonitor
 
     log_output_level(CosimLogLevel.ERROR)
-    if run is None:
-        from xml.etree import ElementTree as ET
-
-        from pushrec_cosim.cosim.ssp import NS
-
-        ssd = ET.parse(Path(ssp_dir) / "SystemStructure.ssd")
-        run = ResolvedRun.from_json(ssd.find(f".//{{{NS['ssv']}}}String").get("value"))
-    h_ns = round(run.method.controller_period * 1e9)
+    bound_json, ssp_step = read_ssd(ssp_dir)
+    run = run or ResolvedRun.from_json(bound_json)
+    h = ssp_step if step_s is None else float(step_s)
+    period = run.method.controller_period
+    per_period = round(period / h)
+    if per_period < 1 or abs(per_period * h - period) > 1e-9:
+        raise ValueError(f"communication step {h} s does not divide the controller period "
+                         f"{period} s")
+    h_ns = round(h * 1e9)
     ex = CosimExecution.from_ssp_file(str(ssp_dir), step_size=h_ns)
     idx = {u: ex.slave_index_from_instance_name(u) for u in ("Plant", "Controller", "Planner")}
     vr = {u: {v.name.decode(): v.reference for v in ex.slave_variables(i)}
           for u, i in idx.items()}
     manip = CosimManipulator.create_override()
     ex.add_manipulator(manip)
-    for u, i in idx.items():  # the run of this test, whatever the SSP binds
+    for u, i in idx.items():  # the run of this call, whatever the SSP binds
         ex.string_initial_value(i, vr[u]["run_json"], run.to_json())
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
     monitor, view = RunMonitor(run), _PlannerView()
     wall0 = time.perf_counter()
-    n_steps = round(run.scenario.duration / run.method.controller_period)
+    n_steps = round(run.scenario.duration / h)
     t, com, com_vel, ok = 0.0, np.zeros(3), np.zeros(3), True
+    pi, pl = idx["Plant"], idx["Planner"]
     p_real = [vr["Plant"][f"{n}[{k}]"] for n in ("com", "com_vel") for k in (1, 2, 3)]
-    names_r = ["command_P[1]", "command_P[2]", "command_P[3]", "command_normal[1]",
-               "command_normal[2]", "command_normal[3]", "command_lift_off",
-               "command_step_time", "command_mu", "touchdown_position[1]",
-               "touchdown_position[2]", "touchdown_position[3]", "offline_time"]
-    names_i = ["command_id", "command_limb", "swing_limb"]
-    names_b = ["landed", "has_touchdown", "infeasible"]
-    pl = idx["Planner"]
+    pl_r = [vr["Planner"][n] for n in _NAMES_R]
+    pl_i = [vr["Planner"][n] for n in _NAMES_I]
+    pl_b = [vr["Planner"][n] for n in _NAMES_B]
+    traj: dict[str, list] = {"t": [], "com": [], "com_vel": []}
+    stopped_set = False
     for k in range(1, n_steps + 1):
-        if monitor.stopped:
-            manip.slave_boolean_variable_override(pl, [vr["Planner"]["stopped"]], [True])
+        if monitor.stopped and not stopped_set:
+            manip.slave_boolean_values(pl, [vr["Planner"]["stopped"]], [True])
+            stopped_set = True
         if not ex.step(1):
-            monitor.end(f"libcosim step failed at t={t:.2f} s: {ex.status()}")
+            monitor.end(f"libcosim step failed at t={t:.3f} s: {ex.status()}")
             ok = False
             break
-        t = k * run.method.controller_period
-        pr = obs.last_real_values(idx["Plant"], p_real)
+        t = k * h_ns * 1e-9
+        pr = obs.last_real_values(pi, p_real)
         com, com_vel = np.array(pr[:3]), np.array(pr[3:])
-        if obs.last_boolean_values(idx["Plant"], [vr["Plant"]["fallen"]])[0]:
-            monitor.end(f"fall at t={t:.2f} s")
+        if k % per_period == 0:
+            traj["t"].append(t)
+            traj["com"].append(com.tolist())
+            traj["com_vel"].append(com_vel.tolist())
+        if obs.last_boolean_values(pi, [vr["Plant"]["fallen"]])[0]:
+            reason = obs.last_string_values(pi, [vr["Plant"]["fall_reason"]])[0]
+            reason = reason.decode() if isinstance(reason, bytes) else reason
+            monitor.end(f"fall at t={t:.3f} s: {reason}")
             break
-        vals = dict(zip(names_r, obs.last_real_values(pl, [vr["Planner"][n] for n in names_r]),
-                        strict=True))
-        vals |= dict(zip(names_i, obs.last_integer_values(pl, [vr["Planner"][n]
-                                                               for n in names_i]), strict=True))
-        vals |= dict(zip(names_b, obs.last_boolean_values(pl, [vr["Planner"][n]
-                                                               for n in names_b]), strict=True))
+        vals = dict(zip(_NAMES_R, obs.last_real_values(pl, pl_r), strict=True))
+        vals |= dict(zip(_NAMES_I, obs.last_integer_values(pl, pl_i), strict=True))
+        vals |= dict(zip(_NAMES_B, obs.last_boolean_values(pl, pl_b), strict=True))
         plan = view.update(vals)
         monitor.observe(t, com, com_vel, plan)
         if vals["infeasible"]:
@@ -103,17 +127,21 @@ def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None) -> dict:
             break
     summary = monitor.finish(t, com, com_vel, time.perf_counter() - wall0)
     summary["libcosim_ok"] = ok
+    summary["step_s"] = h
     summary["contacts"] = {s: bool(obs.last_boolean_values(
-        idx["Plant"], [vr["Plant"][f"{s}_contact"]])[0]) for s in SOLES}
+        pi, [vr["Plant"][f"{s}_contact"]])[0]) for s in SOLES}
+    summary["trajectory"] = traj
     return summary
 
 
 def main(argv: list[str]) -> None:
-    """``python -m pushrec_cosim.cosim.libcosim SSP_DIR [RUN_JSON_FILE]``: JSON summary."""
+    """``python -m pushrec_cosim.cosim.libcosim SSP_DIR [RUN_JSON_FILE [STEP_S]]``: prints
+    ``LIBCOSIM <summary JSON>``."""
     from pushrec_cosim.study.outcome import jsonable
 
     run = ResolvedRun.from_json(Path(argv[1]).read_text()) if len(argv) > 1 else None
-    summary = run_ssp(Path(argv[0]), run)
+    step_s = float(argv[2]) if len(argv) > 2 else None
+    summary = run_ssp(Path(argv[0]), run, step_s)
     sys.stdout.write("LIBCOSIM " + json.dumps(jsonable(summary)) + "\n")
     sys.stdout.flush()
     os._exit(0)  # skip libcosim's teardown of the Python FMUs (see the module docstring)

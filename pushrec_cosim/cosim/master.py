@@ -113,11 +113,13 @@ class FMUInstance:
         return cb
 
     def call(self, function: str, *args, **kwargs):
-        """``fmu.<function>(...)``; FMUCallError if it fails or logs an Error."""
+        """``fmu.<function>(...)`` (FMPy's high layer, ``setReal``, or its C layer,
+        ``fmi2SetReal``); FMUCallError if it fails or logs an Error."""
         from fmpy.fmi1 import FMICallException
 
         n = len(self.messages)
-        fname = f"fmi2{function[0].upper()}{function[1:]}"
+        fname = function if function.startswith("fmi2") else \
+            f"fmi2{function[0].upper()}{function[1:]}"
         try:
             result = getattr(self.fmu, function)(*args, **kwargs)
         except FMICallException as exc:
@@ -131,6 +133,21 @@ class FMUInstance:
         raise FMUCallError(self.name, fname, status, self.t,
                            log=[m for s, m in self.messages[n:] if s >= 3])
 
+    def c_call(self, fname: str, *args) -> None:
+        """The C function ``fname`` of the binary (``fmi2DoStep``, ``fmi2GetReal``, ...)
+        on this instance, ``args`` after the component: the per-step path, without FMPy's
+        Python wrapper (same argument types), checked as :meth:`call`."""
+        n = len(self.messages)
+        status = getattr(self.fmu.dll, fname)(self.fmu.component, *args)
+        if status > 1:
+            status = _STATUS.get(status, status)
+        elif len(self.messages) == n or not any(s >= 3 for s, _ in self.messages[n:]):
+            return
+        else:
+            status = "fmi2OK but logged an fmi2Error"
+        raise FMUCallError(self.name, fname, status, self.t,
+                           log=[m for s, m in self.messages[n:] if s >= 3])
+
     def close(self) -> None:
         for f in ("terminate", "freeInstance"):
             try:
@@ -139,54 +156,143 @@ class FMUInstance:
                 pass
 
 
+_CTYPES = {}  # FMI type -> (ctypes value type, numpy dtype), filled on first use
+
+
+def _ctypes_of(t: str):
+    if not _CTYPES:
+        from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real
+
+        _CTYPES.update({"Real": (fmi2Real, np.float64), "Integer": (fmi2Integer, np.int32),
+                        "Boolean": (fmi2Boolean, np.int32)})
+    return _CTYPES[t]
+
+
+class _Batch:
+    """The value references of one get/set call and its value buffer (a ctypes array, with
+    a numpy view), allocated once: one FMI call per unit, type and step."""
+
+    def __init__(self, t: str, vrs: list[int]) -> None:
+        from fmpy.fmi2 import fmi2ValueReference
+
+        ctype, dtype = _ctypes_of(t)
+        self.type, self.n = t, len(vrs)
+        self.get, self.set = f"fmi2Get{t}", f"fmi2Set{t}"
+        self.vr = (fmi2ValueReference * self.n)(*vrs)
+        self.buffer = (ctype * self.n)()
+        self.view = np.ctypeslib.as_array(self.buffer).view(dtype)
+        self.sent: bytes | None = None  # the values of the last set call
+
+
+class _Signals:
+    """One unit's scalars by FMI name (``q[3]``, ``fallen``), read and written in place in
+    the batches' buffers (Real as float, Integer and Boolean as int)."""
+
+    def __init__(self, index: dict[str, tuple[np.ndarray, int]]) -> None:
+        self.index = index
+
+    def __getitem__(self, name: str):
+        a, i = self.index[name]
+        return a[i].item()
+
+    def __setitem__(self, name: str, value) -> None:
+        a, i = self.index[name]
+        a[i] = value
+
+    def update(self, values: dict[str, object]) -> None:
+        for name, value in values.items():
+            self[name] = value
+
+    def vec(self, name: str, n: int) -> np.ndarray:
+        """Elements ``name[1..n]`` as a new float array (one slice: vectors are contiguous)."""
+        a, i = self.index[f"{name}[1]"]
+        return np.array(a[i:i + n], dtype=float)
+
+
 class _Exchange:
-    """Value references of one unit's inputs fed from the others' outputs, by type."""
+    """The signals between the units: per unit and type one batch of outputs (read after
+    the unit's step) and one of inputs (gathered from the others' outputs; a set call is
+    skipped when its values, compared bit for bit, are those already set). The Planner's
+    unconnected ``stopped`` input is set by the master (``extra``)."""
 
     def __init__(self, units: dict[str, FMUInstance]) -> None:
         self.units = units
-        self.outputs: dict[str, dict[str, list[str]]] = {}  # unit -> type -> names
+        self.outputs: dict[str, list[_Batch]] = {}
+        self.values: dict[str, _Signals] = {}
         for name, variables in UNITS.items():
             by_type: dict[str, list[str]] = {}
             for v in variables:
                 if v.causality == "output" and v.type != "String":
                     by_type.setdefault(v.type, []).extend(v.names)
-            self.outputs[name] = by_type
-        self.inputs: dict[str, dict[str, list[tuple[str, str, int]]]] = {}
+            index: dict[str, tuple[np.ndarray, int]] = {}
+            batches = []
+            for t, names in by_type.items():
+                b = _Batch(t, [units[name].vr[n] for n in names])
+                batches.append(b)
+                index.update((n, (b.view, i)) for i, n in enumerate(names))
+            self.outputs[name], self.values[name] = batches, _Signals(index)
+        wired: dict[str, dict[str, list[tuple[str, str, str]]]] = {}
         for src, out, dst, inp in connections():
-            t = var_type(dst, inp)
-            self.inputs.setdefault(dst, {}).setdefault(t, []).append(
-                (src, out, units[dst].vr[inp]))
-        self.values: dict[str, dict[str, object]] = {u: {} for u in UNITS}
+            wired.setdefault(dst, {}).setdefault(var_type(dst, inp), []).append((src, out, inp))
+        # dst -> [(batch, [(source view, source indices, batch indices)])]
+        self.inputs: dict[str, list[tuple[_Batch, list[tuple]]]] = {}
+        self.extra: dict[str, dict[str, tuple[_Batch, int]]] = {}
+        for dst, variables in UNITS.items():
+            free = {}
+            for v in variables:
+                if v.causality == "input" and v.type != "String":
+                    for n in v.names:
+                        free[n] = v.type
+            for items in wired.get(dst, {}).values():
+                for _, _, inp in items:
+                    free.pop(inp, None)
+            for t in dict.fromkeys([*wired.get(dst, {}), *free.values()]):
+                items = wired.get(dst, {}).get(t, [])
+                extras = [n for n, tt in free.items() if tt == t]
+                b = _Batch(t, [units[dst].vr[inp] for _, _, inp in items]
+                           + [units[dst].vr[n] for n in extras])
+                gathers = []
+                for src in dict.fromkeys(s for s, _, _ in items):
+                    at = [(k, self.values[src].index[out]) for k, (s, out, _) in
+                          enumerate(items) if s == src]
+                    view = at[0][1][0]
+                    if any(a is not view for _, (a, _) in at):
+                        raise TypeError(f"{src} -> {dst}: {t} inputs fed by outputs of "
+                                        "another type")
+                    gathers.append((view, np.array([i for _, (_, i) in at], dtype=np.intp),
+                                    np.array([k for k, _ in at], dtype=np.intp)))
+                self.inputs.setdefault(dst, []).append((b, gathers))
+                for j, n in enumerate(extras):
+                    self.extra.setdefault(dst, {})[n] = (b, len(items) + j)
 
-    def read(self, unit: str) -> dict[str, object]:
-        u, vals = self.units[unit], self.values[unit]
-        for t, names in self.outputs[unit].items():
-            got = u.call(f"get{t}", [u.vr[n] for n in names])
-            vals.update(zip(names, got, strict=True))
-        return vals
+    def read(self, unit: str) -> _Signals:
+        u = self.units[unit]
+        for b in self.outputs[unit]:
+            u.c_call(b.get, b.vr, b.n, b.buffer)
+        return self.values[unit]
 
     def feed(self, unit: str, extra: dict[str, object] | None = None) -> None:
         u = self.units[unit]
-        for t, items in self.inputs.get(unit, {}).items():
-            vrs = [vr for _, _, vr in items]
-            values = [self.values[src][out] for src, out, _ in items]
-            if extra:
-                for name, value in extra.items():
-                    if var_type(unit, name) == t:
-                        vrs.append(u.vr[name])
-                        values.append(value)
-            u.call(f"set{t}", vrs, values)
         for name, value in (extra or {}).items():
-            t = var_type(unit, name)
-            if t not in self.inputs.get(unit, {}):
-                u.call(f"set{t}", [u.vr[name]], [value])
+            b, i = self.extra[unit][name]
+            b.view[i] = value
+        for b, gathers in self.inputs.get(unit, ()):
+            for view, src_idx, dst_idx in gathers:
+                b.view[dst_idx] = view[src_idx]
+            data = b.view.tobytes()
+            if data != b.sent:
+                b.sent = None  # not known to be set if the call fails
+                u.c_call(b.set, b.vr, b.n, b.buffer)
+                b.sent = data
 
 
-def _vec(vals: dict[str, object], name: str, n: int) -> np.ndarray:
+def _vec(vals, name: str, n: int) -> np.ndarray:
+    if isinstance(vals, _Signals):
+        return vals.vec(name, n)
     return np.array([vals[f"{name}[{i}]"] for i in range(1, n + 1)], dtype=float)
 
 
-def _observation(t: float, p: dict[str, object], fall_reason: str) -> PlantObservation:
+def _observation(t: float, p, fall_reason: str) -> PlantObservation:
     return PlantObservation(
         time_s=t, q=_vec(p, "q", 46), v=_vec(p, "v", 45), com_world=_vec(p, "com", 3),
         com_velocity_world=_vec(p, "com_vel", 3),
@@ -273,7 +379,7 @@ def run_fmu(run: ResolvedRun, *, fmu_dir: Path | str | None = None,
                     monitor.end(f"fall at t={t:.2f} s: {reason}")
                     break
                 ex.feed("Planner", {"stopped": monitor.stopped})
-                planner.call("doStep", t, h)
+                planner.c_call("fmi2DoStep", t, h, 1)
                 pv = ex.read("Planner")
                 plan = view.update(pv)
                 monitor.observe(t, obs.com_world, obs.com_velocity_world, plan)
@@ -282,14 +388,14 @@ def run_fmu(run: ResolvedRun, *, fmu_dir: Path | str | None = None,
                     monitor.end(reason.decode() if isinstance(reason, bytes) else reason)
                     break
                 ex.feed("Controller")
-                controller.call("doStep", t, h)
+                controller.c_call("fmi2DoStep", t, h, 1)
                 cv = ex.read("Controller")
                 log.append(obs, float(cv["e_kcom"]), float(cv["e_kint"]),
                            _vec(cv, "tau", 39))
                 if (stop_early and monitor.stopped) or t >= run.scenario.duration - 1e-9:
                     break
                 ex.feed("Plant")
-                plant.call("doStep", t, h)
+                plant.c_call("fmi2DoStep", t, h, 1)
                 k += 1
                 p = ex.read("Plant")
                 obs = _observation((k * n_sub) * dt, p, "")

@@ -2,9 +2,20 @@
 
 The archive holds ``SystemStructure.ssd`` and ``resources/{Plant,Controller,Planner}.fmu``.
 Each component gets a ParameterBinding with its ``run_json`` (the default run, the same
-for all three). The communication step (the controller period) and the stop time are in
-``DefaultExperiment``; SSP 1.0 has no attribute for the step, so it is also given in the
-OSP annotation libcosim reads (``osp:FixedStepAlgorithm baseStepSize``).
+for all three). The stop time is in ``DefaultExperiment``; SSP 1.0 has no attribute for
+the communication step, so it is given in the OSP annotation libcosim reads
+(``osp:FixedStepAlgorithm baseStepSize``, s).
+
+The communication step of the SSP is :func:`communication_step`: the plant's physics step
+(0.001 s), a whole fraction of the controller period. The Controller FMU computes new
+torques only at multiples of its period and holds them in between, so an external master,
+a Jacobi one in particular, delays the loop by one communication step instead of one
+controller period (:mod:`.libcosim`). The FMPy master (:mod:`.master`) does not read the
+SSP: it steps at the controller period.
+
+Connections: every input of the three FMUs is connected (:func:`unconnected_inputs`)
+except the Planner's ``stopped``, which a master may set from its run monitor (left alone
+it stays false: successive support changes are then not cancelled by a full stop).
 """
 
 from __future__ import annotations
@@ -28,10 +39,34 @@ def _q(prefix: str, tag: str) -> str:
     return f"{{{NS[prefix]}}}{tag}"
 
 
-def system_structure(run_json: str) -> ET.Element:
+#: Inputs no connection feeds (a master may set them).
+MASTER_INPUTS = (("Planner", "stopped"),)
+
+
+def communication_step(run) -> float:
+    """The SSP's communication step for ``run`` (a ``ResolvedRun``), s: the physics step,
+    which divides the controller period (checked when the run is resolved)."""
+    return run.plant.time_step
+
+
+def unconnected_inputs() -> list[tuple[str, str]]:
+    """(unit, input) pairs that no connection feeds: :data:`MASTER_INPUTS` only."""
+    fed = {(dst, inp) for _, _, dst, inp in connections()}
+    return [(u, n) for u, variables in UNITS.items() for v in variables
+            if v.causality == "input" for n in v.names if (u, n) not in fed]
+
+
+def system_structure(run_json: str, step_s: float | None = None) -> ET.Element:
+    """The SSD of ``run_json``; ``step_s``: communication step (s, default
+    :func:`communication_step`)."""
     from pushrec_cosim.study.resolved import ResolvedRun
 
     run = ResolvedRun.from_json(run_json)
+    step_s = communication_step(run) if step_s is None else float(step_s)
+    period = run.method.controller_period
+    if abs(period / step_s - round(period / step_s)) > 1e-6 or step_s > period * (1 + 1e-9):
+        raise ValueError(f"communication step {step_s} s must divide the controller period "
+                         f"{period} s")
     root = ET.Element(_q("ssd", "SystemStructureDescription"),
                       {"version": "1.0", "name": "PushRecovery"})
     system = ET.SubElement(root, _q("ssd", "System"), name="PushRecovery",
@@ -67,15 +102,17 @@ def system_structure(run_json: str) -> ET.Element:
     ann = ET.SubElement(ET.SubElement(de, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
                         type="com.opensimulationplatform")
     ET.SubElement(ET.SubElement(ann, _q("osp", "Algorithm")), _q("osp", "FixedStepAlgorithm"),
-                  baseStepSize=repr(run.method.controller_period))
+                  baseStepSize=repr(step_s))
     ET.indent(root)
     return root
 
 
-def write_ssp(path: Path, fmus: dict[str, Path], run_json: str) -> Path:
+def write_ssp(path: Path, fmus: dict[str, Path], run_json: str,
+              step_s: float | None = None) -> Path:
     """Write the archive atomically; ``fmus`` maps each unit to its .fmu."""
     path = Path(path)
-    ssd = ET.tostring(system_structure(run_json), encoding="UTF-8", xml_declaration=True)
+    ssd = ET.tostring(system_structure(run_json, step_s), encoding="UTF-8",
+                      xml_declaration=True)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
@@ -86,3 +123,11 @@ def write_ssp(path: Path, fmus: dict[str, Path], run_json: str) -> Path:
     finally:
         tmp.unlink(missing_ok=True)
     return path
+
+
+def read_ssd(ssp_dir: Path) -> tuple[str, float]:
+    """(bound ``run_json``, communication step in s) of an unpacked SSP's SystemStructure.ssd."""
+    root = ET.parse(Path(ssp_dir) / "SystemStructure.ssd").getroot()
+    run_json = root.find(f".//{_q('ssv', 'String')}").get("value")
+    algo = root.find(f".//{_q('osp', 'FixedStepAlgorithm')}")
+    return run_json, float(algo.get("baseStepSize"))

@@ -7,7 +7,8 @@ Choices that matter for fidelity (each one is a PyBullet default we override):
 * every joint's velocity motor is disabled (it would act as a strong brake), so the 39
   joints are purely torque driven; link linear/angular damping and joint damping are 0;
 * torques and the push are re-applied before every internal step (PyBullet clears
-  external forces and torque commands after each ``stepSimulation``);
+  external forces and torque commands after each ``stepSimulation``: a torque sent once
+  acts for one step only, checked in tests/plant);
 * friction: PyBullet multiplies the two bodies' coefficients, so robot links get 1.0 and
   each environment body the surface's mu;
 * PyBullet reports the base pose and velocity at the base link's centre of mass; the
@@ -18,6 +19,8 @@ Determinism: one private DIRECT client per plant, a fixed step, no sub-stepping 
 """
 
 from __future__ import annotations
+
+from itertools import chain
 
 import numpy as np
 
@@ -109,6 +112,9 @@ class PyBulletPlant:
         # Pelvis link frame -> its inertial (COM) frame, in which pybullet reports the base.
         self._base_com_local = np.asarray(dyn[3], dtype=float)
         self._base_inertial_quat = np.asarray(dyn[4], dtype=float)
+        self._base_inertial_quat_conj = tuple(_quat_conj(self._base_inertial_quat).tolist())
+        self._link_ids = list(range(pb.getNumJoints(b, physicsClientId=c)))
+        self._mass_weights = self.link_mass / self.mass_kg
         self.sole_links: dict[str, int] = {}
         for limb, frame in self.vh.sole_frames.items():
             self.sole_links[limb] = self.link_index[frame]
@@ -116,6 +122,10 @@ class PyBulletPlant:
         for limb, li in self.sole_links.items():
             parent = pb.getJointInfo(b, li, physicsClientId=c)[16]
             self.foot_links[limb] = {li, parent}
+        if min(self.sole_links.values()) < 0:
+            raise StudySpecError("a sole frame is the base link", key="vh.sole_frames")
+        self._feet = set().union(*self.foot_links.values())
+        self._limb_of = {li: limb for limb, ls in self.foot_links.items() for li in ls}
 
     # ------------------------------------------------------------- interface
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
@@ -176,27 +186,30 @@ class PyBulletPlant:
 
     def observe(self) -> PlantObservation:
         c, b = self._cid, self.body
-        pos_com, orn_com = (np.asarray(x) for x in
-                            pb.getBasePositionAndOrientation(b, physicsClientId=c))
+        pos_com_t, orn_com_t = pb.getBasePositionAndOrientation(b, physicsClientId=c)
+        pos_com = np.array(pos_com_t)
         # pybullet's multiplyTransforms rounds to float32: compose in float64 here.
-        orn = _quat_mul(orn_com, _quat_conj(self._base_inertial_quat))
-        rot = quat_to_matrix(orn)
+        orn = _quat_mul(orn_com_t, self._base_inertial_quat_conj)
+        rot = quat_to_matrix(orn.tolist())
         pos = pos_com - rot @ self._base_com_local
-        vlin_com, omega = (np.asarray(x) for x in pb.getBaseVelocity(b, physicsClientId=c))
-        v_origin = vlin_com + np.cross(omega, pos - pos_com)
+        vlin_t, omega_t = pb.getBaseVelocity(b, physicsClientId=c)
+        vlin_com, omega = np.array(vlin_t), np.array(omega_t)
+        v_origin = vlin_com + _cross(omega_t, (pos - pos_com).tolist())
         js = pb.getJointStates(b, self.joint_ids, physicsClientId=c)
         q = np.concatenate([pos, orn, [s[0] for s in js]])
         v = np.concatenate([rot.T @ v_origin, rot.T @ omega, [s[1] for s in js]])
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))) or np.abs(v).max() > 1e3:
             raise PlantDiverged(f"plant state diverged at t={self._time_s:.3f} s "
                                 f"(max |v| = {np.abs(v).max():.3g}); reduce the time step")
-        com, com_vel = self._com(pos_com, vlin_com)
-        wrenches, cops, in_contact, touching = self._contacts()
+        # one call for every link's COM state and frame origin (computeForwardKinematics=0:
+        # the poses of the last step, as getLinkState gives them)
+        states = pb.getLinkStates(b, self._link_ids, computeLinkVelocity=1, physicsClientId=c)
+        com, com_vel = self._com(pos_com_t, vlin_t, states)
+        wrenches, cops, in_contact, touching = self._contacts(states)
         fallen, reason = False, None
         if pos[2] < FALL_PELVIS_HEIGHT_M:
             fallen, reason = True, f"pelvis below {FALL_PELVIS_HEIGHT_M} m"
-        feet = set().union(*self.foot_links.values())
-        others = sorted({self.link_names[i] for i in touching if i not in feet})
+        others = sorted({self.link_names[i] for i in touching if i not in self._feet})
         if others:
             fallen, reason = True, f"{others[0]} touches the environment"
         return PlantObservation(
@@ -217,41 +230,55 @@ class PyBulletPlant:
         self.close()
 
     # --------------------------------------------------------------- readings
-    def _com(self, base_com: tuple, base_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        c, b = self._cid, self.body
-        links = list(range(pb.getNumJoints(b, physicsClientId=c)))
-        states = pb.getLinkStates(b, links, computeLinkVelocity=1, physicsClientId=c)
-        pos = np.vstack([base_com] + [s[0] for s in states])
-        vel = np.vstack([base_vel] + [s[6] for s in states])
-        w = self.link_mass / self.mass_kg
+    def _com(self, base_com: tuple, base_vel: tuple, states) -> tuple[np.ndarray, np.ndarray]:
+        """Whole-body COM position (m) and velocity (m/s), world: mass-weighted link COMs."""
+        n = len(states) + 1
+        pos = np.fromiter(chain(base_com, *(s[0] for s in states)), float, 3 * n).reshape(n, 3)
+        vel = np.fromiter(chain(base_vel, *(s[6] for s in states)), float, 3 * n).reshape(n, 3)
+        w = self._mass_weights
         return w @ pos, w @ vel
 
-    def _contacts(self):
+    def _contacts(self, states):
+        """Per sole: wrench (world axes, torque about the sole origin), COP, contact flag;
+        and the links touching the environment. Sums run over the contact points in
+        PyBullet's order, in float64 scalars (the same operations as 3-vector numpy)."""
         c, b = self._cid, self.body
-        wrenches = {limb: np.zeros(6) for limb in self.sole_links}
-        cop_num = {limb: np.zeros(3) for limb in self.sole_links}
-        fn_sum = dict.fromkeys(self.sole_links, 0.0)
+        # per limb: force (3), torque (3), sum of fn * point (3), sum of fn
+        acc = {limb: [0.0] * 10 for limb in self.sole_links}
         touching: set[int] = set()
-        limb_of = {li: limb for limb, ls in self.foot_links.items() for li in ls}
-        origins = {limb: np.asarray(pb.getLinkState(b, li, physicsClientId=c)[4])
-                   for limb, li in self.sole_links.items()}
+        limb_of = self._limb_of
         for env in self._env_bodies:
             for cp in pb.getContactPoints(b, env, physicsClientId=c):
-                link, point = cp[3], np.asarray(cp[6])
+                link = cp[3]
                 touching.add(link)
                 limb = limb_of.get(link)
                 if limb is None:
                     continue
+                a = acc[limb]
+                ox, oy, oz = states[self.sole_links[limb]][4]
+                px, py, pz = cp[6]
+                fn, (nx, ny, nz) = cp[9], cp[7]
+                f1, (d1x, d1y, d1z) = cp[10], cp[11]
+                f2, (d2x, d2y, d2z) = cp[12], cp[13]
                 # Force of the environment (B) on the robot (A): B's normal points to A.
-                f = (cp[9] * np.asarray(cp[7]) + cp[10] * np.asarray(cp[11])
-                     + cp[12] * np.asarray(cp[13]))
-                wrenches[limb][:3] += f
-                wrenches[limb][3:] += np.cross(point - origins[limb], f)
-                cop_num[limb] += cp[9] * point
-                fn_sum[limb] += cp[9]
-        cops = {limb: (cop_num[limb] / fn_sum[limb] if fn_sum[limb] > 1e-9 else None)
-                for limb in self.sole_links}
-        in_contact = {limb: fn_sum[limb] > 1e-6 for limb in self.sole_links}
+                fx = fn * nx + f1 * d1x + f2 * d2x
+                fy = fn * ny + f1 * d1y + f2 * d2y
+                fz = fn * nz + f1 * d1z + f2 * d2z
+                rx, ry, rz = px - ox, py - oy, pz - oz
+                a[0] += fx
+                a[1] += fy
+                a[2] += fz
+                a[3] += ry * fz - rz * fy
+                a[4] += rz * fx - rx * fz
+                a[5] += rx * fy - ry * fx
+                a[6] += fn * px
+                a[7] += fn * py
+                a[8] += fn * pz
+                a[9] += fn
+        wrenches = {limb: np.array(a[:6]) for limb, a in acc.items()}
+        cops = {limb: (np.array(a[6:9]) / a[9] if a[9] > 1e-9 else None)
+                for limb, a in acc.items()}
+        in_contact = {limb: a[9] > 1e-6 for limb, a in acc.items()}
         return wrenches, cops, in_contact, touching
 
 
@@ -273,6 +300,13 @@ def _quat_mul(a, b) -> np.ndarray:
                      aw * by - ax * bz + ay * bw + az * bx,
                      aw * bz + ax * by - ay * bx + az * bw,
                      aw * bw - ax * bx - ay * by - az * bz])
+
+
+def _cross(a, b) -> np.ndarray:
+    """a x b of 3-vectors (sequences of floats): numpy's cross, term for term."""
+    ax, ay, az = a
+    bx, by, bz = b
+    return np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
 
 
 def _quat_conj(a) -> np.ndarray:

@@ -133,6 +133,7 @@ class PlannerUnit:
         self.n_changes = 0
         self.out = PlannerOutput()
         self.plans: list[dict] = []
+        self._released = False  # the swing limb was seen not established since its command
 
     def sole_poses(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
@@ -145,7 +146,9 @@ class PlannerUnit:
         o = self.out
         if stopped:
             self.next_plan_s = None
-        if o.swing_limb is not None and not o.landed and t > self.t_br + 1e-9 \
+        if o.swing_limb is not None and not o.landed and o.swing_limb not in established:
+            self._released = True  # the controller has let the swing limb go
+        if o.swing_limb is not None and not o.landed and self._released \
                 and o.swing_limb in established:
             o.landed = True
             if self.n_changes == 1:
@@ -173,6 +176,7 @@ class PlannerUnit:
             self.n_changes += 1
             o.command, o.command_id = off.command, o.command_id + 1
             o.swing_limb, o.landed = off.command.limb, False
+            self._released = False
         return o
 
     @staticmethod

@@ -72,7 +72,7 @@ def test_ssp_has_the_system(fmu_dir):
     assert ssd.get("version") == "1.0"
     algo = ssd.find(".//{http://opensimulationplatform.com/SSP/OSPAnnotations}"
                     "FixedStepAlgorithm")
-    assert float(algo.get("baseStepSize")) == 0.01
+    assert float(algo.get("baseStepSize")) == 0.001  # the physics step (see ssp.py)
 
 
 def test_connections_join_existing_variables():

@@ -6,42 +6,77 @@ import sys
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from pushrec_cosim.cosim import run_fmu
+from pushrec_cosim.cosim.ssp import MASTER_INPUTS, system_structure, unconnected_inputs
 from pushrec_cosim.study import load_study
 
 REPO = Path(__file__).resolve().parents[2]
-pytest.importorskip("libcosimpy", reason="libcosimpy is not installed (pip install libcosimpy)")
+OSP = "{http://opensimulationplatform.com/SSP/OSPAnnotations}"
+
+
+def table4():
+    return load_study(REPO / "studies/paper/table4.toml").base_run()
+
+
+def test_every_input_is_connected_but_the_planners_stopped():
+    assert unconnected_inputs() == list(MASTER_INPUTS) == [("Planner", "stopped")]
+
+
+def test_ssp_step_is_the_physics_step_and_divides_the_period():
+    run = table4()
+    algo = system_structure(run.to_json()).find(f".//{OSP}FixedStepAlgorithm")
+    assert float(algo.get("baseStepSize")) == run.plant.time_step == 0.001
+    algo = system_structure(run.to_json(), 0.005).find(f".//{OSP}FixedStepAlgorithm")
+    assert float(algo.get("baseStepSize")) == 0.005
+    with pytest.raises(ValueError, match="must divide the controller period"):
+        system_structure(run.to_json(), 0.003)
 
 
 @pytest.fixture(scope="module")
-def table4_libcosim(fmu_dir, tmp_path_factory):
+def table4_runs(fmu_dir, tmp_path_factory):
+    """(FMPy result, libcosim summary) of Table IV; libcosim at the SSP's own step."""
+    pytest.importorskip("libcosimpy", reason="libcosimpy is not installed "
+                        "(pip install libcosimpy)")
     folder = tmp_path_factory.mktemp("ssp")
     with zipfile.ZipFile(fmu_dir / "PushRecovery.ssp") as z:
         z.extractall(folder)
-    run = load_study(REPO / "studies/paper/table4.toml").base_run()
+    run = table4()
     (folder / "run.json").write_text(run.to_json())
     p = subprocess.run([sys.executable, "-m", "pushrec_cosim.cosim.libcosim", str(folder),
-                        str(folder / "run.json")], capture_output=True, text=True, timeout=600)
+                        str(folder / "run.json")], capture_output=True, text=True, timeout=900)
     lines = [x for x in p.stdout.splitlines() if x.startswith("LIBCOSIM ")]
     assert lines, f"libcosim run gave no summary (exit {p.returncode}): {p.stderr[-1500:]}"
-    return run, json.loads(lines[-1].removeprefix("LIBCOSIM "))
+    summary = json.loads(lines[-1].removeprefix("LIBCOSIM "))
+    summary["stderr_tail"] = p.stderr[-1500:]  # the units' logged reasons, if any
+    return run_fmu(run, fmu_dir=fmu_dir), summary
 
 
 @pytest.mark.slow
-def test_libcosim_runs_the_ssp_and_plans_the_same_step(fmu_dir, table4_libcosim):
-    run, summary = table4_libcosim
-    ref = run_fmu(run, fmu_dir=fmu_dir).summary
-    assert summary["support_change"] and summary["limb"] == ref["limb"]
-    # The planner sees the same state at t_BR up to the one-step delay of the torques.
-    assert max(abs(a - b) for a, b in zip(summary["P"], ref["P"], strict=True)) < 0.1
+def test_libcosim_runs_the_ssp_and_plans_the_same_step(table4_runs):
+    ref, lc = table4_runs
+    assert lc["step_s"] == 0.001 and lc["libcosim_ok"]  # the SSP's own step, lc["stderr_tail"]
+    assert lc["support_change"] and lc["limb"] == ref.summary["limb"]
+    # the planner sees the same state at t_BR up to the one-communication-step delay
+    assert np.abs(np.subtract(lc["P"], ref.summary["P"])).max() < 0.01
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="with libcosim's Jacobi master the torques reach the "
-                   "plant one period late; the whole-body QP then fails just before touch-down "
-                   "(t ~ 0.27 s) with the current controller")
-def test_libcosim_recovers_on_table_iv(table4_libcosim):
-    _, summary = table4_libcosim
-    assert summary["recovered"], summary["fall_reason"]
+def test_libcosim_recovers_on_table_iv_as_the_fmpy_master(table4_runs):
+    ref, lc = table4_runs
+    assert lc["recovered"], f"{lc['fall_reason']}\n{lc['stderr_tail']}"
+    assert ref.summary["recovered"]
+    assert np.abs(np.subtract(lc["touchdown_position"],
+                              ref.summary["touchdown_position"])).max() < 0.02
+    assert abs(lc["time_to_stop_s"] - ref.summary["time_to_stop_s"]) < 0.15
+    # COM trajectories at the controller's sampling points (both masters: state at k T)
+    frame = ref.timeseries
+    t_ref = np.round(frame["t"].to_numpy(), 6)
+    t_lc = np.round(np.asarray(lc["trajectory"]["t"]), 6)
+    common, i_ref, i_lc = np.intersect1d(t_ref, t_lc, return_indices=True)
+    assert len(common) >= 250
+    com_ref = frame[["com_x", "com_y", "com_z"]].to_numpy()[i_ref]
+    com_lc = np.asarray(lc["trajectory"]["com"])[i_lc]
+    assert np.abs(com_lc - com_ref).max() < 0.05  # m

@@ -120,3 +120,25 @@ def test_bad_torques_and_links_are_clear_errors(env1):
             plant.step(np.zeros(3))
         with pytest.raises(StudySpecError, match="unknown link"):
             plant.set_push(PushSpec("tail", (1.0, 0, 0), 0, 1))
+
+
+def test_pybullet_clears_torques_after_each_step(env1):
+    """Why step() re-sends tau before every internal step: a TORQUE_CONTROL command acts
+    for one stepSimulation only (sending it once equals sending it, then zeros)."""
+    from pushrec_cosim.plant.pybullet_plant import pb
+
+    tau = np.random.default_rng(0).normal(scale=20.0, size=39).tolist()
+
+    def run(schedule) -> bytes:
+        with PyBulletPlant(env1) as plant:
+            for forces in schedule:
+                if forces is not None:
+                    pb.setJointMotorControlArray(plant.body, plant.joint_ids, pb.TORQUE_CONTROL,
+                                                 forces=forces, physicsClientId=plant._cid)
+                pb.stepSimulation(physicsClientId=plant._cid)
+            obs = plant.observe()
+            return np.concatenate([obs.q, obs.v]).tobytes()
+
+    once = run([tau] + [None] * 4)
+    assert once == run([tau] + [[0.0] * 39] * 4)
+    assert once != run([tau] * 5)

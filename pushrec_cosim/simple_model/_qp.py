@@ -2,6 +2,11 @@
 
 ``solve_qp(P, q, A_eq, b_eq, A_ub, b_ub)`` minimises ``1/2 x'Px + q'x`` subject to
 ``A_eq x = b_eq`` and ``A_ub x <= b_ub`` (``P = None``: an LP).
+
+``solve_lp`` solves the small dense LPs of the simple model (fall indicator, ~40 x 12) with
+DAQP (dense dual active set, proximal point for the LP: ~10 us against ~240 us for
+building and solving with Clarabel) and falls back to :func:`solve_qp` (Clarabel) when DAQP
+does not report an optimum, so that infeasibility is still told by the interior point.
 """
 
 from __future__ import annotations
@@ -9,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import clarabel
+import daqp
 import numpy as np
 import scipy.sparse as sp
 
@@ -49,3 +55,27 @@ def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
     ok = status in ("Solved", "AlmostSolved")
     x = np.array(sol.x) if ok else None
     return QPResult(ok, status, x, float(sol.obj_val) if ok else float("nan"))
+
+
+#: DAQP: proximal weight of the LP iterations, and primal feasibility tolerance.
+_DAQP_EPS_PROX = 1e-2
+_DAQP_PRIMAL_TOL = 1e-10
+
+
+def solve_lp(q: np.ndarray, A_eq: np.ndarray, b_eq: np.ndarray, A_ub: np.ndarray,
+             b_ub: np.ndarray) -> QPResult:
+    """``min q'x`` s.t. ``A_eq x = b_eq``, ``A_ub x <= b_ub`` (dense, DAQP, Clarabel fallback)."""
+    q = np.asarray(q, float)
+    n, m_eq, m_ub = len(q), len(A_eq), len(A_ub)
+    A = np.ascontiguousarray(np.vstack([A_eq, A_ub]), dtype=float)
+    bu = np.concatenate([b_eq, b_ub]).astype(float)
+    bl = np.concatenate([b_eq, np.full(m_ub, -1e30)]).astype(float)
+    sense = np.concatenate([np.full(m_eq, 5, dtype=np.int32), np.zeros(m_ub, dtype=np.int32)])
+    x, fval, exitflag, _ = daqp.solve(np.zeros((n, n)), q.copy(), A, bu, bl, sense,
+                                      eps_prox=_DAQP_EPS_PROX, primal_tol=_DAQP_PRIMAL_TOL)
+    if exitflag == 1:
+        x = np.asarray(x, float)
+        if (np.max(np.abs(A_eq @ x - b_eq), initial=0.0) <= 1e-8
+                and np.max(A_ub @ x - b_ub, initial=0.0) <= 1e-8):
+            return QPResult(True, "Solved", x, float(q @ x))
+    return solve_qp(None, q, A_eq, b_eq, A_ub, b_ub)

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pushrec_cosim.errors import PlannerInfeasible
-from pushrec_cosim.simple_model._qp import solve_qp
+from pushrec_cosim.simple_model._qp import solve_lp
 from pushrec_cosim.simple_model.contact import ContactSurface, stacked_constraints
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps, step
 from pushrec_cosim.simple_model.static_region import ray_extent, static_feasible
@@ -138,7 +138,7 @@ def solve_fall_indicator(contacts: Sequence[ContactSurface], mass_kg: float,
     for k in range(n_max):
         cost, a_eq, b_eq, a_ub, b_ub, F = build_period_lp(contacts, mass_kg, x, v, d, T,
                                                           config.hold_height)
-        res = solve_qp(None, cost, a_eq, b_eq, a_ub, b_ub)
+        res = solve_lp(cost, a_eq, b_eq, a_ub, b_ub)
         if not res.ok:
             reason = "lp_infeasible"
             break

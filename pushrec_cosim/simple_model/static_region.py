@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from pushrec_cosim.errors import PlannerInfeasible
-from pushrec_cosim.simple_model._qp import solve_qp
+from pushrec_cosim.simple_model._qp import solve_lp, solve_qp
 from pushrec_cosim.simple_model.contact import ContactSurface
 from pushrec_cosim.simple_model.dynamics import skew
 
@@ -102,7 +102,7 @@ def ray_extent(contacts: Sequence[ContactSurface], mass_kg: float, start_xy: np.
     for sign in (1.0, -1.0):
         q = np.zeros(nz - 1)
         q[-1] = sign
-        res = solve_qp(None, q, a_eq2, b_eq2, a_ub2, b_ub2)
+        res = solve_lp(q, a_eq2, b_eq2, a_ub2, b_ub2)
         if not res.ok:
             return None
         out.append(float(res.x[-1]))

@@ -37,7 +37,8 @@ paper's published P (Tables III, IV, V): capture point alone (``"capture_point"`
 
 Solving. Each (patch, edge) candidate is one NLP (CasADi), built once per problem
 structure and cached at module level, with parameters for everything numeric. It is solved
-by an SQP (``sqpmethod``, exact Hessian, DAQP QPs: ~0.5 ms) and, when the SQP stops early
+by an SQP (``sqpmethod``, exact Hessian, DAQP QPs: ~0.5 ms; restarted up to 3 times from
+its end point when it stalls) and, when the SQP still stops early
 or its point fails the re-check, by IPOPT (warm-started from the SQP end point when that is
 nearly feasible, else cold). Candidates are visited in the order of a lower bound of their
 cost (distance from the nominal to the candidate's region clipped by a polygon around the

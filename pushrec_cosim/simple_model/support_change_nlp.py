@@ -115,7 +115,13 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
 #: ~7-10 ms for IPOPT, which stays as the fallback when the SQP stops early.
 _SQP_OPTS = {"print_time": False, "print_header": False, "print_iteration": False,
              "print_status": False, "max_iter": 50, "tol_pr": 1e-9, "tol_du": 1e-9,
-             "qpsol": "daqp", "qpsol_options": {"error_on_fail": False}}
+             "qpsol": "daqp",
+             "qpsol_options": {"error_on_fail": False, "daqp": {"primal_tol": 1e-10}}}
+#: SQP restarts from the end point (zero multipliers) before the IPOPT fallback. In Tables
+#: IV and V the first SQP run stalls (line search fails at iteration 2 with a QP point off
+#: a linear constraint by ~5e-4: DAQP's default primal tolerance, hence ``primal_tol``
+#: 1e-10); a restart converges in 1-3 iterations (~0.5 ms) where warm IPOPT took 4-5 ms.
+_SQP_RESTARTS = 3
 #: An SQP end point closer than this to feasibility (scaled units) warm-starts IPOPT.
 _WARM_VIOL = 0.1
 _WARM_OPTS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
@@ -181,6 +187,11 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     # the same start) when the SQP stops early or its point fails the re-check.
     sol = solvers.sqp(x0=x0, p=p, lbg=lbg, ubg=ubg)
     ok = solvers.sqp.stats()["success"] and violation(sol) <= CHECK_TOL
+    for _ in range(_SQP_RESTARTS):
+        if ok or not np.all(np.isfinite(np.array(sol["x"]))):
+            break
+        sol = solvers.sqp(x0=sol["x"], p=p, lbg=lbg, ubg=ubg)
+        ok = solvers.sqp.stats()["success"] and violation(sol) <= CHECK_TOL
     if not ok:
         if violation(sol) <= _WARM_VIOL and np.all(np.isfinite(np.array(sol["x"]))):
             ipopt = solvers.ipopt_warm

@@ -8,7 +8,8 @@ controller. A communication step h may be a whole fraction of the controller per
 a Jacobi master such as libcosim, so that the loop is delayed by h, not by one period):
 the torques are then computed at the multiples of the period and when a new command
 arrives, and held in between (h = period, the FMPy master: computed at every step).
-A failed QP makes the call return fmi2Error, logged as ``controller QP failed: ...``.
+A failed QP is logged (status Error) as ``controller QP failed: ...`` and the call returns
+fmi2Discard (pythonfmu cannot return fmi2Error; see ``pushrec_cosim.cosim.adapter``).
 """
 
 import sys

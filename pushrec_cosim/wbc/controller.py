@@ -37,8 +37,8 @@ lift-off, slow drifts off the support after the step):
   established contact): a COP error of the plant is an ankle-torque error divided by the
   normal force; a nearly unloaded but established sole (the KE minimiser readily puts all
   the load on one foot) is tipped or spun by errors of a few N m over a held period, then
-  lifts although the QP counts on it (Table V: the right sole lifted before t_BR). Dropped
-  for a step when it makes the QP infeasible.
+  lifts although the QP counts on it (Table V: the right sole lifted before t_BR). Soft
+  in the relaxed QP (below).
 * **Contact velocity gain** (``contact_velocity_gain`` = 10 1/s): an established contact
   obeys ``J_c vdot + Jdot_c v = -k_c J_c v`` instead of ``= 0``: identical for a contact
   at rest (the paper's case), and a contact that the plant let slip or roll is brought
@@ -53,16 +53,23 @@ lift-off, slow drifts off the support after the step):
   cost's form are the paper's. Measured on Tables III-V: ``h_E`` = 0.015-0.03 s recover,
   ``h_E = dt`` falls in Table IV.
 * **Soft joint limits** (:class:`JointLimits`, ``slack_weight``): near joint-limit bounds
-  get a penalised slack, so that joint limits never make the QP infeasible; if the QP is
-  still infeasible every joint-limit bound is made soft for that step. The use of slack is
-  counted in :attr:`WholeBodyController.stats`.
+  get a penalised slack. The use of slack is counted in :attr:`WholeBodyController.stats`.
+* **Relaxed QP** (``relaxation``): when the QP is still infeasible (measured with pushes
+  on the thorax: a limb beyond its joint limit at tens of rad/s, whose braking bound, the
+  zero-acceleration condition of a rolling sole and the torque bounds cannot all hold),
+  the step is solved by :func:`~pushrec_cosim.wbc.qp.relax.build_relaxed_qp`: the
+  floating-base dynamics, the torque bounds and the friction cones stay hard, and the
+  joint limits, the COP margin, the minimum normal force and the contact-acceleration
+  condition become soft, in that order, with exact penalties. That problem always has a
+  solution, so that ``ControllerQPFailed`` is left for a broken state or a solver
+  failure.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -74,11 +81,13 @@ from pushrec_cosim.wbc.qp import (
     DEFAULT_SOLVER,
     JointLimits,
     QPProblem,
+    QPRelaxation,
     QPResult,
     QPSolver,
     QPWeights,
     SwingTask,
     build_qp,
+    build_relaxed_qp,
 )
 from pushrec_cosim.wbc.swing import PDGains, SwingTrajectory, desired_acceleration, target_rotation
 
@@ -120,6 +129,7 @@ class ControllerParams:
             (``None``: the control period, the next step).
         min_normal_force_N: lower bound of the normal force of every established
             contact, N.
+        relaxation: penalties of the relaxed QP solved when the QP is infeasible.
 
     The reasons for the last four (and ``reg_force``, raised from 1e-10 to 1e-8 J/N^2:
     DAQP cycled on the degenerate ray variables) are in the module docstring.
@@ -144,6 +154,7 @@ class ControllerParams:
     contact_velocity_gain: float = 10.0
     energy_horizon_s: float | None = 0.02
     min_normal_force_N: float = 50.0
+    relaxation: QPRelaxation = QPRelaxation()
 
     def weights(self) -> QPWeights:
         return QPWeights(w_v=self.w_v, w_omega=self.w_omega, w_t=self.w_t,
@@ -224,10 +235,12 @@ class WholeBodyController:
         self._landed = False
         self.solver.reset()
         #: steps solved, steps whose joint-limit bounds used slack, largest slack
-        #: (rad/s^2), retries with every joint-limit bound soft, then without the minimum
-        #: normal force
+        #: (rad/s^2), steps solved in the relaxed form (the normal QP infeasible), and of
+        #: those the steps that gave up the COP margin, the minimum normal force, the
+        #: contact acceleration (keys of QPResult.relaxation)
         self.stats = {"steps": 0, "steps_with_slack": 0, "max_slack": 0.0,
-                      "all_soft_retries": 0, "no_min_force_retries": 0}
+                      "relaxed_steps": 0, "relaxed_cop_margin_N": 0,
+                      "relaxed_min_normal_force_N": 0, "relaxed_contact_acceleration": 0}
 
     def set_command(self, command: SupportChangeCommand | None) -> None:
         """Set (or clear) the support-change command."""
@@ -312,35 +325,31 @@ class WholeBodyController:
                             contact_velocity_gain=self.params.contact_velocity_gain,
                             min_normal_force_N=f_min)
 
-        f_min = self.params.min_normal_force_N
-        problem = build(self.limits, f_min)
+        problem = build(self.limits, self.params.min_normal_force_N)
         t1 = time.perf_counter()
         self.stats["steps"] += 1
         try:
             result = self.solver.solve(problem, build_time_s=t1 - t0)
-        except ControllerQPFailed:
-            # Fall-backs, in order, each only when the previous problem is infeasible:
-            # every joint-limit bound soft (joint limits that were not near enough to be
-            # soft conflicted with the other constraints), then no minimum normal force
-            # (a contact that has to unload faster than the bound allows).
-            fallbacks = []
-            if self.limits.slack_weight > 0.0:
-                fallbacks.append(("all_soft_retries",
-                                  replace(self.limits, soft_accel_threshold=np.inf), f_min))
-            if f_min > 0.0:
-                fallbacks.append(("no_min_force_retries",
-                                  fallbacks[-1][1] if fallbacks else self.limits, 0.0))
-            for i, (key, limits, f) in enumerate(fallbacks):
-                self.stats[key] += 1
-                try:
-                    result = self.solver.solve(build(limits, f),
-                                               build_time_s=time.perf_counter() - t0)
-                    break
-                except ControllerQPFailed:
-                    if i == len(fallbacks) - 1:
-                        raise
-            else:
-                raise
+        except ControllerQPFailed as exc:
+            # The relaxed problem (pushrec_cosim.wbc.qp.relax): dynamics, torque bounds and
+            # friction cones hard; joint limits, COP margin, minimum normal force and the
+            # contact accelerations soft, in that order. It always has a solution: a
+            # failure here is a solver failure or a broken state.
+            relaxed = build_relaxed_qp(
+                terms, v, q[7:], time_s=time_s, dt=self.params.period_s, contacts=contacts,
+                limits=self.limits, weights=self.params.weights(), swing=swing,
+                contact_velocity_gain=self.params.contact_velocity_gain,
+                min_normal_force_N=self.params.min_normal_force_N,
+                relaxation=self.params.relaxation)
+            self.stats["relaxed_steps"] += 1
+            try:
+                result = self.solver.solve(relaxed, build_time_s=time.perf_counter() - t0)
+            except ControllerQPFailed as exc2:
+                raise ControllerQPFailed(
+                    f"the whole-body QP was infeasible ({exc.reason}) and its relaxed form "
+                    f"failed too: {exc2.args[0]}", time_s=None, reason=exc2.reason) from exc2
+            for key in result.relaxation:
+                self.stats[f"relaxed_{key}"] += 1
         if result.joint_limit_slack:
             self.stats["steps_with_slack"] += 1
             self.stats["max_slack"] = max(self.stats["max_slack"],

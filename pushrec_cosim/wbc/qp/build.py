@@ -1,0 +1,178 @@
+"""Build the QP of one control step (matrices only; :mod:`.solvers` solves it).
+
+The formulation, the measures and the soft joint limits are described in
+:mod:`pushrec_cosim.wbc.qp`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface, contact_wrench_matrix
+from pushrec_cosim.wbc.dynamics import DynamicsTerms
+from pushrec_cosim.wbc.qp.problem import JointLimits, QPProblem, QPWeights, SwingTask
+
+
+def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.ndarray,
+                       dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Acceleration bounds of the actuated joints from their position limits.
+
+    Returns ``(a_lo, a_hi, soft_lo, soft_hi)``: the bounds (rad/s^2; ``q + h v + h^2/2
+    vdot`` in ``[q_min, q_max]`` with ``h = horizon_steps dt``, capped at ``accel_cap``
+    towards the inside of the range) and which bound of each joint gets the slack: the
+    tight one (see the module docstring of :mod:`pushrec_cosim.wbc.qp`); where both are
+    tight (always with ``soft_accel_threshold = inf``) the tighter of the two, so that
+    the bound left hard is the looser one.
+    """
+    hz = dt * limits.horizon_steps
+    inv_dt2 = 2.0 / (hz * hz)
+    qj_next = q_joints + hz * v_joints
+    a_lo = np.minimum((limits.q_min - qj_next) * inv_dt2, limits.accel_cap)
+    a_hi = np.maximum((limits.q_max - qj_next) * inv_dt2, -limits.accel_cap)
+    if limits.slack_weight > 0.0:
+        thr = limits.soft_accel_threshold
+        tight_lo = a_lo > -thr
+        tight_hi = a_hi < thr
+        soft_lo = tight_lo & (~tight_hi | (a_lo >= -a_hi))
+        soft_hi = tight_hi & ~soft_lo
+    else:
+        soft_lo = soft_hi = np.zeros(a_lo.size, dtype=bool)
+    return a_lo, a_hi, soft_lo, soft_hi
+
+
+def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_s: float,
+             dt: float, contacts: dict[str, tuple[str, ContactSurface]],
+             limits: JointLimits, weights: QPWeights, swing: SwingTask | None = None,
+             contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0
+             ) -> QPProblem:
+    """Build the QP of one control step.
+
+    Args:
+        terms: dynamics at the current state.
+        v: (nv,) current velocity; q_joints: (nv - 6,) current joint positions, rad.
+        time_s: current time (for error messages), s; dt: control period, s.
+        contacts: established contacts, limb -> (sole frame, surface), in a stable order.
+        limits: joint limits and torque bounds.
+        weights: cost weights.
+        swing: the tracking task when ``s = 1`` (else ``None``).
+        contact_velocity_gain: ``k_c`` (1/s) of the established contacts' condition
+            ``J_c vdot + Jdot_c v = -k_c J_c v`` (0: the paper's zero acceleration).
+        min_normal_force_N: each established contact presses with at least this normal
+            force (N) (one inequality row per contact, after the torque rows).
+    """
+    nv = terms.M.shape[0]
+    na = nv - 6
+    limbs = list(contacts)
+    nc = len(limbs)
+    nl = N_RAYS * nc
+    if limits.tau_max.size != na:
+        raise ValueError(f"JointLimits.tau_max has {limits.tau_max.size} entries, the model "
+                         f"has {na} actuated joints")
+    # joint-limit acceleration bounds (see the module docstring), and which are soft
+    a_lo, a_hi, soft_lo, soft_hi = joint_limit_bounds(limits, q_joints, v[6:], dt)
+    soft = np.flatnonzero(soft_lo | soft_hi)
+    ns = soft.size
+    n = nv + nl + ns
+    ne = 6 + 6 * nc
+    M, h = terms.M, terms.h
+    # One block for the equality and inequality rows (A on top of C: torque rows, the
+    # minimum normal force rows, the soft joint-limit rows), one vector each for the
+    # lower and upper bounds
+    # [lb, b, l] / [ub, b, u]: the solvers that stack them take these as they are; A, C,
+    # b, l, u, lb, ub are views.
+    nf = nc if min_normal_force_N > 0.0 else 0
+    ni = na + nf + ns
+    AC = np.zeros((ne + ni, n))
+    low = np.empty(n + ne + ni)
+    upp = np.empty(n + ne + ni)
+    A, C = AC[:ne], AC[ne:]
+    lb, b, l = low[:n], low[n:n + ne], low[n + ne:]
+    ub, b_up, u = upp[:n], upp[n:n + ne], upp[n + ne:]
+    Ct = C[:na]
+    Gs = []
+    A[:6, :nv] = M[:6]
+    np.negative(h[:6], out=b[:6])
+    kc = contact_velocity_gain
+    for i, limb in enumerate(limbs):
+        frame, surface = contacts[limb]
+        fs = terms.frames[frame]
+        G = contact_wrench_matrix(fs.rotation_world, surface)
+        Gs.append(G)
+        cols = slice(nv + N_RAYS * i, nv + N_RAYS * (i + 1))
+        JG = fs.jacobian.T @ G
+        np.negative(JG[:6], out=A[:6, cols])
+        np.negative(JG[6:], out=Ct[:, cols])
+        A[6 + 6 * i:12 + 6 * i, :nv] = fs.jacobian
+        bi = b[6 + 6 * i:12 + 6 * i]
+        np.negative(fs.drift, out=bi)
+        if kc != 0.0:
+            bi -= kc * fs.twist_world
+    b_up[:] = b
+    # rows 0-5 of AC[:, nv:] hold -(J^T G)_u, the torque rows -(J^T G)_a
+    M_a, h_a = M[6:], h[6:]
+    JG_a = -Ct[:, nv:nv + nl]
+    Ct[:, :nv] = M_a
+    np.subtract(-limits.tau_max, h_a, out=l[:na])
+    np.subtract(limits.tau_max, h_a, out=u[:na])
+    # cost
+    Q = weights.w_v * terms.M_v
+    if weights.w_omega != 0.0:
+        Q += weights.w_omega * terms.M_w
+    H = np.zeros((n, n))
+    g = np.zeros(n)
+    Hv = H[:nv, :nv]
+    he = dt if weights.energy_horizon_s is None else weights.energy_horizon_s
+    np.multiply(Q, he * he, out=Hv)
+    Hv.flat[::nv + 1] += dt * dt * weights.reg_vdot
+    Qv = Q @ v
+    np.multiply(Qv, he, out=g[:nv])
+    c = 0.5 * float(v @ Qv)
+    H.flat[nv * (n + 1):(nv + nl) * (n + 1):n + 1] = weights.reg_force
+    track = None
+    if swing is not None:
+        Js = terms.frames[swing.frame].jacobian
+        r = terms.frames[swing.frame].drift - swing.a_des
+        Wd = np.array([1.0, 1.0, 1.0] + [weights.rotation_weight] * 3) * weights.w_t
+        JW = Js.T * Wd
+        Hv += 2.0 * JW @ Js
+        g[:nv] += 2.0 * JW @ r
+        c += float(r @ (Wd * r))
+        track = (Js, r, Wd)
+    # bounds
+    lb[:6] = -np.inf
+    ub[:6] = np.inf
+    lb[nv:nv + nl] = 0.0
+    ub[nv:nv + nl] = np.inf
+    if nf:
+        # n . f_i = sum_j lambda_ij / sqrt(1 + mu^2) >= f_min (unit pyramid edges)
+        for i, limb in enumerate(limbs):
+            mu = contacts[limb][1].mu
+            C[na + i, nv + N_RAYS * i:nv + N_RAYS * (i + 1)] = 1.0 / np.sqrt(1.0 + mu * mu)
+        l[na:na + nf] = min_normal_force_N
+        u[na:na + nf] = np.inf
+    lb[6:nv] = a_lo
+    ub[6:nv] = a_hi
+    if ns:
+        # soft joint limits: vdot_j + sigma_j s_j within the bounds, s_j >= 0 (sigma_j = +1
+        # at a lower, -1 at an upper bound), penalty slack_weight / 2 s_j^2 (J)
+        sig = np.where(soft_lo[soft], 1.0, -1.0)
+        rows = np.arange(ns)
+        Cs = C[na + nf:]
+        Cs[rows, 6 + soft] = 1.0
+        Cs[rows, nv + nl + rows] = sig
+        l[na + nf:] = a_lo[soft]
+        u[na + nf:] = a_hi[soft]
+        lb[6 + soft] = -np.inf
+        ub[6 + soft] = np.inf
+        lb[nv + nl:] = 0.0
+        ub[nv + nl:] = np.inf
+        H.flat[(nv + nl) * (n + 1)::n + 1] = limits.slack_weight
+    problem = QPProblem(time_s=time_s, dt=dt, nv=nv, contacts=limbs,
+                        frames=[contacts[k][0] for k in limbs],
+                        surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,
+                        C=C, l=l, u=u, lb=lb, ub=ub, M_a=M_a, h_a=h_a, JG_a=JG_a, G=Gs, v=v,
+                        M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track,
+                        stacked=(AC, low, upp), soft_joints=soft,
+                        soft_sign=(np.where(soft_lo[soft], 1.0, -1.0) if ns else
+                                   np.zeros(0)), n_rays=nl)
+    return problem

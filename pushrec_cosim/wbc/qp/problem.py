@@ -1,0 +1,269 @@
+"""The data of the whole-body QP: weights, limits, the problem's matrices, the result.
+
+See :mod:`pushrec_cosim.wbc.qp` for the formulation; :mod:`.build` and :mod:`.relax` fill
+:class:`QPProblem`, :mod:`.solvers` turns it into a :class:`QPResult`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface
+
+
+@dataclass(frozen=True)
+class QPWeights:
+    """Weights of the cost (5) and the regularisation.
+
+    Attributes:
+        w_v: weight of E_KCOM (dimensionless).
+        w_omega: weight of E_KINT (dimensionless).
+        w_t: weight of the swing tracking term, J / (m/s^2)^2.
+        rotation_weight: relative weight of rotation errors in the tracking term, m^2.
+        reg_vdot: regularisation of ``vdot``, as a fraction of ``dt^2``: adds
+            ``reg_vdot dt^2 / 2 |vdot|^2`` (J).
+        reg_force: regularisation of the ray intensities, J / N^2.
+        energy_horizon_s: the energies are evaluated at ``T+ = v + h_E vdot`` with
+            ``h_E = energy_horizon_s`` (s; ``None``: the control period, the next step).
+    """
+
+    w_v: float = 1.0
+    w_omega: float = 1.0
+    w_t: float = 1.0
+    rotation_weight: float = 1.0
+    reg_vdot: float = 1e-6
+    reg_force: float = 1e-10
+    energy_horizon_s: float | None = None
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Actuated joint limits (Pinocchio joint order, size nv - 6).
+
+    Attributes:
+        q_min, q_max: joint position bounds, rad.
+        tau_max: torque bounds (symmetric), N m.
+        accel_cap: cap of the joint-limit acceleration bounds towards the range, rad/s^2.
+        horizon_steps: the bound keeps ``q + h v + h^2/2 vdot`` in the range with
+            ``h = horizon_steps dt`` (1: the next step only; more: earlier, gentler braking).
+        soft_accel_threshold: a joint whose bound towards its limit is tighter than this
+            (rad/s^2: a lower bound above ``-threshold`` or an upper bound below
+            ``+threshold``) gets a soft bound (a slack variable), see the module docstring.
+        slack_weight: penalty ``slack_weight / 2 s^2`` (J per (rad/s^2)^2) of a slack;
+            0 makes every joint-limit bound hard.
+    """
+
+    q_min: np.ndarray
+    q_max: np.ndarray
+    tau_max: np.ndarray
+    accel_cap: float = 200.0
+    horizon_steps: int = 4
+    soft_accel_threshold: float = 25.0
+    slack_weight: float = 100.0
+
+
+@dataclass(frozen=True)
+class SwingTask:
+    """Tracking task of the swing sole: its frame name and desired acceleration (6,)."""
+
+    frame: str
+    a_des: np.ndarray
+
+
+@dataclass(frozen=True)
+class RelaxedLayout:
+    """Where the relaxation variables of a relaxed :class:`QPProblem` are.
+
+    Attributes:
+        outer_rays: the ray intensities at the unshrunk sole corners (COP margin), N.
+        accel_pos, accel_neg: ``e+, e- >= 0`` of the contact-acceleration rows
+            ``J_c vdot + e+ - e- = -(Jdot_c v + k_c J_c v)`` (6 per contact: m/s^2, rad/s^2).
+        force_slack: shortfall of each contact's normal force below ``f_min``, N.
+        penalised: every relaxation variable (indices), for the penalty's cost term.
+    """
+
+    outer_rays: slice
+    accel_pos: slice
+    accel_neg: slice
+    force_slack: slice
+    penalised: np.ndarray
+
+
+@dataclass
+class QPProblem:
+    """Matrices of one control step; ``x = (vdot, lambda)``, cost ``1/2 x'Hx + g'x + c``.
+
+    ``H, g, c`` are in J (not divided by dt^2). Box bounds ``lb <= x <= ub`` (``inf`` where
+    unbounded), equalities ``A x = b``, inequalities ``l <= C x <= u``.
+    """
+
+    time_s: float
+    dt: float
+    nv: int
+    contacts: list[str]              # limb names of the established contacts, in order
+    frames: list[str]                # their sole frames
+    surfaces: list[ContactSurface]
+    H: np.ndarray
+    g: np.ndarray
+    c: float
+    A: np.ndarray
+    b: np.ndarray
+    C: np.ndarray
+    l: np.ndarray
+    u: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    # pieces to recover tau, wrenches and cost terms
+    M_a: np.ndarray = field(repr=False)
+    h_a: np.ndarray = field(repr=False)
+    JG_a: np.ndarray = field(repr=False)
+    G: list[np.ndarray] = field(repr=False)
+    v: np.ndarray = field(repr=False)
+    M_v: np.ndarray = field(repr=False)
+    M_w: np.ndarray = field(repr=False)
+    weights: QPWeights = field(repr=False, default_factory=QPWeights)
+    track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False, default=None)
+    #: ``(AC, low, upp)``: ``[A; C]`` and the bounds ``[lb, b, l]``, ``[ub, b, u]`` as built
+    #: (``A, C, b, ...`` are views of them); ``None`` for a hand-made problem.
+    stacked: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False,
+                                                                      default=None)
+    #: soft joint limits: actuated joint indices with a slack variable (after the rays),
+    #: the sign of the slack in their row (+1 lower, -1 upper bound)
+    soft_joints: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0, int))
+    soft_sign: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    #: number of ray intensities (``None``: all variables after ``vdot``); in a relaxed
+    #: problem the rays at the sole corners (``G_outer``) follow the inner ones
+    n_rays: int | None = field(repr=False, default=None)
+    #: relaxed problem (:func:`~pushrec_cosim.wbc.qp.relax.build_relaxed_qp`): the
+    #: wrench matrices of the rays at the unshrunk sole corners, per contact (or ``None``)
+    G_outer: list[np.ndarray] | None = field(repr=False, default=None)
+    #: relaxed problem: where its relaxation variables are (``None``: a hard problem)
+    relaxed: RelaxedLayout | None = field(repr=False, default=None)
+
+    @property
+    def n(self) -> int:
+        return self.H.shape[0]
+
+    @property
+    def lam_slice(self) -> slice:
+        nl = self.JG_a.shape[1] if self.n_rays is None else self.n_rays
+        return slice(self.nv, self.nv + nl)
+
+    def tau(self, x: np.ndarray) -> np.ndarray:
+        return self.M_a @ x[:self.nv] + self.h_a - self.JG_a @ x[self.lam_slice]
+
+    def slack(self, x: np.ndarray) -> np.ndarray:
+        """Joint-limit slacks (rad/s^2), one per :attr:`soft_joints` (>= 0 in a hard
+        problem; free, both bounds soft, in a relaxed one)."""
+        s0 = self.lam_slice.stop
+        return x[s0:s0 + self.soft_joints.size]
+
+    def wrenches(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        nv = self.nv
+        out = {limb: G @ x[nv + N_RAYS * i: nv + N_RAYS * (i + 1)]
+               for i, (limb, G) in enumerate(zip(self.contacts, self.G, strict=True))}
+        if self.G_outer:
+            o = nv + N_RAYS * len(self.contacts)
+            for i, (limb, G) in enumerate(zip(self.contacts, self.G_outer, strict=True)):
+                out[limb] = out[limb] + G @ x[o + N_RAYS * i: o + N_RAYS * (i + 1)]
+        return out
+
+    def objective(self, x: np.ndarray) -> float:
+        return 0.5 * float(x @ self.H @ x) + float(self.g @ x) + self.c
+
+
+@dataclass(frozen=True)
+class QPResult:
+    """Solution of one control step.
+
+    Attributes:
+        status: ``"solved"``, or ``"relaxed"`` for a relaxed problem (a failed solve
+            raises :class:`~pushrec_cosim.errors.ControllerQPFailed`).
+        solver: solver name.
+        vdot: (nv,) generalised acceleration (Pinocchio ordering).
+        tau: (nv - 6,) joint torques, N m.
+        wrenches: limb -> (6,) contact wrench (force N, torque about the sole origin N m,
+            world axes).
+        lam: ray intensities, N.
+        e_kcom, e_kint: kinetic energies at ``T+ = v + h_E vdot``, J (``h_E``: the
+            energy horizon, by default the control period).
+        tracking: ``s w_t |a_c - a_des|^2_W`` (J), regularisation: the regularisation (J),
+        objective: total cost, J.
+        solve_time_s, build_time_s: wall times, s.
+        iterations: solver iterations.
+        joint_limit_slack: actuated joint index -> slack used (rad/s^2, magnitude) by the
+            soft joint-limit bounds (only the non-zero ones; empty: every bound held).
+        relaxation: what a relaxed problem gave up (only the non-zero ones; empty for a
+            hard problem or when nothing was given up): ``"contact_acceleration"`` the
+            largest error of an established contact's acceleration condition (m/s^2 or
+            rad/s^2), ``"min_normal_force_N"`` the largest shortfall below ``f_min``,
+            ``"cop_margin_N"`` the normal force carried beyond the COP margin (N).
+            ``status`` is then ``"relaxed"``.
+        relaxation_cost: the penalty of the relaxation (J, in ``objective``).
+    """
+
+    status: str
+    solver: str
+    vdot: np.ndarray
+    tau: np.ndarray
+    wrenches: dict[str, np.ndarray]
+    lam: np.ndarray
+    e_kcom: float
+    e_kint: float
+    tracking: float
+    regularisation: float
+    objective: float
+    solve_time_s: float
+    build_time_s: float = 0.0
+    iterations: int = 0
+    joint_limit_slack: dict[int, float] = field(default_factory=dict)
+    relaxation: dict[str, float] = field(default_factory=dict)
+    relaxation_cost: float = 0.0
+
+
+def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
+    """Cost terms (J) at ``x``: E_KCOM and E_KINT at ``T+``, tracking, regularisation."""
+    nv, dt, w = problem.nv, problem.dt, problem.weights
+    vdot = x[:nv]
+    he = dt if w.energy_horizon_s is None else w.energy_horizon_s
+    t_next = problem.v + he * vdot
+    e_kcom = 0.5 * float(t_next @ problem.M_v @ t_next)
+    e_kint = 0.5 * float(t_next @ problem.M_w @ t_next)
+    tracking = 0.0
+    if problem.track is not None:
+        Js, r, Wd = problem.track
+        e = Js @ vdot + r
+        tracking = float(e @ (Wd * e))
+    lam = x[problem.lam_slice]
+    reg = 0.5 * dt * dt * w.reg_vdot * float(vdot @ vdot) + 0.5 * w.reg_force * float(
+        lam @ lam)
+    s = problem.slack(x)
+    s0 = problem.lam_slice.stop
+    slack = (0.5 * float(np.diag(problem.H)[s0:s0 + s.size] @ (s * s)) if s.size else 0.0)
+    relax = 0.0
+    if problem.relaxed is not None:
+        # the penalties of the relaxation variables (diagonal; the outer rays' quadratic
+        # part is regularisation, counted above)
+        k = problem.relaxed.penalised
+        xr = x[k]
+        o = problem.relaxed.outer_rays
+        hd = np.diag(problem.H)[k].copy()
+        hd[(k >= o.start) & (k < o.stop)] = 0.0
+        relax = float(problem.g[k] @ xr) + 0.5 * float(hd @ (xr * xr))
+    return {"e_kcom": e_kcom, "e_kint": e_kint, "tracking": tracking, "regularisation": reg,
+            "relaxation_cost": relax,
+            "objective": w.w_v * e_kcom + w.w_omega * e_kint + tracking + reg + slack + relax}
+
+
+def residuals(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
+    """Max constraint violations at ``x``: equalities, torque rows, bounds."""
+    cx = problem.C @ x
+    return {
+        "equality": float(np.max(np.abs(problem.A @ x - problem.b), initial=0.0)),
+        "inequality": float(max(np.max(cx - problem.u, initial=0.0),
+                                np.max(problem.l - cx, initial=0.0), 0.0)),
+        "bounds": float(max(np.max(x - problem.ub, initial=0.0),
+                            np.max(problem.lb - x, initial=0.0), 0.0)),
+    }

@@ -77,7 +77,9 @@ def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],
         if not in_contact.get(limb, False):
             continue
         patch = patch_under(pos, patches)
-        mu = patch.mu if patch is not None else 0.8
+        if patch is None:  # e.g. a sole on a patch border: the nearest plane's friction
+            patch = min(patches, key=lambda p: abs(p.signed_distance(pos)))
+        mu = patch.mu
         out.append(sole_contact(limb, pos, rot, sole, mu, mass_kg * _G))
     return out
 

@@ -16,12 +16,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-pytest.importorskip("pybullet")
-
-from pushrec_cosim.model.pinocchio_model import load_pinocchio  # noqa: E402
-from pushrec_cosim.model.vh import build_vh  # noqa: E402
-from pushrec_cosim.recovery import run_recovery  # noqa: E402
-from pushrec_cosim.study import load_study  # noqa: E402
+from pushrec_cosim.model.pinocchio_model import load_pinocchio
+from pushrec_cosim.model.vh import build_vh
+from pushrec_cosim.recovery import run_recovery
+from pushrec_cosim.study import load_study
 
 pytestmark = pytest.mark.slow
 

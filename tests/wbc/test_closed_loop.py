@@ -7,10 +7,10 @@ push. Control period 0.01 s (the paper's), torques zero-order held over 10 plant
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
-
-from pushrec_cosim.model.environment import load_environment  # noqa: E402
-from pushrec_cosim.wbc import (  # noqa: E402
+from pushrec_cosim.model.environment import load_environment
+from pushrec_cosim.model.pinocchio_model import load_pinocchio
+from pushrec_cosim.model.vh import build_vh
+from pushrec_cosim.wbc import (
     ControllerParams,
     JointLimits,
     SupportChangeCommand,
@@ -22,12 +22,6 @@ PERIOD_S = 0.01
 
 @pytest.fixture(scope="module")
 def vh_setup():
-    try:
-        from pushrec_cosim.model.pinocchio_model import load_pinocchio
-        from pushrec_cosim.model.vh import build_vh
-        from pushrec_cosim.plant import PyBulletPlant  # noqa: F401
-    except ImportError as exc:  # pragma: no cover - until the plant/VH land
-        pytest.skip(f"VH or plant not available: {exc}")
     vh = build_vh()
     model, _ = load_pinocchio(vh)
     return vh, model

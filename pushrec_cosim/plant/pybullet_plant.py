@@ -38,6 +38,8 @@ FALL_PELVIS_HEIGHT_M = 0.6
 #: PyBullet silently clamps joint rates to 100 rad/s; lift the clamp far above human rates
 #: so that it never shapes the motion (a divergence is reported instead, see observe()).
 MAX_JOINT_VELOCITY_RAD_S = 1e4
+#: A generalised velocity beyond this (rad/s or m/s) is reported as a diverged plant.
+DIVERGED_SPEED = 1e3
 
 
 class PyBulletPlant:
@@ -198,9 +200,12 @@ class PyBulletPlant:
         js = pb.getJointStates(b, self.joint_ids, physicsClientId=c)
         q = np.concatenate([pos, orn, [s[0] for s in js]])
         v = np.concatenate([rot.T @ v_origin, rot.T @ omega, [s[1] for s in js]])
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))) or np.abs(v).max() > 1e3:
-            raise PlantDiverged(f"plant state diverged at t={self._time_s:.3f} s "
-                                f"(max |v| = {np.abs(v).max():.3g}); reduce the time step")
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))) \
+                or np.abs(v).max() > DIVERGED_SPEED:
+            raise PlantDiverged(
+                f"plant state diverged at t={self._time_s:.3f} s (max |v| = "
+                f"{np.abs(v).max():.3g} > {DIVERGED_SPEED:g} rad/s or m/s: the motion went "
+                "unstable, see the run's time series)")
         # one call for every link's COM state and frame origin (computeForwardKinematics=0:
         # the poses of the last step, as getLinkState gives them)
         states = pb.getLinkStates(b, self._link_ids, computeLinkVelocity=1, physicsClientId=c)

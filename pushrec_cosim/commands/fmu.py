@@ -40,17 +40,10 @@ def host_environment() -> dict[str, str]:
 
 
 def run_build(args: argparse.Namespace) -> int:
-    from fmpy.validation import validate_fmu
-
-    from pushrec_cosim.cosim.build import build_all
-    from pushrec_cosim.errors import StudySpecError
+    from pushrec_cosim.cosim.build import build_all, validate_all
 
     paths = build_all(args.out)
-    problems = {u: validate_fmu(str(p)) for u, p in paths.items() if u != "ssp"}
-    bad = {u: ps for u, ps in problems.items() if ps}
-    if bad:
-        u, ps = next(iter(bad.items()))
-        raise StudySpecError(f"{u}.fmu fails fmpy validate: {ps[0]}", key="fmu")
+    validate_all(paths)
     env = host_environment()
     if args.json:
         print_json({"files": {k: str(v) for k, v in paths.items()}, "environment": env})

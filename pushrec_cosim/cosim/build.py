@@ -183,6 +183,18 @@ def build_all(out_dir: Path | str, run_json: str | None = None) -> dict[str, Pat
     return paths
 
 
+def validate_all(paths: dict[str, Path]) -> None:
+    """Raise :class:`StudySpecError` if an FMU of ``paths`` fails ``fmpy validate``."""
+    from fmpy.validation import validate_fmu
+
+    for unit, path in paths.items():
+        if unit == "ssp":
+            continue
+        problems = validate_fmu(str(path))
+        if problems:
+            raise StudySpecError(f"{unit}.fmu fails fmpy validate: {problems[0]}", key="fmu")
+
+
 def ensure_fmus(fmu_dir: Path | str | None = None) -> Path:
     """A folder with the three FMUs: ``fmu_dir`` as is, or a cache built on first use.
 

@@ -76,7 +76,8 @@ def read_study_method(path: str | Path) -> tuple[TimelineConfig, str, str | None
 def _vec3(x, name: str) -> np.ndarray:
     v = np.asarray(x, dtype=float).reshape(-1)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise StudySpecError(f"{name} must be 3 finite numbers, got {list(np.ravel(x))}",
+        got = [float(a) for a in np.ravel(x)]
+        raise StudySpecError(f"{name} must be 3 finite numbers, got {got}",
                              key=name, fix=f"give {name} as X,Y,Z in m (m/s), no NaN")
     return v
 

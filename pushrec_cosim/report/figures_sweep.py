@@ -49,7 +49,7 @@ def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
         tab = d.pivot_table(index=fy, columns=fx, values="_ok", aggfunc="mean")
         fig, ax = new_figure(4.6, 3.4)
         im = ax.imshow(tab.to_numpy(dtype=float), origin="lower", aspect="auto",
-                       cmap="RdYlGn", vmin=0.0, vmax=1.0)
+                       cmap="RdYlGn", vmin=0.0, vmax=1.0, interpolation="nearest")
         ax.set_xticks(range(len(tab.columns)))
         ax.set_xticklabels([f"{v:g}" for v in tab.columns], rotation=90)
         ax.set_yticks(range(len(tab.index)))

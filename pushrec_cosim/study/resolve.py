@@ -97,7 +97,10 @@ def resolve_run(spec: RunFile, envs: EnvironmentCache, *, file: str | None) -> R
                              fix="give at least one a positive weight")
     env_name, env_spec = envs.get(sc.environment, file)
     force = sc.push.force_world()
-    magnitude = math.sqrt(sum(f * f for f in force))
+    # A given magnitude stays as given (the norm of the force rebuilt from it and the
+    # direction differs in the last digits, which would split a factor's levels).
+    magnitude = (float(sc.push.magnitude) if sc.push.magnitude is not None
+                 else math.sqrt(sum(f * f for f in force)))
     if sc.push.direction_deg is not None:
         direction = float(sc.push.direction_deg)
     else:

@@ -18,8 +18,11 @@ def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.n
     """Acceleration bounds of the actuated joints from their position limits.
 
     Returns ``(a_lo, a_hi, soft_lo, soft_hi)``: the bounds (rad/s^2; ``q + h v + h^2/2
-    vdot`` in ``[q_min, q_max]`` with ``h = horizon_steps dt``, capped at ``accel_cap``
-    towards the inside of the range) and which bound of each joint gets the slack: the
+    vdot`` in ``[q_min, q_max]`` with ``h = horizon_steps dt`` and the velocity-acceleration
+    barrier ``|v + dt vdot| <= sqrt(2 a_b d)`` towards each limit, ``d`` the distance to it
+    after the step at the current speed, ``a_b = braking_accel``; both capped at
+    ``accel_cap`` towards the inside of the range) and which bound of each joint gets the
+    slack: the
     tight one (see the module docstring of :mod:`pushrec_cosim.wbc.qp`); where both are
     tight (always with ``soft_accel_threshold = inf``) the tighter of the two, so that
     the bound left hard is the looser one.
@@ -27,8 +30,20 @@ def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.n
     hz = dt * limits.horizon_steps
     inv_dt2 = 2.0 / (hz * hz)
     qj_next = q_joints + hz * v_joints
-    a_lo = np.minimum((limits.q_min - qj_next) * inv_dt2, limits.accel_cap)
-    a_hi = np.maximum((limits.q_max - qj_next) * inv_dt2, -limits.accel_cap)
+    a_lo = (limits.q_min - qj_next) * inv_dt2
+    a_hi = (limits.q_max - qj_next) * inv_dt2
+    a_b = limits.accel_cap if limits.braking_accel is None else limits.braking_accel
+    if a_b > 0.0:
+        # velocity-acceleration barrier: the speed after the step lets the joint stop
+        # before its limit with deceleration a_b (the position horizon alone lets a fast
+        # joint run into its limit: its bound saturates at the cap too late to brake)
+        q1 = q_joints + dt * v_joints
+        v_up = np.sqrt(2.0 * a_b * np.maximum(limits.q_max - q1, 0.0))
+        v_dn = np.sqrt(2.0 * a_b * np.maximum(q1 - limits.q_min, 0.0))
+        np.minimum(a_hi, (v_up - v_joints) / dt, out=a_hi)
+        np.maximum(a_lo, (-v_dn - v_joints) / dt, out=a_lo)
+    np.minimum(a_lo, limits.accel_cap, out=a_lo)
+    np.maximum(a_hi, -limits.accel_cap, out=a_hi)
     if limits.slack_weight > 0.0:
         thr = limits.soft_accel_threshold
         tight_lo = a_lo > -thr

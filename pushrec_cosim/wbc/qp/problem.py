@@ -53,6 +53,11 @@ class JointLimits:
             ``+threshold``) gets a soft bound (a slack variable), see the module docstring.
         slack_weight: penalty ``slack_weight / 2 s^2`` (J per (rad/s^2)^2) of a slack;
             0 makes every joint-limit bound hard.
+        braking_accel: deceleration (rad/s^2) of the velocity-acceleration barrier: the
+            speed towards a limit after the step stays below ``sqrt(2 braking_accel d)``,
+            ``d`` the distance left to the limit, so that the joint can still stop in time;
+            ``None``: ``accel_cap`` (the largest braking the bounds ask for); 0: no barrier
+            (the position horizon only).
     """
 
     q_min: np.ndarray
@@ -62,6 +67,7 @@ class JointLimits:
     horizon_steps: int = 4
     soft_accel_threshold: float = 25.0
     slack_weight: float = 100.0
+    braking_accel: float | None = None
 
 
 @dataclass(frozen=True)

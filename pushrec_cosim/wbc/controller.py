@@ -54,13 +54,14 @@ lift-off, slow drifts off the support after the step):
   ``h_E = dt`` falls in Table IV.
 * **Soft joint limits** (:class:`JointLimits`, ``slack_weight``): near joint-limit bounds
   get a penalised slack. The use of slack is counted in :attr:`WholeBodyController.stats`.
-* **Joint-limit velocity barrier** (``JointLimits.braking_accel``, default the
-  ``accel_cap``): the speed towards a limit is kept below what can be braked to rest
+* **Joint-limit velocity barrier** (``JointLimits.braking_accel``, off by default; ``None``
+  uses ``accel_cap``): the speed towards a limit is kept below what can be braked to rest
   before the limit (measured on the impulse sweep: with the position horizon alone, light
   joints reached their limits at tens of rad/s and the slacks reached 1e5 rad/s^2; the
   barrier turned a late fall into a recovery (300 N, 180 deg) and raised the recovered
-  runs from 36 to 40 of 120; Tables III-V unchanged). It bounds speed only near a limit
-  and is no posture reference.
+  runs from 36 to 40 of 120; Tables III-V still recover, III with another P). It is off
+  by default because Table IV under libcosim (Jacobi master, 1 ms delay) then fails at
+  1.02 s. It bounds speed only near a limit and is no posture reference.
 * **Relaxed QP** (``relaxation``): when the QP is still infeasible (measured with pushes
   on the thorax: a limb beyond its joint limit at tens of rad/s, whose braking bound, the
   zero-acceleration condition of a rolling sole and the torque bounds cannot all hold),

@@ -41,8 +41,9 @@ them on, see there for the reasons):
 Joint limits: ``q + h v + h^2/2 vdot`` stays in ``[q_min, q_max]`` (``h`` = dt times
 ``JointLimits.horizon_steps``) and, as a velocity-acceleration barrier, the speed towards
 a limit after the step stays below ``sqrt(2 a_b d)`` (``d`` the distance left to the
-limit, ``a_b = JointLimits.braking_accel``, by default ``accel_cap``: a joint approaching
-its limit is slowed early enough to stop there with the braking the bound may ask for;
+limit, ``a_b = JointLimits.braking_accel``: off by default, ``None`` for ``accel_cap``; a
+joint approaching its limit is slowed early enough to stop there with the braking the
+bound may ask for;
 the position horizon alone does not see a fast joint until its bound saturates at the cap,
 too late to stop it); the resulting bounds are capped at ``accel_cap`` towards
 the inside of the range so that a joint already beyond its limit is not asked for an

@@ -56,8 +56,10 @@ class JointLimits:
         braking_accel: deceleration (rad/s^2) of the velocity-acceleration barrier: the
             speed towards a limit after the step stays below ``sqrt(2 braking_accel d)``,
             ``d`` the distance left to the limit, so that the joint can still stop in time;
-            ``None``: ``accel_cap`` (the largest braking the bounds ask for); 0: no barrier
-            (the position horizon only).
+            ``None``: ``accel_cap`` (the largest braking the bounds ask for); 0 (default):
+            no barrier (the position horizon only). Off by default: on the impulse sweep
+            ``None`` recovers 40 runs of 120 instead of 36, but under libcosim's Jacobi
+            master (a 1 ms delay) Table IV then fails at t = 1.02 s; not yet understood.
     """
 
     q_min: np.ndarray
@@ -67,7 +69,7 @@ class JointLimits:
     horizon_steps: int = 4
     soft_accel_threshold: float = 25.0
     slack_weight: float = 100.0
-    braking_accel: float | None = None
+    braking_accel: float | None = 0.0
 
 
 @dataclass(frozen=True)

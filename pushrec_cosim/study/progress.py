@@ -26,7 +26,7 @@ class StudyProgress:
         self.enabled = enabled
         self._progress = Progress(
             TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TextColumn("failed {task.fields[failed]}"), TimeElapsedColumn(),
+            TextColumn("runs, {task.fields[failed]} failed"), TimeElapsedColumn(),
             TextColumn("ETA"), TimeRemainingColumn(),
             console=Console(stderr=True), disable=not enabled, transient=False)
         self._task = self._progress.add_task(name, total=total, completed=completed,

@@ -32,7 +32,6 @@ class OfflineResult:
 
     plan: Plan | None
     command: SupportChangeCommand | None
-    target_patch: ContactPatch | None
     wall_time_s: float
     infeasible_reason: str | None = None
 
@@ -109,9 +108,9 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
         plan = plan_recovery(contacts, mass_kg, com_world, com_vel_world, patches,
                              limb_spec, config)
     except PlannerInfeasible as exc:
-        return OfflineResult(None, None, None, time.perf_counter() - t0,
+        return OfflineResult(None, None, time.perf_counter() - t0,
                              f"planner infeasible ({exc.reason}): {exc}")
-    command, target = None, None
+    command = None
     if plan.support_change:
         target = environment.patch(plan.surface)
         # The plan's t_E - t_BR is the step time of every attempt made (successive support
@@ -120,4 +119,4 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
             limb=plan.limb, target_position_world=tuple(float(x) for x in plan.P),
             target_normal_world=tuple(float(x) for x in target.normal_world),
             lift_off_s=t_br_s, step_time_s=float(plan.t_E - plan.t_BR), mu=target.mu)
-    return OfflineResult(plan, command, target, time.perf_counter() - t0)
+    return OfflineResult(plan, command, time.perf_counter() - t0)

@@ -28,8 +28,15 @@ velocity: model development and application to the lower limb", J. Biomech. 40(1
 3105-3113; upper limb of the order of the maximum isometric moments of the Holzbaur,
 Murray & Delp (2005) upper-limb model, Ann. Biomed. Eng. 33(6):829-840. Trunk, neck and
 shoulder-girdle values are engineering choices of the same order as published maximum
-voluntary moments; they are not from a single table. The URDF velocity limit
-(``VELOCITY_LIMIT_RAD_S``) is not enforced by torque-controlled simulators.
+voluntary moments; they are not from a single table.
+
+Joint speed bound (``VELOCITY_LIMIT_RAD_S``, 15 rad/s, every joint): written in the URDF
+and enforced by the whole-body controller as a soft velocity damper (the simulator does
+not enforce it). It is of the order of the peak joint speeds of fast voluntary
+whole-body movements (about 10-25 rad/s) and an engineering choice, not one table's
+value: without it the kinetic-energy minimiser swings the light arm and wrist joints at
+50-300 rad/s as momentum sinks once a stance foot rolls, and the plant then diverges
+(measured on the thorax-push runs of issue 5, see the README).
 """
 
 from __future__ import annotations
@@ -45,8 +52,8 @@ JOINT_LIMITS_SOURCES = (
     "Holzbaur, Murray & Delp (2005), Ann. Biomed. Eng. 33(6):829-840 (upper-limb torques)",
 )
 
-#: Joint velocity bound written in the URDF, rad/s (not a human datum, see above).
-VELOCITY_LIMIT_RAD_S = 20.0
+#: Joint speed bound, rad/s: in the URDF and the controller's velocity damper (see above).
+VELOCITY_LIMIT_RAD_S = 15.0
 
 
 @dataclass(frozen=True)

@@ -131,7 +131,8 @@ class PyBulletPlant:
 
     # ------------------------------------------------------------- interface
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
-        """Put the VH at (q, v) (Pinocchio order); default: standing still, soles on z = 0."""
+        """Put the VH at (q, v) (Pinocchio order); default: standing still in quiet stance
+        (:func:`pushrec_cosim.model.posture.quiet_stance_configuration`), soles on z = 0."""
         q = self.standing_q() if q is None else np.asarray(q, dtype=float)
         v = np.zeros(6 + len(self.joint_ids)) if v is None else np.asarray(v, dtype=float)
         _check_finite("q", q)
@@ -153,10 +154,11 @@ class PyBulletPlant:
         self._step_count = 0
 
     def standing_q(self) -> np.ndarray:
-        """The upright standing configuration (Pinocchio order): soles on z = 0."""
-        return np.concatenate([self.vh.standing_base_position_m,
-                               self.vh.standing_base_quaternion_xyzw,
-                               np.zeros(len(self.joint_ids))])
+        """The initial standing configuration (Pinocchio order): quiet stance, the COM
+        above the middle of the soles, soles flat on z = 0."""
+        from pushrec_cosim.model.posture import quiet_stance_configuration
+
+        return quiet_stance_configuration(self.vh)
 
     def set_push(self, push: PushSpec) -> None:
         if push.link not in self.link_index:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from pushrec_cosim.model.joint_limits import VELOCITY_LIMIT_RAD_S
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import VirtualHuman
 from pushrec_cosim.recovery.offline import (
@@ -77,7 +78,8 @@ class ControllerUnit:
         self.sole_frames = dict(vh.sole_frames)
         self.controller = WholeBodyController(
             model, vh.sole_frames, controller_params(run),
-            JointLimits(vh.lower_rad, vh.upper_rad, vh.effort_Nm))
+            JointLimits(vh.lower_rad, vh.upper_rad, vh.effort_Nm,
+                        velocity_max=VELOCITY_LIMIT_RAD_S))
         self._command_id = 0
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, in_contact: dict[str, bool],

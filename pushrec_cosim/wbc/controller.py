@@ -228,7 +228,8 @@ class WholeBodyController:
             limits = JointLimits(q_min=np.array(model.lowerPositionLimit[7:]),
                                  q_max=np.array(model.upperPositionLimit[7:]),
                                  tau_max=np.array(model.effortLimit[6:]),
-                                 accel_cap=self.params.accel_cap)
+                                 accel_cap=self.params.accel_cap,
+                                 velocity_max=np.array(model.velocityLimit[6:]))
         self.limits = limits
         self.solver = QPSolver(self.params.solver)
         self.reset()

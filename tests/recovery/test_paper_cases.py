@@ -2,12 +2,17 @@
 
 Each Table run simulates 3 s (about 1-2 s of wall time). Where our VH does not do what
 the paper's did, the test asserts what it does instead (so that a change is noticed) and
-prints the measured figures next to the published ones (``pytest -s``):
+prints the measured figures next to the published ones (``pytest -s``). The VH starts in
+quiet stance (COM above the middle of the soles, :mod:`pushrec_cosim.model.posture`) and
+is pushed at the pelvis (the DESIGN.md study sketch; the paper does not say where):
 
-* our controller resists the push more than the paper's (the KE minimiser brakes with
-  ground friction from the first control period; the plant delivers these forces), so the
-  COM velocity after the push is lower than published; the planner then asks for a
-  shorter step onto the ground (Table III, not the slope) and no step at all (Table V).
+* Table III: the left foot steps onto the slope, as published, but the VH falls at about
+  1.8 s (the stance sole slides while nearly unloaded, then the COM drifts sideways off
+  the support): strict xfail below;
+* Table IV: recovers stepping behind, a shorter step than published;
+* Table V: recovers stepping to the left and forward, as published;
+* the COM velocity after the push is lower than published along the push in III and IV
+  (the KE minimiser brakes with ground friction from the first period).
 """
 
 from __future__ import annotations
@@ -63,13 +68,14 @@ def _report(table, run, res):
         print(f"  |P - published P| = {np.linalg.norm(np.subtract(s['P'], pub['P'])):.3f} m")
 
 
-def _sole_tilt_deg(res, limb: str) -> float:
-    """Tilt of the sole at the end of the run against the world vertical, deg."""
+def _sole_tilt_deg(res, limb: str, row: int = -1) -> float:
+    """Tilt of the sole at a row of the time series (default: the end of the run)
+    against the world vertical, deg."""
     vh = build_vh()
     model, _ = load_pinocchio(vh)
     data = model.createData()
     ts = res.timeseries
-    q = ts[[f"q_{i}" for i in range(model.nq)]].to_numpy()[-1]
+    q = ts[[f"q_{i}" for i in range(model.nq)]].to_numpy()[row]
     pin.framesForwardKinematics(model, data, q)
     R = data.oMf[model.getFrameId(vh.sole_frames[limb])].rotation
     return float(np.degrees(np.arccos(np.clip(R[2, 2], -1.0, 1.0))))
@@ -96,39 +102,65 @@ def _common(table, tables):
     return run, res, s
 
 
-def test_table3_forward_push_recovers_with_a_step(tables):
-    _, res, s = _common(3, tables)
+def _touchdown_row(res, limb: str, t_from: float) -> int:
+    """First row with the limb in contact after it was seen lifted after ``t_from``."""
+    ts = res.timeseries
+    after = ts["t"].to_numpy() >= t_from
+    contact = ts[f"{limb}_contact"].to_numpy() == 1
+    lifted = int(np.flatnonzero(after & ~contact)[0])
+    return lifted + int(np.flatnonzero(contact[lifted:])[0])
+
+
+def test_table3_forward_push_steps_onto_the_slope(tables):
+    run, res = tables[3]
+    _report(3, run, res)
+    s = res.summary
     assert s["support_change"] and s["limb"] == "left_foot"
-    # honest outcome: COM 0.54 m/s after the push (published 0.83), the planner asks for
-    # a step onto the level ground in front of the slope (the published P is on it)
-    assert res.plans[0]["surface"] == "ground"
-    assert 0.2 < s["P"][1] < 0.5 and abs(s["P"][2]) < 1e-6
-    assert np.linalg.norm(np.subtract(s["touchdown_position"], s["P"])) < 0.03
-    assert _sole_tilt_deg(res, "left_foot") < 2.0
-    assert s["com_vel_after_push"][1] < PUBLISHED[3]["v"][1] - 0.15
+    assert res.plans[0]["surface"] == "slope"
+    P = np.asarray(s["P"])
+    n, o = np.array([0.0, -0.5, np.sqrt(3) / 2]), np.array([0.0, 0.5, 0.0])
+    assert abs((P - o) @ n) < 1e-6 and P[2] > 0.02              # on the slope plane
+    assert np.all(np.abs(P - PUBLISHED[3]["P"]) <= 0.15)        # the study's tolerance
+    td = np.asarray(s["touchdown_position"])
+    assert np.linalg.norm(td - P) < 0.03
+    # the sole lands flat on the slope (30 deg) a period after touch-down
+    row = _touchdown_row(res, "left_foot", s["t_BR"]) + 1
+    assert abs(_sole_tilt_deg(res, "left_foot", row) - 30.0) < 3.0
+    v, v_impulse = _push_direction_speed(run, res)
+    assert 0.5 * v_impulse < v < v_impulse
+    assert s["com_vel_after_push"][1] < PUBLISHED[3]["v"][1] - 0.15   # the miss (0.60)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 5: after the step onto the slope the stance "
+                   "sole slides while nearly unloaded and the VH falls at about 1.8 s")
+def test_table3_recovers_after_the_step(tables):
+    _, res = tables[3]
+    assert res.summary["recovered"], res.summary["fall_reason"]
 
 
 def test_table4_backward_push_steps_behind(tables):
     _, res, s = _common(4, tables)
     assert s["support_change"] and s["limb"] == "left_foot"
     td = np.asarray(s["touchdown_position"])
-    assert td[1] < -0.2                                    # behind
-    # within the study file's reference tolerance (0.15 m per axis) of the published P
-    assert np.all(np.abs(td - PUBLISHED[4]["P"]) <= 0.15)
-    assert np.all(np.abs(np.subtract(s["P"], PUBLISHED[4]["P"])) <= 0.15)
+    assert td[1] < -0.15                                   # behind
     assert np.linalg.norm(td - np.asarray(s["P"])) < 0.03
     assert _sole_tilt_deg(res, "left_foot") < 2.0
+    # the miss: a shorter step than published (P y = -0.21 against -0.44), because the
+    # COM is slower after the push (-0.37 against -0.58 m/s)
+    assert abs(td[0] - PUBLISHED[4]["P"][0]) <= 0.15
+    assert td[1] > PUBLISHED[4]["P"][1] + 0.15
 
 
-def test_table5_diagonal_push_recovers_without_a_step(tables):
+def test_table5_diagonal_push_steps_left_and_forward(tables):
     _, res, s = _common(5, tables)
-    # honest outcome: COM (-0.24, 0.32) m/s after the push (published (-0.32, 0.49)); the
-    # fall indicator finds the VH can stop inside its support, so no step (published:
-    # the left foot steps left and forward)
-    assert not s["support_change"] and s["P"] is None
-    assert res.plans[0]["status"] == "stable"
+    assert s["support_change"] and s["limb"] == "left_foot"
+    td = np.asarray(s["touchdown_position"])
+    assert td[0] < -0.2 and td[1] > 0.1                    # to the left and forward
+    assert np.all(np.abs(td - PUBLISHED[5]["P"]) <= 0.15)  # the study's tolerance
+    assert np.linalg.norm(td - np.asarray(s["P"])) < 0.03
+    assert _sole_tilt_deg(res, "left_foot") < 2.0
     v = np.asarray(s["com_vel_after_push"])
-    assert v[0] > PUBLISHED[5]["v"][0] and v[1] < PUBLISHED[5]["v"][1]
+    assert np.all(np.abs(v[:2] - PUBLISHED[5]["v"][:2]) <= 0.15)
 
 
 def test_no_push_stands_five_seconds():

@@ -20,7 +20,8 @@ def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.n
     Returns ``(a_lo, a_hi, soft_lo, soft_hi)``: the bounds (rad/s^2; ``q + h v + h^2/2
     vdot`` in ``[q_min, q_max]`` with ``h = horizon_steps dt`` and the velocity-acceleration
     barrier ``|v + dt vdot| <= sqrt(2 a_b d)`` towards each limit, ``d`` the distance to it
-    after the step at the current speed, ``a_b = braking_accel``; both capped at
+    after the step at the current speed, ``a_b = braking_accel``; the velocity damper
+    ``(+-v_max - v) / T_v`` of :class:`JointLimits`; all capped at
     ``accel_cap`` towards the inside of the range) and which bound of each joint gets the
     slack: the
     tight one (see the module docstring of :mod:`pushrec_cosim.wbc.qp`); where both are
@@ -42,6 +43,12 @@ def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.n
         v_dn = np.sqrt(2.0 * a_b * np.maximum(q1 - limits.q_min, 0.0))
         np.minimum(a_hi, (v_up - v_joints) / dt, out=a_hi)
         np.maximum(a_lo, (-v_dn - v_joints) / dt, out=a_lo)
+    if np.isfinite(limits.velocity_max).any():
+        # velocity damper: |v| stays below velocity_max (a joint above it is brought back
+        # within velocity_horizon_s)
+        tv = limits.velocity_horizon_s
+        np.minimum(a_hi, (limits.velocity_max - v_joints) / tv, out=a_hi)
+        np.maximum(a_lo, (-limits.velocity_max - v_joints) / tv, out=a_lo)
     np.minimum(a_lo, limits.accel_cap, out=a_lo)
     np.maximum(a_hi, -limits.accel_cap, out=a_hi)
     if limits.slack_weight > 0.0:

@@ -60,6 +60,11 @@ class JointLimits:
             no barrier (the position horizon only). Off by default: on the impulse sweep
             ``None`` recovers 40 runs of 120 instead of 36, but under libcosim's Jacobi
             master (a 1 ms delay) Table IV then fails at t = 1.02 s; not yet understood.
+        velocity_max: joint speed bound, rad/s (``inf``: none). The bound is a velocity
+            damper: ``vdot`` is kept in ``[(-v_max - v) / T_v, (v_max - v) / T_v]`` with
+            ``T_v = velocity_horizon_s``, so a joint approaches ``v_max`` smoothly and one
+            above it is brought back within ``T_v``. It is soft like the position bounds.
+        velocity_horizon_s: ``T_v``, s.
     """
 
     q_min: np.ndarray
@@ -70,6 +75,8 @@ class JointLimits:
     soft_accel_threshold: float = 25.0
     slack_weight: float = 100.0
     braking_accel: float | None = 0.0
+    velocity_max: float | np.ndarray = np.inf
+    velocity_horizon_s: float = 0.05
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,66 @@
+"""The initial posture of a run: quiet stance, the COM above the middle of the feet.
+
+Zero joint angles put the whole body upright above the ankles, with the COM 1 mm in
+front of the ankle axis, only 5 cm ahead of the heels (:mod:`.body_geometry`). People do
+not stand like that: in quiet stance the line of gravity falls some 4-6 cm in front of
+the ankle joints, about the middle of the foot (Winter 1995, "Human balance and posture
+control during standing and walking", Gait & Posture 3(4):193-214). The paper's own
+numbers agree: its COM positions and velocities after the push (Tables III-V) put its
+VH's COM 4-7 cm in front of the ankles when the push starts.
+
+The quiet stance used here leans the upright body forward as one rigid piece about the
+ankle axis (dorsiflexing both ankles by the same angle, soles flat at the paper's
+ankle positions) until the COM is above the centre of the sole rectangles, 6 cm in front
+of the ankles: the initial static state with the most margin both ways along the feet.
+The lean is about 4.2 deg and the COM height 0.858 m (the feet, which do not
+rotate, leave the COM 0.06 mm further forward than the closed form assumes).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pushrec_cosim.model.body_geometry import ANKLE_HEIGHT_M, SOLE_HEEL_M, SOLE_TOE_M
+from pushrec_cosim.model.vh import VirtualHuman
+
+#: COM ahead of the ankle axis in quiet stance, m: the middle of the sole rectangle.
+QUIET_STANCE_COM_AHEAD_M = 0.5 * (SOLE_TOE_M - SOLE_HEEL_M)
+
+ANKLE_JOINTS = ("left_ankle_flexion", "right_ankle_flexion")
+
+
+def quiet_stance_lean_rad(vh: VirtualHuman, com_ahead_m: float = QUIET_STANCE_COM_AHEAD_M
+                          ) -> float:
+    """Forward lean about the ankle axis that puts the COM ``com_ahead_m`` in front of it.
+
+    Closed form: the upright COM at ``(a, b)`` (forward, up) from the ankle axis moves to
+    ``a cos(th) + b sin(th) = R sin(th + phi)`` with ``R = hypot(a, b)``,
+    ``phi = atan2(a, b)``.
+    """
+    a = float(vh.com_position_world_m[1])
+    b = float(vh.com_position_world_m[2]) - ANKLE_HEIGHT_M
+    r = math.hypot(a, b)
+    if abs(com_ahead_m) >= r:
+        raise ValueError(f"com_ahead_m = {com_ahead_m} m is beyond the COM's reach ({r:.3f} m)")
+    return math.asin(com_ahead_m / r) - math.atan2(a, b)
+
+
+def quiet_stance_configuration(vh: VirtualHuman,
+                               com_ahead_m: float = QUIET_STANCE_COM_AHEAD_M) -> np.ndarray:
+    """Pinocchio ``q`` (nq,) of the quiet stance (module docstring): soles flat at the
+    paper's ankle positions, the body leaning forward by :func:`quiet_stance_lean_rad`."""
+    th = quiet_stance_lean_rad(vh, com_ahead_m)
+    c, s = math.cos(th), math.sin(th)
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])    # R_x(-th): top forward
+    axis = np.array([0.0, 0.0, ANKLE_HEIGHT_M])
+    q = np.zeros(7 + vh.n_joints)
+    q[:3] = axis + rot @ (vh.standing_base_position_m - axis)
+    upright = vh.standing_base_quaternion_xyzw
+    if not np.allclose(upright, [0.0, 0.0, 0.0, 1.0]):
+        raise ValueError("the upright base orientation is expected to be the identity")
+    q[3:7] = [-math.sin(0.5 * th), 0.0, 0.0, math.cos(0.5 * th)]
+    for name in ANKLE_JOINTS:
+        q[7 + vh.joint_index(name)] = th                             # dorsiflexion > 0
+    return q

@@ -30,7 +30,8 @@ class Plant(Adapter):
         from pushrec_cosim.plant import PushSpec, PyBulletPlant
 
         push = run.scenario.push
-        self.plant = PyBulletPlant(run.environment(), time_step_s=run.plant.time_step)
+        self.plant = PyBulletPlant(run.environment(), time_step_s=run.plant.time_step,
+                                   initial_posture=run.scenario.initial_posture)
         self.plant.set_push(PushSpec(push.link, tuple(push.force), push.onset, push.duration))
         self._publish(self.plant.observe())
 

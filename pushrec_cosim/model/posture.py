@@ -1,5 +1,8 @@
 """The initial posture of a run: quiet stance, the COM above the middle of the feet.
 
+``scenario.initial_posture = "standing"`` (the default) is the quiet stance below;
+``"upright"`` is the zero-angle posture the VH stood in before (session 1's results).
+
 Zero joint angles put the whole body upright above the ankles, with the COM 1 mm in
 front of the ankle axis, only 5 cm ahead of the heels (:mod:`.body_geometry`). People do
 not stand like that: in quiet stance the line of gravity falls some 4-6 cm in front of
@@ -24,6 +27,10 @@ import numpy as np
 
 from pushrec_cosim.model.body_geometry import ANKLE_HEIGHT_M, SOLE_HEEL_M, SOLE_TOE_M
 from pushrec_cosim.model.vh import VirtualHuman
+
+#: Initial postures of a run (study key ``scenario.initial_posture``): ``standing``, the
+#: quiet stance (default); ``upright``, zero joint angles (the COM above the ankles).
+POSTURES = ("standing", "upright")
 
 #: COM ahead of the ankle axis in quiet stance, m: the middle of the sole rectangle.
 QUIET_STANCE_COM_AHEAD_M = 0.5 * (SOLE_TOE_M - SOLE_HEEL_M)
@@ -64,3 +71,15 @@ def quiet_stance_configuration(vh: VirtualHuman,
     for name in ANKLE_JOINTS:
         q[7 + vh.joint_index(name)] = th                             # dorsiflexion > 0
     return q
+
+
+def initial_configuration(vh: VirtualHuman, posture: str = "standing") -> np.ndarray:
+    """Pinocchio ``q`` of a named initial posture (:data:`POSTURES`)."""
+    if posture == "standing":
+        return quiet_stance_configuration(vh)
+    if posture == "upright":
+        q = np.zeros(7 + vh.n_joints)
+        q[:3] = vh.standing_base_position_m
+        q[3:7] = vh.standing_base_quaternion_xyzw
+        return q
+    raise ValueError(f"unknown initial posture {posture!r}; use one of {', '.join(POSTURES)}")

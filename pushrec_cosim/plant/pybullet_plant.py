@@ -47,12 +47,14 @@ class PyBulletPlant:
 
     def __init__(self, environment: Environment, vh=None, time_step_s: float = 1e-3,
                  gravity_world: tuple[float, float, float] = (0.0, 0.0, -9.81),
-                 solver_iterations: int = 100) -> None:
+                 solver_iterations: int = 100, initial_posture: str = "standing") -> None:
+        from pushrec_cosim.model.posture import initial_configuration
         from pushrec_cosim.model.vh import build_vh, urdf_path
 
         if not time_step_s > 0:
             raise StudySpecError(f"must be > 0 s, got {time_step_s!r}", key="plant.time_step_s")
         self.vh = vh or build_vh()
+        self._q_initial = initial_configuration(self.vh, initial_posture)
         self.environment = environment
         self.time_step_s = float(time_step_s)
         self.gravity_world = tuple(float(g) for g in gravity_world)
@@ -131,8 +133,8 @@ class PyBulletPlant:
 
     # ------------------------------------------------------------- interface
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
-        """Put the VH at (q, v) (Pinocchio order); default: standing still in quiet stance
-        (:func:`pushrec_cosim.model.posture.quiet_stance_configuration`), soles on z = 0."""
+        """Put the VH at (q, v) (Pinocchio order); default: at rest in the initial posture
+        (:func:`pushrec_cosim.model.posture.initial_configuration`), soles on z = 0."""
         q = self.standing_q() if q is None else np.asarray(q, dtype=float)
         v = np.zeros(6 + len(self.joint_ids)) if v is None else np.asarray(v, dtype=float)
         _check_finite("q", q)
@@ -154,11 +156,9 @@ class PyBulletPlant:
         self._step_count = 0
 
     def standing_q(self) -> np.ndarray:
-        """The initial standing configuration (Pinocchio order): quiet stance, the COM
-        above the middle of the soles, soles flat on z = 0."""
-        from pushrec_cosim.model.posture import quiet_stance_configuration
-
-        return quiet_stance_configuration(self.vh)
+        """The initial configuration (Pinocchio order, the ``initial_posture`` given to the
+        constructor; default: quiet stance, the COM above the middle of the soles)."""
+        return self._q_initial.copy()
 
     def set_push(self, push: PushSpec) -> None:
         if push.link not in self.link_index:

@@ -53,7 +53,8 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False) -> RecoveryResul
     log = RunLog(tuple(vh.sole_frames))
     push = run.scenario.push
     established: frozenset[str] = frozenset(vh.sole_frames)
-    with PyBulletPlant(run.environment(), vh, time_step_s=run.plant.time_step) as plant:
+    with PyBulletPlant(run.environment(), vh, time_step_s=run.plant.time_step,
+                       initial_posture=run.scenario.initial_posture) as plant:
         plant.set_push(PushSpec(push.link, tuple(push.force), push.onset, push.duration))
         obs = plant.observe()
         try:

@@ -9,7 +9,8 @@ Table II. Times are in seconds, forces in newtons, angles in degrees, gains in S
     ``run_fn`` (optional ``"module:function"``; overridden by ``PUSHREC_RUN_FN``).
 ``[scenario]``
     ``environment`` ("env1": a name in ``studies/environments`` or a TOML path relative to
-    the study file), ``initial_posture`` ("standing"), ``duration`` (3.0 s simulated).
+    the study file), ``initial_posture`` ("standing": quiet stance, the COM above the
+    middle of the soles; "upright": zero joint angles), ``duration`` (3.0 s simulated).
 ``[scenario.push]`` (required)
     either ``force = [fx, fy, fz]`` (N, world frame) or ``magnitude`` (N, >= 0) with
     ``direction_deg`` (azimuth in the horizontal plane, counter-clockwise seen from above,
@@ -65,7 +66,7 @@ PositiveS = Annotated[float, Field(gt=0.0)]
 LIMBS = ("left_foot", "right_foot", "left_hand", "right_hand")
 FEET = ("left_foot", "right_foot")
 #: Initial postures the run layer knows (extend it with the run layer).
-POSTURES = ("standing",)
+POSTURES = ("standing", "upright")   # pushrec_cosim.model.posture.POSTURES
 DESIGN_TYPES = ("list", "full_factorial", "latin_hypercube", "one_at_a_time")
 
 

@@ -52,3 +52,26 @@ def test_zero_lean_target_gives_back_the_upright_com(model):
     np.testing.assert_allclose(pin.centerOfMass(m, d, q), vh.com_position_world_m, atol=1e-9)
     with pytest.raises(ValueError):
         quiet_stance_lean_rad(vh, com_ahead_m=2.0)
+
+
+def test_the_study_schema_and_the_plant_know_the_same_postures(model):
+    from pushrec_cosim.model.posture import POSTURES, initial_configuration
+    from pushrec_cosim.study.schema import POSTURES as SCHEMA_POSTURES
+
+    vh, m, d = model
+    assert SCHEMA_POSTURES == POSTURES
+    com = {p: pin.centerOfMass(m, d, initial_configuration(vh, p)) for p in POSTURES}
+    assert com["standing"][1] == pytest.approx(0.06, abs=1e-4)
+    np.testing.assert_allclose(com["upright"], vh.com_position_world_m, atol=1e-12)
+    with pytest.raises(ValueError, match="unknown initial posture"):
+        initial_configuration(vh, "sitting")
+
+
+def test_the_plant_starts_in_the_posture_it_is_given():
+    from pushrec_cosim.model.environment import load_environment
+    from pushrec_cosim.plant import PyBulletPlant
+
+    env = load_environment("env1")
+    for posture, y in (("standing", 0.06), ("upright", 0.001)):
+        with PyBulletPlant(env, initial_posture=posture) as plant:
+            assert plant.observe().com_world[1] == pytest.approx(y, abs=2e-4)

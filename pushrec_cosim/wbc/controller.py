@@ -39,6 +39,19 @@ lift-off, slow drifts off the support after the step):
   the load on one foot) is tipped or spun by errors of a few N m over a held period, then
   lifts although the QP counts on it (Table V: the right sole lifted before t_BR). Soft
   in the relaxed QP (below).
+* **Friction margin** (``friction_fraction`` = 0.5): the QP's friction pyramids use half
+  of each surface's friction coefficient (0.4 on the paper's mu = 0.8 surfaces). With the
+  full coefficient the minimiser puts the force of a lightly loaded sole exactly on the
+  cone's edge (measured: 40 N tangential on 50 N normal on Table III's rear sole, which
+  then slid 14 cm and the VH fell); the plant's contact has the same coefficient, so any
+  model error slips. People likewise use a fraction of the available friction (the
+  required friction coefficient of walking is about 0.2-0.3). Measured over 5 initial
+  postures (COM 58-62 mm ahead of the ankles) on the thorax-pushed Tables III-V, runs
+  recovered of 15: 15 with 0.5 and 0.55, 14 with 0.6, 12 with 0.65, 10 with 0.7 and 0.8,
+  5 with 1.0; below 0.5 Table III fails (10 of 15 with 0.45 and 0.4: the sole on the
+  30 deg slope then cannot take its share of the weight, which alone needs a
+  tangential-to-normal ratio of tan 30 deg = 0.58). The window is narrow on the low side.
+  The planner keeps the surfaces' coefficient.
 * **Contact velocity gain** (``contact_velocity_gain`` = 10 1/s): an established contact
   obeys ``J_c vdot + Jdot_c v = -k_c J_c v`` instead of ``= 0``: identical for a contact
   at rest (the paper's case), and a contact that the plant let slip or roll is brought
@@ -115,6 +128,9 @@ class ControllerParams:
         gains: PD gains of eq. (6).
         clearance_m: mid-swing raise of the swing sole, m.
         mu: friction coefficient of the initial contacts.
+        friction_fraction: the QP's friction pyramids use this fraction of a surface's
+            friction coefficient (``mu`` and the command's ``mu``), see the module
+            docstring.
         solver: ``"daqp"`` (the default where installed, else ``"proxsuite"``),
             ``"proxsuite"`` or ``"clarabel"``.
         reg_vdot, reg_force: QP regularisation (see :class:`QPWeights`).
@@ -151,6 +167,7 @@ class ControllerParams:
     gains: PDGains = PDGains()
     clearance_m: float = 0.05
     mu: float = 0.8
+    friction_fraction: float = 0.5
     solver: str = DEFAULT_SOLVER
     reg_vdot: float = 1e-6
     reg_force: float = 1e-8
@@ -236,7 +253,8 @@ class WholeBodyController:
 
     def reset(self) -> None:
         """Forget the command, the swing and the contact surfaces."""
-        surf = ContactSurface(mu=self.params.mu, cop_margin_m=self.params.cop_margin_m)
+        surf = ContactSurface(mu=self.params.friction_fraction * self.params.mu,
+                              cop_margin_m=self.params.cop_margin_m)
         self.surfaces: dict[str, ContactSurface] = {k: surf for k in self.sole_frames}
         self.command: SupportChangeCommand | None = None
         self.trajectory: SwingTrajectory | None = None
@@ -293,7 +311,8 @@ class WholeBodyController:
             if contact_now and (phase >= self.params.touchdown_min_phase - 1e-9) and (
                     self._airborne_seen or phase >= 1.0 - 1e-9):
                 self._landed = True
-                self.surfaces[limb] = ContactSurface(tuple(cmd.target_normal_world), cmd.mu,
+                self.surfaces[limb] = ContactSurface(tuple(cmd.target_normal_world),
+                                                     self.params.friction_fraction * cmd.mu,
                                                      self.params.cop_margin_m)
             else:
                 established.discard(limb)

@@ -4,15 +4,10 @@ Each Table run simulates 3 s (about 1-2 s of wall time). Where our VH does not d
 the paper's did, the test asserts what it does instead (so that a change is noticed) and
 prints the measured figures next to the published ones (``pytest -s``). The VH starts in
 quiet stance (COM above the middle of the soles, :mod:`pushrec_cosim.model.posture`) and
-is pushed at the pelvis (the DESIGN.md study sketch; the paper does not say where):
-
-* Table III: the left foot steps onto the slope, as published, but the VH falls at about
-  1.8 s (the stance sole slides while nearly unloaded, then the COM drifts sideways off
-  the support): strict xfail below;
-* Table IV: recovers stepping behind, a shorter step than published;
-* Table V: recovers stepping to the left and forward, as published;
-* the COM velocity after the push is lower than published along the push in III and IV
-  (the KE minimiser brakes with ground friction from the first period).
+is pushed at the thorax (the shipped studies; the paper does not say where, see their
+comments). All three recover with the published kind of step; the one miss is Table IV's
+touch-down, 0.154 m behind the published P along y against a 0.15 m tolerance (its P is
+0.144 m off).
 """
 
 from __future__ import annotations
@@ -96,10 +91,18 @@ def _common(table, tables):
     assert s["recovered"], s["fall_reason"]
     assert s["fall_reason"] is None
     assert s["time_to_stop_s"] is not None and s["time_to_stop_s"] < 1.5
-    # the controller brakes the push (friction), but does not absorb most of it
-    v, v_impulse = _push_direction_speed(run, res)
-    assert 0.5 * v_impulse < v < v_impulse
-    return run, res, s
+    assert s["support_change"] and s["limb"] == "left_foot"
+    # the acceptance target: the COM velocity after the push within 0.15 m/s per axis
+    v = np.asarray(s["com_vel_after_push"])
+    assert np.all(np.abs(v - PUBLISHED[table]["v"]) <= 0.15)
+    # the ground pushes along the push while the thorax is pushed (published III and IV
+    # exceed impulse / m too), but it does not double it
+    v_push, v_impulse = _push_direction_speed(run, res)
+    assert 0.7 * v_impulse < v_push < 1.2 * v_impulse
+    td = np.asarray(s["touchdown_position"])
+    assert np.linalg.norm(td - np.asarray(s["P"])) < 0.03   # the step goes where planned
+    assert np.all(np.abs(np.subtract(s["P"], PUBLISHED[table]["P"])) <= 0.15)
+    return run, res, s, td
 
 
 def _touchdown_row(res, limb: str, t_from: float) -> int:
@@ -111,56 +114,32 @@ def _touchdown_row(res, limb: str, t_from: float) -> int:
     return lifted + int(np.flatnonzero(contact[lifted:])[0])
 
 
-def test_table3_forward_push_steps_onto_the_slope(tables):
-    run, res = tables[3]
-    _report(3, run, res)
-    s = res.summary
-    assert s["support_change"] and s["limb"] == "left_foot"
+def test_table3_forward_push_steps_onto_the_slope_and_recovers(tables):
+    _, res, s, td = _common(3, tables)
     assert res.plans[0]["surface"] == "slope"
     P = np.asarray(s["P"])
     n, o = np.array([0.0, -0.5, np.sqrt(3) / 2]), np.array([0.0, 0.5, 0.0])
-    assert abs((P - o) @ n) < 1e-6 and P[2] > 0.02              # on the slope plane
-    assert np.all(np.abs(P - PUBLISHED[3]["P"]) <= 0.15)        # the study's tolerance
-    td = np.asarray(s["touchdown_position"])
-    assert np.linalg.norm(td - P) < 0.03
-    # the sole lands flat on the slope (30 deg) a period after touch-down
+    assert abs((P - o) @ n) < 1e-6 and P[2] > 0.1               # on the slope plane
+    assert np.all(np.abs(td - PUBLISHED[3]["P"]) <= 0.15)
+    # the sole lands flat on the slope (30 deg) and stays so
     row = _touchdown_row(res, "left_foot", s["t_BR"]) + 1
     assert abs(_sole_tilt_deg(res, "left_foot", row) - 30.0) < 3.0
-    v, v_impulse = _push_direction_speed(run, res)
-    assert 0.5 * v_impulse < v < v_impulse
-    assert s["com_vel_after_push"][1] < PUBLISHED[3]["v"][1] - 0.15   # the miss (0.60)
-
-
-@pytest.mark.xfail(strict=True, reason="issue 5: after the step onto the slope the stance "
-                   "sole slides while nearly unloaded and the VH falls at about 1.8 s")
-def test_table3_recovers_after_the_step(tables):
-    _, res = tables[3]
-    assert res.summary["recovered"], res.summary["fall_reason"]
+    assert abs(_sole_tilt_deg(res, "left_foot") - 30.0) < 2.0
 
 
 def test_table4_backward_push_steps_behind(tables):
-    _, res, s = _common(4, tables)
-    assert s["support_change"] and s["limb"] == "left_foot"
-    td = np.asarray(s["touchdown_position"])
-    assert td[1] < -0.15                                   # behind
-    assert np.linalg.norm(td - np.asarray(s["P"])) < 0.03
+    _, res, s, td = _common(4, tables)
+    assert td[1] < -0.2                                     # behind
     assert _sole_tilt_deg(res, "left_foot") < 2.0
-    # the miss: a shorter step than published (P y = -0.21 against -0.44), because the
-    # COM is slower after the push (-0.37 against -0.58 m/s)
     assert abs(td[0] - PUBLISHED[4]["P"][0]) <= 0.15
-    assert td[1] > PUBLISHED[4]["P"][1] + 0.15
+    # the miss, printed by the report: touch-down y -0.286 against -0.44 (0.154 m)
 
 
 def test_table5_diagonal_push_steps_left_and_forward(tables):
-    _, res, s = _common(5, tables)
-    assert s["support_change"] and s["limb"] == "left_foot"
-    td = np.asarray(s["touchdown_position"])
-    assert td[0] < -0.2 and td[1] > 0.1                    # to the left and forward
-    assert np.all(np.abs(td - PUBLISHED[5]["P"]) <= 0.15)  # the study's tolerance
-    assert np.linalg.norm(td - np.asarray(s["P"])) < 0.03
+    _, res, s, td = _common(5, tables)
+    assert td[0] < -0.2 and td[1] > 0.1                     # to the left and forward
+    assert np.all(np.abs(td - PUBLISHED[5]["P"]) <= 0.15)
     assert _sole_tilt_deg(res, "left_foot") < 2.0
-    v = np.asarray(s["com_vel_after_push"])
-    assert np.all(np.abs(v[:2] - PUBLISHED[5]["v"][:2]) <= 0.15)
 
 
 def test_no_push_stands_five_seconds():
@@ -189,3 +168,14 @@ def test_two_runs_give_identical_time_series(tables):
     again = run_recovery(run)
     assert again.timeseries.equals(res.timeseries)
     assert again.summary["P"] == res.summary["P"]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 5: pushed at the pelvis, Table III steps onto "
+                   "the slope but falls at about 1.8 s (the rear sole slides, the COM drifts "
+                   "sideways off the support); the shipped studies push the thorax")
+def test_pelvis_pushed_table3_recovers():
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    res = run_recovery(load_study(root / "studies/paper/pelvis/table3.toml").base_run())
+    assert res.plans[0]["surface"] == "slope"
+    assert res.summary["recovered"], res.summary["fall_reason"]

@@ -208,13 +208,13 @@ def test_gain_defaults_are_the_controllers():
 
 
 @pytest.mark.parametrize("table", [3, 4, 5])
-def test_thorax_variants_differ_from_the_paper_studies_only_in_the_push_link(table):
+def test_pelvis_variants_differ_from_the_paper_studies_only_in_the_push_link(table):
     paper = SWEEPS.parent / "paper"
     base = load_study(paper / f"table{table}.toml")
-    var = load_study(paper / "thorax" / f"table{table}.toml")
-    assert base.base_run().scenario.push.link == "pelvis"
-    assert var.base_run().scenario.push.link == "thorax"
-    push = base.base_run().scenario.push.model_copy(update={"link": "thorax"})
+    var = load_study(paper / "pelvis" / f"table{table}.toml")
+    assert base.base_run().scenario.push.link == "thorax"
+    assert var.base_run().scenario.push.link == "pelvis"
+    push = base.base_run().scenario.push.model_copy(update={"link": "pelvis"})
     scen = base.base_run().scenario.model_copy(update={"push": push})
     assert base.base_run().model_copy(update={"scenario": scen}) == var.base_run()
     assert var.reference == base.reference

@@ -53,6 +53,7 @@ def with_overrides(run: ResolvedRun, overrides: dict[str, Any]) -> ResolvedRun:
     sc, m = d["scenario"], d["method"]
     spec: dict[str, Any] = {
         "scenario": {"environment": sc["environment"], "initial_posture": sc["initial_posture"],
+                     "initial_com_ahead_m": sc["initial_com_ahead_m"],
                      "duration": sc["duration"],
                      "push": {k: sc["push"][k] for k in ("link", "force", "onset", "duration")}},
         "method": {k: m[k] for k in MethodFile.model_fields},

@@ -33,7 +33,7 @@ from pushrec_cosim.model.vh import VirtualHuman
 POSTURES = ("standing", "upright")
 
 #: COM ahead of the ankle axis in quiet stance, m: the middle of the sole rectangle.
-QUIET_STANCE_COM_AHEAD_M = 0.5 * (SOLE_TOE_M - SOLE_HEEL_M)
+QUIET_STANCE_COM_AHEAD_M = round(0.5 * (SOLE_TOE_M - SOLE_HEEL_M), 12)
 
 ANKLE_JOINTS = ("left_ankle_flexion", "right_ankle_flexion")
 
@@ -73,10 +73,13 @@ def quiet_stance_configuration(vh: VirtualHuman,
     return q
 
 
-def initial_configuration(vh: VirtualHuman, posture: str = "standing") -> np.ndarray:
-    """Pinocchio ``q`` of a named initial posture (:data:`POSTURES`)."""
+def initial_configuration(vh: VirtualHuman, posture: str = "standing",
+                          com_ahead_m: float | None = None) -> np.ndarray:
+    """Pinocchio ``q`` of a named initial posture (:data:`POSTURES`); ``com_ahead_m``
+    (m, default :data:`QUIET_STANCE_COM_AHEAD_M`) sets the standing posture's lean."""
     if posture == "standing":
-        return quiet_stance_configuration(vh)
+        return quiet_stance_configuration(
+            vh, QUIET_STANCE_COM_AHEAD_M if com_ahead_m is None else com_ahead_m)
     if posture == "upright":
         q = np.zeros(7 + vh.n_joints)
         q[:3] = vh.standing_base_position_m

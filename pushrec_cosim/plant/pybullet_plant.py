@@ -47,14 +47,15 @@ class PyBulletPlant:
 
     def __init__(self, environment: Environment, vh=None, time_step_s: float = 1e-3,
                  gravity_world: tuple[float, float, float] = (0.0, 0.0, -9.81),
-                 solver_iterations: int = 100, initial_posture: str = "standing") -> None:
+                 solver_iterations: int = 100, initial_posture: str = "standing",
+                 initial_com_ahead_m: float | None = None) -> None:
         from pushrec_cosim.model.posture import initial_configuration
         from pushrec_cosim.model.vh import build_vh, urdf_path
 
         if not time_step_s > 0:
             raise StudySpecError(f"must be > 0 s, got {time_step_s!r}", key="plant.time_step_s")
         self.vh = vh or build_vh()
-        self._q_initial = initial_configuration(self.vh, initial_posture)
+        self._q_initial = initial_configuration(self.vh, initial_posture, initial_com_ahead_m)
         self.environment = environment
         self.time_step_s = float(time_step_s)
         self.gravity_world = tuple(float(g) for g in gravity_world)

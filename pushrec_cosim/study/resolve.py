@@ -110,7 +110,8 @@ def resolve_run(spec: RunFile, envs: EnvironmentCache, *, file: str | None) -> R
     return ResolvedRun(
         scenario=ResolvedScenario(
             environment=env_name, environment_spec=env_spec,
-            initial_posture=sc.initial_posture, duration=sc.duration,
+            initial_posture=sc.initial_posture,
+            initial_com_ahead_m=sc.initial_com_ahead_m, duration=sc.duration,
             push=ResolvedPush(link=sc.push.link, force=force, magnitude=round(magnitude, 9),
                               direction_deg=direction, onset=sc.push.onset,
                               duration=sc.push.duration)),

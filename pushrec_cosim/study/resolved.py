@@ -47,6 +47,8 @@ class ResolvedScenario(_Resolved):
     environment: str = Field(description="the environment's name ([environment].name)")
     environment_spec: dict[str, Any] = Field(description="the environment TOML mapping")
     initial_posture: str
+    initial_com_ahead_m: float = Field(description="m, the standing posture's COM ahead of "
+                                       "the ankle axis")
     duration: float = Field(description="s simulated")
     push: ResolvedPush
 

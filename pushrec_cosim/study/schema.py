@@ -10,7 +10,10 @@ Table II. Times are in seconds, forces in newtons, angles in degrees, gains in S
 ``[scenario]``
     ``environment`` ("env1": a name in ``studies/environments`` or a TOML path relative to
     the study file), ``initial_posture`` ("standing": quiet stance, the COM above the
-    middle of the soles; "upright": zero joint angles), ``duration`` (3.0 s simulated).
+    middle of the soles; "upright": zero joint angles), ``initial_com_ahead_m`` (0.06 m:
+    how far the standing posture's COM is in front of the ankle axis, inside the sole; a
+    design factor for robustness studies; "upright" ignores it), ``duration`` (3.0 s
+    simulated).
 ``[scenario.push]`` (required)
     either ``force = [fx, fy, fz]`` (N, world frame) or ``magnitude`` (N, >= 0) with
     ``direction_deg`` (azimuth in the horizontal plane, counter-clockwise seen from above,
@@ -55,6 +58,8 @@ from pydantic import (
     model_validator,
 )
 
+from pushrec_cosim.model.body_geometry import SOLE_HEEL_M, SOLE_TOE_M
+
 
 def _list_to_tuple(v: object) -> object:
     return tuple(v) if isinstance(v, list) else v
@@ -62,6 +67,10 @@ def _list_to_tuple(v: object) -> object:
 
 Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_list_to_tuple)]
 PositiveS = Annotated[float, Field(gt=0.0)]
+
+#: COM ahead of the ankles in the standing posture, m: the middle of the sole rectangle
+#: (the same as pushrec_cosim.model.posture.QUIET_STANCE_COM_AHEAD_M).
+QUIET_STANCE_COM_AHEAD_M = round(0.5 * (SOLE_TOE_M - SOLE_HEEL_M), 12)
 
 LIMBS = ("left_foot", "right_foot", "left_hand", "right_hand")
 FEET = ("left_foot", "right_foot")
@@ -121,6 +130,8 @@ def _clean(x: float) -> float:
 class ScenarioFile(_Spec):
     environment: str = Field(default="env1", min_length=1)
     initial_posture: Literal[POSTURES] = "standing"  # type: ignore[valid-type]
+    initial_com_ahead_m: float = Field(default=QUIET_STANCE_COM_AHEAD_M, ge=-SOLE_HEEL_M,
+                                       le=SOLE_TOE_M, description="m, standing posture")
     duration: PositiveS = Field(default=3.0, description="s simulated")
     push: PushFile
 

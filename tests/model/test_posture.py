@@ -75,3 +75,11 @@ def test_the_plant_starts_in_the_posture_it_is_given():
     for posture, y in (("standing", 0.06), ("upright", 0.001)):
         with PyBulletPlant(env, initial_posture=posture) as plant:
             assert plant.observe().com_world[1] == pytest.approx(y, abs=2e-4)
+
+
+def test_a_run_starts_with_its_studys_initial_com_ahead():
+    from pushrec_cosim.model.environment import load_environment
+    from pushrec_cosim.plant import PyBulletPlant
+
+    with PyBulletPlant(load_environment("env1"), initial_com_ahead_m=0.03) as plant:
+        assert plant.observe().com_world[1] == pytest.approx(0.03, abs=2e-4)

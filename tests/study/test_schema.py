@@ -218,3 +218,23 @@ def test_pelvis_variants_differ_from_the_paper_studies_only_in_the_push_link(tab
     scen = base.base_run().scenario.model_copy(update={"push": push})
     assert base.base_run().model_copy(update={"scenario": scen}) == var.base_run()
     assert var.reference == base.reference
+
+
+@pytest.mark.parametrize("table", [3, 4, 5])
+def test_robustness_studies_are_the_paper_studies_from_five_postures(table):
+    paper = SWEEPS.parent / "paper"
+    base = load_study(paper / f"table{table}.toml").base_run()
+    rob = load_study(SWEEPS.parent / "robustness" / f"table{table}.toml")
+    aheads = [r.scenario.initial_com_ahead_m for r in rob.runs()]
+    assert aheads == [0.058, 0.059, 0.06, 0.061, 0.062]
+    assert base.scenario.initial_com_ahead_m == 0.06
+    middle = rob.runs()[2]
+    assert middle == base and middle.key == base.key   # the very same run
+
+
+def test_initial_com_ahead_must_stay_inside_the_sole():
+    from pushrec_cosim.errors import StudySpecError
+
+    data = {**MINIMAL, "scenario": {**MINIMAL.get("scenario", {}), "initial_com_ahead_m": 0.3}}
+    with pytest.raises(StudySpecError, match="initial_com_ahead_m"):
+        parse_study(data)

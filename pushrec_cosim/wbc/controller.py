@@ -42,10 +42,11 @@ lift-off, slow drifts off the support after the step):
 * **Friction margin** (``friction_fraction`` = 0.5): the QP's friction pyramids use half
   of each surface's friction coefficient (0.4 on the paper's mu = 0.8 surfaces). With the
   full coefficient the minimiser puts the force of a lightly loaded sole exactly on the
-  cone's edge (measured: 40 N tangential on 50 N normal on Table III's rear sole, which
-  then slid 14 cm and the VH fell); the plant's contact has the same coefficient, so any
-  model error slips. People likewise use a fraction of the available friction (the
-  required friction coefficient of walking is about 0.2-0.3). Measured over 5 initial
+  cone's edge (measured: 40 N tangential on 50 N normal on the rear sole of the
+  pelvis-pushed Table III, which then slid 14 cm, and the VH fell); the plant's contact
+  has the same coefficient, so any model error slips. People likewise use a fraction of
+  the available friction (the required friction coefficient of walking is about
+  0.2-0.3). Measured over 5 initial
   postures (COM 58-62 mm ahead of the ankles) on the thorax-pushed Tables III-V, runs
   recovered of 15: 15 with 0.5 and 0.55, 14 with 0.6, 12 with 0.65, 10 with 0.7 and 0.8,
   5 with 1.0; below 0.5 Table III fails (10 of 15 with 0.45 and 0.4: the sole on the

@@ -36,7 +36,9 @@ them on, see there for the reasons):
 * minimum normal force ``f_min`` (``min_normal_force_N``; default 0, unilateral only),
   one inequality row per contact after the torque rows;
 * COP margin: the corners of :class:`ContactSurface` moved inwards (``cop_margin_m``);
-* soft joint limits (below).
+* friction margin: the controller gives :class:`ContactSurface` a fraction of the
+  surface's ``mu`` (``ControllerParams.friction_fraction``);
+* soft joint limits and the joint-speed damper ``JointLimits.velocity_max`` (below).
 
 Joint limits: ``q + h v + h^2/2 vdot`` stays in ``[q_min, q_max]`` (``h`` = dt times
 ``JointLimits.horizon_steps``) and, as a velocity-acceleration barrier, the speed towards

@@ -31,6 +31,7 @@ class Plant(Adapter):
 
         push = run.scenario.push
         self.plant = PyBulletPlant(run.environment(), time_step_s=run.plant.time_step,
+                                   solver_iterations=run.plant.solver_iterations,
                                    initial_posture=run.scenario.initial_posture,
                                    initial_com_ahead_m=run.scenario.initial_com_ahead_m)
         self.plant.set_push(PushSpec(push.link, tuple(push.force), push.onset, push.duration))

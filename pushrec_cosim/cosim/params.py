@@ -57,7 +57,8 @@ def with_overrides(run: ResolvedRun, overrides: dict[str, Any]) -> ResolvedRun:
                      "duration": sc["duration"],
                      "push": {k: sc["push"][k] for k in ("link", "force", "onset", "duration")}},
         "method": {k: m[k] for k in MethodFile.model_fields},
-        "plant": {"time_step": d["plant"]["time_step"]},
+        "plant": {"time_step": d["plant"]["time_step"],
+                  "solver_iterations": d["plant"]["solver_iterations"]},
     }
     for key, value in overrides.items():
         *path, last = key.split(".")

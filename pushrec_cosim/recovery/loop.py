@@ -54,6 +54,7 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False) -> RecoveryResul
     push = run.scenario.push
     established: frozenset[str] = frozenset(vh.sole_frames)
     with PyBulletPlant(run.environment(), vh, time_step_s=run.plant.time_step,
+                       solver_iterations=run.plant.solver_iterations,
                        initial_posture=run.scenario.initial_posture,
                        initial_com_ahead_m=run.scenario.initial_com_ahead_m) as plant:
         plant.set_push(PushSpec(push.link, tuple(push.force), push.onset, push.duration))

@@ -118,7 +118,8 @@ def resolve_run(spec: RunFile, envs: EnvironmentCache, *, file: str | None) -> R
         method=ResolvedMethod(
             **m.model_dump(), planner_step=round(step, 12), planner_step_periods=periods,
             effective_post_step_time=round(m.h_pst * step, 12)),
-        plant=ResolvedPlant(time_step=pl.time_step, steps_per_period=n_steps))
+        plant=ResolvedPlant(time_step=pl.time_step, solver_iterations=pl.solver_iterations,
+                            steps_per_period=n_steps))
 
 
 def _steps_per_period(period: float, time_step: float, file: str | None) -> int:

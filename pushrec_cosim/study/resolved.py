@@ -74,6 +74,7 @@ class ResolvedMethod(_Resolved):
 
 class ResolvedPlant(_Resolved):
     time_step: float = Field(description="s")
+    solver_iterations: int = Field(description="contact solver iterations per physics step")
     steps_per_period: int = Field(description="plant steps per controller period")
 
 

@@ -33,7 +33,9 @@ Table II. Times are in seconds, forces in newtons, angles in degrees, gains in S
     ``kp_rot`` (2500 1/s^2), ``kd_rot`` (100 1/s) (the values of ``wbc.swing.PDGains``;
     a test keeps the two equal).
 ``[plant]``
-    ``time_step`` (0.001 s; the controller period must be a whole multiple of it).
+    ``time_step`` (0.001 s; the controller period must be a whole multiple of it),
+    ``solver_iterations`` (20: PyBullet's contact solver iterations per step; see
+    :mod:`pushrec_cosim.plant.pybullet_plant` for what they cost and change).
 ``[design]`` (optional; without it the study is one run)
     ``type`` = "list" | "full_factorial" | "latin_hypercube" | "one_at_a_time";
     ``factors`` = { "dotted.key" = [values] or {low, high, levels} }; ``n`` and ``seed``
@@ -160,6 +162,8 @@ class MethodFile(_Spec):
 
 class PlantFile(_Spec):
     time_step: PositiveS = Field(default=0.001, description="s")
+    solver_iterations: int = Field(default=20, ge=1, le=1000,
+                                   description="contact solver iterations per physics step")
 
 
 class FactorRange(_Spec):

@@ -75,13 +75,16 @@ def test_impulse_without_gravity_gives_p_over_m():
 def test_standing_with_holding_pd_on_env1(env1, pin_model):
     """2 s with a gravity-compensating joint PD (a test helper): soles stay, COM drift < 5 mm.
 
-    Upright posture (zero angles), not the plant's default quiet stance: from the quiet
-    stance this helper drifts 35 mm in 2 s (measured, cause not investigated; it is a
-    test helper); the product controller holds the quiet stance for 5 s
-    (tests/recovery/test_paper_cases.py).
+    Upright posture (zero angles), not the plant's default quiet stance, and 100 contact
+    solver iterations, not the default 20. The helper's feed-forward assumes the
+    minimum-norm split of the weight between the soles, which the contact solver reaches
+    only when converged: measured COM drift in 2 s 3.3 mm with 100 iterations, 8.5 with 50,
+    23 with 30 and 35 with 20 (and 35 mm from the quiet stance with 100; cause not
+    investigated, it is a test helper). The product controller holds the quiet stance for
+    5 s with the defaults (tests/recovery/test_paper_cases.py).
     """
     model, _ = pin_model
-    with PyBulletPlant(env1) as plant:
+    with PyBulletPlant(env1, solver_iterations=100) as plant:
         plant.reset(standing_configuration(model))
         pd = GravityCompensatingPD(model, plant.observe().q)
         obs0 = plant.observe()
@@ -149,3 +152,13 @@ def test_pybullet_clears_torques_after_each_step(env1):
     once = run([tau] + [None] * 4)
     assert once == run([tau] + [[0.0] * 39] * 4)
     assert once != run([tau] * 5)
+
+
+def test_solver_iterations_reach_the_engine(env1):
+    from pushrec_cosim.plant.quiet import import_pybullet_quietly
+
+    pb = import_pybullet_quietly()
+    for n in (20, 100):
+        with PyBulletPlant(env1, solver_iterations=n) as plant:
+            params = pb.getPhysicsEngineParameters(physicsClientId=plant._cid)
+            assert params["numSolverIterations"] == n

@@ -238,3 +238,10 @@ def test_initial_com_ahead_must_stay_inside_the_sole():
     data = {**MINIMAL, "scenario": {**MINIMAL.get("scenario", {}), "initial_com_ahead_m": 0.3}}
     with pytest.raises(StudySpecError, match="initial_com_ahead_m"):
         parse_study(data)
+
+
+def test_plant_solver_iterations_default_and_as_a_design_factor():
+    s = parse_study(_with(design={"type": "list",
+                                  "factors": {"plant.solver_iterations": [20, 100]}}))
+    assert parse_study(MINIMAL).base_run().plant.solver_iterations == 20
+    assert [r.plant.solver_iterations for r in s.runs()] == [20, 100]

@@ -62,13 +62,14 @@ def effective_sole_local(cop_margin_m: float = 0.0) -> np.ndarray:
 
 def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],
                      in_contact: dict[str, bool], patches: list[ContactPatch],
-                     mass_kg: float, sole_local: np.ndarray | None = None
-                     ) -> list[ContactSurface]:
+                     mass_kg: float, sole_local: np.ndarray | None = None,
+                     friction_fraction: float = 1.0) -> list[ContactSurface]:
     """Simple-model contacts from the plant: each sole in contact, at its measured pose.
 
     ``sole_poses`` maps a limb to (position, rotation) of its sole frame, world. The friction
-    coefficient is the one of the patch under the sole; f_max = m g (feet). ``sole_local``:
-    the sole polygon (default: the full sole, :func:`effective_sole_local` with margin 0).
+    coefficient is ``friction_fraction`` times the one of the patch under the sole (the
+    controller's friction margin); f_max = m g (feet). ``sole_local``: the sole polygon
+    (default: the full sole, :func:`effective_sole_local` with margin 0).
     """
     sole = effective_sole_local() if sole_local is None else np.asarray(sole_local, float)
     out = []
@@ -78,16 +79,20 @@ def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],
         patch = patch_under(pos, patches)
         if patch is None:  # e.g. a sole on a patch border: the nearest plane's friction
             patch = min(patches, key=lambda p: abs(p.signed_distance(pos)))
-        mu = patch.mu
-        out.append(sole_contact(limb, pos, rot, sole, mu, mass_kg * _G))
+        out.append(sole_contact(limb, pos, rot, sole, friction_fraction * patch.mu,
+                                mass_kg * _G))
     return out
 
 
 def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray,
                  contacts: list[ContactSurface], environment: Environment, limb: str,
-                 config: TimelineConfig, mass_kg: float, sole_local: np.ndarray | None = None
-                 ) -> OfflineResult:
+                 config: TimelineConfig, mass_kg: float, sole_local: np.ndarray | None = None,
+                 friction_fraction: float = 1.0) -> OfflineResult:
     """Run the simple-model timeline from the state at t_BR; never raises on infeasibility.
+
+    ``friction_fraction``: the new contact's patches get this fraction of their friction
+    coefficient, as the current contacts of :func:`current_contacts` (the command keeps
+    the patch's own coefficient: the controller applies its margin itself).
 
     ``sole_local``: the new contact's sole polygon (default: the full sole); when given
     (the reduced sole of :func:`effective_sole_local`), the stance-to-new-sole clearance is
@@ -96,6 +101,8 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
     """
     t0 = time.perf_counter()
     patches = environment.contact_patches()
+    if friction_fraction != 1.0:
+        patches = [dataclasses.replace(p, mu=friction_fraction * p.mu) for p in patches]
     try:
         limb_spec = default_limb(limb, mass_kg)
         if sole_local is not None:

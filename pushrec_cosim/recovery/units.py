@@ -113,8 +113,9 @@ class PlannerUnit:
 
     At t_BR the simple model is initialised from the plant (COM state; soles in contact at
     their poses from forward kinematics of q; each sole reduced by the controller's COP
-    margin, :func:`~pushrec_cosim.recovery.offline.effective_sole_local`, for the current
-    and the new contacts alike); a support change becomes a command. When
+    margin, :func:`~pushrec_cosim.recovery.offline.effective_sole_local`, and every
+    friction coefficient by its friction margin, for the current and the new contacts
+    alike); a support change becomes a command. When
     the VH is not stopped one post-step time after touch-down, a successive support change
     is planned: a foot off the ground is added (contact addition), else the foot with the
     smaller normal force changes contact (the paper's "body applying minimum contact
@@ -128,8 +129,11 @@ class PlannerUnit:
         self.sole_frames = dict(vh.sole_frames)
         self.model, self.data = load_pinocchio(vh)
         self.frame_ids = {lb: self.model.getFrameId(f) for lb, f in self.sole_frames.items()}
-        # the simple model plans with the soles the controller can use (its COP margin)
-        self.sole_local = effective_sole_local(controller_params(run).cop_margin_m)
+        # the simple model plans with the soles and friction the controller can use (its
+        # COP and friction margins)
+        params = controller_params(run)
+        self.sole_local = effective_sole_local(params.cop_margin_m)
+        self.friction_fraction = params.friction_fraction
         self.t_br = run.scenario.push.onset + run.method.reflex_time
         self.next_plan_s: float | None = self.t_br
         self.n_changes = 0
@@ -166,10 +170,11 @@ class PlannerUnit:
         else:
             limb, reaction = self._successive_limb(in_contact, sole_fz)
         contacts = current_contacts(self.sole_poses(q), in_contact,
-                                    self.env.contact_patches(), self.mass_kg, self.sole_local)
+                                    self.env.contact_patches(), self.mass_kg, self.sole_local,
+                                    self.friction_fraction)
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
                            contacts, self.env, limb, timeline_config(self.run, reaction),
-                           self.mass_kg, self.sole_local)
+                           self.mass_kg, self.sole_local, self.friction_fraction)
         o.offline_time_s += off.wall_time_s
         self.plans.append(_plan_record(t, limb, off))
         if off.infeasible_reason is not None:

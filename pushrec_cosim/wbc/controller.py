@@ -52,7 +52,10 @@ lift-off, slow drifts off the support after the step):
   5 with 1.0; below 0.5 Table III fails (10 of 15 with 0.45 and 0.4: the sole on the
   30 deg slope then cannot take its share of the weight, which alone needs a
   tangential-to-normal ratio of tan 30 deg = 0.58). The window is narrow on the low side.
-  The planner keeps the surfaces' coefficient.
+  The closed loop's planner plans with the same fraction (as with the COP margin, so that
+  its fall indicator and static regions are the controller's; measured: with the full
+  coefficient it found the pelvis-pushed Table III stable at 0.91 s while the COM, its
+  COPs pinned in the sole corners, drifted off the support).
 * **Contact velocity gain** (``contact_velocity_gain`` = 10 1/s): an established contact
   obeys ``J_c vdot + Jdot_c v = -k_c J_c v`` instead of ``= 0``: identical for a contact
   at rest (the paper's case), and a contact that the plant let slip or roll is brought

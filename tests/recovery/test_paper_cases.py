@@ -171,8 +171,9 @@ def test_two_runs_give_identical_time_series(tables):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 5: pushed at the pelvis, Table III steps onto "
-                   "the slope but falls at about 1.8 s (the rear sole slides, the COM drifts "
-                   "sideways off the support); the shipped studies push the thorax")
+                   "the slope but falls at about 1.9 s (the COM, drifted 5 cm sideways during "
+                   "the swing, leaves the support; the successive step does not save it); the "
+                   "shipped studies push the thorax")
 def test_pelvis_pushed_table3_recovers():
     from pathlib import Path
     root = Path(__file__).resolve().parents[2]

@@ -41,7 +41,9 @@ Table II. Times are in seconds, forces in newtons, angles in degrees, gains in S
     ``factors`` = { "dotted.key" = [values] or {low, high, levels} }; ``n`` and ``seed``
     (latin_hypercube only, both required). See :mod:`pushrec_cosim.study.designs`.
 ``[reference]`` (optional)
-    ``<run field> = { value = number or [numbers], tol = absolute tolerance }``.
+    ``<run field> = { value = number or [numbers], tol = absolute tolerance }``; a boolean
+    field (``recovered``) takes ``value = true`` or ``false`` and must be equal (``tol``
+    is not used, give 0).
 Cross-field rules are in :mod:`pushrec_cosim.study.resolve`.
 """
 
@@ -198,7 +200,7 @@ class DesignFile(_Spec):
 
 
 class ReferenceValue(_Spec):
-    value: float | list[float]
+    value: bool | float | list[float]
     tol: float = Field(ge=0.0, description="absolute, in the field's unit")
 
 

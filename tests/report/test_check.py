@@ -25,7 +25,7 @@ def test_exit_0_when_every_reference_is_met(tmp_path, capsys, paper_fn):
     files = [shutil.copy(PAPER / f"table{n}.toml", tmp_path) for n in (3, 4, 5)]
     rc, out = _check(capsys, *files, "--results", tmp_path / "results")
     assert rc == 0 and out["ok"] and out["n_miss"] == 0
-    assert out["n_checked"] == 36  # 3 studies x 4 quantities x 3 axes
+    assert out["n_checked"] == 39  # 3 studies x (4 quantities x 3 axes + recovered)
     assert {r["verdict"] for s in out["studies"] for r in s["rows"]} == {"ok"}
 
 
@@ -69,7 +69,7 @@ def test_paper_studies_exit_code_matches_the_table(tmp_path, capsys, monkeypatch
     rows = [r for s in out["studies"] for r in s["rows"]]
     assert [s["study"] for s in out["studies"]] == ["paper-table-3", "paper-table-4",
                                                      "paper-table-5"]
-    assert len(rows) == 36
+    assert len(rows) == 39                 # 4 vectors x 3 axes + recovered, x 3
     for r in rows:
         within = r["diff"] is not None and abs(r["diff"]) <= r["tol"] + 1e-9
         assert r["ok"] == within

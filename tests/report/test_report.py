@@ -49,7 +49,7 @@ def test_comparison_table_rows(full_report):
     header, *rows = comp[0]["rows"]
     assert header[:8] == ["run", "quantity", "axis", "paper", "ours", "difference",
                           "tolerance", "verdict"]
-    assert len(rows) == 12  # 4 vectors x 3 axes
+    assert len(rows) == 13  # 4 vectors x 3 axes + recovered
     assert {r[7] for r in rows} == {"ok"}  # the run function hits the published values
     summary = [t for t in rep.tables if t.get("class") == "summary"
                and t.get("data-study") == "sweep-impulse"][0]

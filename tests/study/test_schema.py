@@ -245,3 +245,8 @@ def test_plant_solver_iterations_default_and_as_a_design_factor():
                                   "factors": {"plant.solver_iterations": [20, 100]}}))
     assert parse_study(MINIMAL).base_run().plant.solver_iterations == 20
     assert [r.plant.solver_iterations for r in s.runs()] == [20, 100]
+
+
+def test_a_boolean_reference_is_kept_as_a_boolean():
+    s = parse_study(_with(reference={"recovered": {"value": True, "tol": 0.0}}))
+    assert s.reference["recovered"]["value"] is True

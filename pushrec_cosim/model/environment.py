@@ -18,6 +18,7 @@ step touching a wall gives overlapping patches, which the planner tolerates.
 from __future__ import annotations
 
 import math
+import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,8 +30,20 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
 
+
+def environments_dir(package_file: str | Path = __file__, prefix: str | Path = sys.prefix
+                     ) -> Path:
+    """``studies/environments`` of the checkout (an editable install, the FMUs' bundle),
+    else the copy a wheel installs under ``<prefix>/share/pushrec-cosim/environments``
+    (``[tool.setuptools.data-files]`` of pyproject.toml)."""
+    checkout = Path(package_file).resolve().parents[2] / "studies" / "environments"
+    if checkout.is_dir():
+        return checkout
+    return Path(prefix) / "share" / "pushrec-cosim" / "environments"
+
+
 #: Folder of the environments shipped with the project (``env1``, ``env2``...).
-ENVIRONMENTS_DIR = Path(__file__).resolve().parents[2] / "studies" / "environments"
+ENVIRONMENTS_DIR = environments_dir()
 
 _UNIT_TOL = 1e-6
 

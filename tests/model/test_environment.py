@@ -109,3 +109,38 @@ def test_cli_exits_2_with_one_line(tmp_path, case):
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and key in lines[0] and "Traceback" not in out.stderr
     assert out.stdout == ""
+
+
+def test_shipped_environments_are_found_in_a_checkout_and_in_a_wheel_install(tmp_path):
+    from pushrec_cosim.model.environment import ENVIRONMENTS_DIR, environments_dir
+
+    assert ENVIRONMENTS_DIR.name == "environments" and (ENVIRONMENTS_DIR / "env2.toml").is_file()
+    # a wheel install: the package in site-packages, no studies/ beside it
+    fake = tmp_path / "lib" / "site-packages" / "pushrec_cosim" / "model" / "environment.py"
+    assert environments_dir(fake, tmp_path) == tmp_path / "share" / "pushrec-cosim" / "environments"
+
+
+@pytest.mark.slow
+def test_the_wheel_ships_the_environments(tmp_path):
+    """pyproject's data-files put studies/environments/*.toml where environments_dir looks.
+
+    Built from a copy of the sources, so that the checkout gets no build/ or egg-info."""
+    import shutil
+    import zipfile
+
+    root = Path(__file__).resolve().parents[2]
+    src = tmp_path / "src"
+    src.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(root / name, src / name)
+    shutil.copytree(root / "pushrec_cosim", src / "pushrec_cosim",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(root / "studies" / "environments", src / "studies" / "environments")
+    subprocess.run([sys.executable, "-m", "pip", "wheel", str(src), "--no-deps", "-q", "-w",
+                    str(tmp_path / "dist")], check=True, capture_output=True)
+    (wheel,) = (tmp_path / "dist").glob("pushrec_cosim-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    shipped = sorted(p.name for p in (root / "studies" / "environments").glob("*.toml"))
+    data = sorted(n.rsplit("/", 1)[1] for n in names
+                  if "/data/share/pushrec-cosim/environments/" in n)
+    assert data == shipped

@@ -40,6 +40,7 @@ class ComparisonRow:
     tol: float
     ok: bool
     note: str = ""
+    boolean: bool = False  # a yes/no quantity: paper and ours are 1.0 / 0.0, shown true/false
 
     @property
     def verdict(self) -> str:
@@ -93,7 +94,7 @@ def compare_run(study: str, run: pd.Series | dict, reference: dict[str, dict[str
             if isinstance(p, bool) or isinstance(o, bool):
                 ok = bool(p) == bool(o)
                 out.append(ComparisonRow(study, point, key, name, ax, float(p), float(o),
-                                         float(o) - float(p), tol, ok, note))
+                                         float(o) - float(p), tol, ok, note, boolean=True))
                 continue
             d = float(o) - float(p)
             ok = math.isfinite(d) and abs(d) <= tol + EPS
@@ -129,9 +130,9 @@ def all_ok(rows: list[ComparisonRow]) -> bool:
 def format_table(rows: list[ComparisonRow]) -> str:
     """The comparison as a plain-text table (for ``pushrec check``)."""
     head = ("study", "run", "quantity", "axis", "paper", "ours", "diff", "tol", "verdict")
-    body = [(r.study, str(r.run), r.quantity, r.axis or "-", _num(r.paper), _num(r.ours),
-             _num(r.diff, signed=True), _num(r.tol), r.verdict + (f" ({r.note})" if r.note
-                                                                  and not r.ok else ""))
+    body = [(r.study, str(r.run), r.quantity, r.axis or "-", _val(r, r.paper), _val(r, r.ours),
+             "-" if r.boolean else _num(r.diff, signed=True), "-" if r.boolean else _num(r.tol),
+             r.verdict + (f" ({r.note})" if r.note and not r.ok else ""))
             for r in rows]
     widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h)
               for i, h in enumerate(head)]
@@ -140,6 +141,12 @@ def format_table(rows: list[ComparisonRow]) -> str:
     lines.append("  ".join("-" * w for w in widths))
     lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths, strict=True)) for b in body]
     return "\n".join(lines)
+
+
+def _val(row: ComparisonRow, x: float | None) -> str:
+    if row.boolean and x is not None:
+        return "true" if x else "false"
+    return _num(x)
 
 
 def _num(x: float | None, signed: bool = False) -> str:

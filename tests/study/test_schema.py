@@ -250,3 +250,19 @@ def test_plant_solver_iterations_default_and_as_a_design_factor():
 def test_a_boolean_reference_is_kept_as_a_boolean():
     s = parse_study(_with(reference={"recovered": {"value": True, "tol": 0.0}}))
     assert s.reference["recovered"]["value"] is True
+
+
+@pytest.mark.parametrize("table", [3, 4, 5])
+def test_push_robustness_studies_scale_the_tables_push(table):
+    import numpy as np
+
+    base = load_study(SWEEPS.parent / "paper" / f"table{table}.toml").base_run()
+    rob = load_study(SWEEPS.parent / "robustness" / f"push_table{table}.toml").runs()
+    scale = [r.scenario.push.magnitude / base.scenario.push.magnitude for r in rob]
+    assert scale == pytest.approx([0.8, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2])
+    np.testing.assert_allclose(rob[3].scenario.push.force, base.scenario.push.force, atol=1e-9)
+    same = ("link", "onset", "duration")
+    assert all(getattr(r.scenario.push, k) == getattr(base.scenario.push, k)
+               for r in rob for k in same)
+    assert all(r.method == base.method and r.scenario.environment == base.scenario.environment
+               for r in rob)

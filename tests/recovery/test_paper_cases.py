@@ -24,10 +24,11 @@ from pushrec_cosim.study import load_study
 pytestmark = pytest.mark.slow
 
 STUDIES = "studies/paper/table{}.toml"
-#: published (Tables III-V): P and the COM velocity after the push
-PUBLISHED = {3: {"P": (-0.17, 0.73, 0.13), "v": (0.01, 0.83, 0.0)},
-             4: {"P": (-0.14, -0.44, 0.0), "v": (0.01, -0.58, 0.02)},
-             5: {"P": (-0.44, 0.29, 0.0), "v": (-0.32, 0.49, 0.06)}}
+#: published (Tables III-V): P, the COM velocity and position after the push
+PUBLISHED = {3: {"P": (-0.17, 0.73, 0.13), "v": (0.01, 0.83, 0.0), "x": (0.0, 0.11, 0.86)},
+             4: {"P": (-0.14, -0.44, 0.0), "v": (0.01, -0.58, 0.02), "x": (0.0, 0.01, 0.86)},
+             5: {"P": (-0.44, 0.29, 0.0), "v": (-0.32, 0.49, 0.06),
+                 "x": (-0.02, 0.08, 0.86)}}
 
 
 def _run(table: int, force=None, duration=None):
@@ -59,8 +60,12 @@ def _report(table, run, res):
           f"touch-down={s['touchdown_position']}, time to stop={s['time_to_stop_s']} s")
     print(f"  COM velocity after the push {np.round(s['com_vel_after_push'], 3)} m/s, "
           f"published {pub['v']}, impulse / m {np.round(push, 3)}")
+    print(f"  COM after the push {np.round(s['com_after_push'], 3)} m, published {pub['x']}")
     if s["P"] is not None:
         print(f"  |P - published P| = {np.linalg.norm(np.subtract(s['P'], pub['P'])):.3f} m")
+    if s["touchdown_position"] is not None:
+        d = np.linalg.norm(np.subtract(s["touchdown_position"], pub["P"]))
+        print(f"  |touch-down - published P| = {d:.3f} m (target 0.15 m)")
 
 
 def _sole_tilt_deg(res, limb: str, row: int = -1) -> float:

@@ -67,8 +67,9 @@ lift-off, slow drifts off the support after the step):
   KE it creates has zero first-order cost at ``v_z = 0``) to get more friction for braking,
   threw the VH up and then had to unload the sole, which slipped. Two periods make the QP
   pay for the velocity its accelerations leave; the weights ``w_v``, ``w_omega`` and the
-  cost's form are the paper's. Measured on Tables III-V: ``h_E`` = 0.015-0.03 s recover,
-  ``h_E = dt`` falls in Table IV.
+  cost's form are the paper's. Measured on Tables III-V (first version, upright
+  and pelvis-pushed): ``h_E`` = 0.015-0.03 s recover, ``h_E = dt`` falls in Table IV; the
+  shipped configuration's windows are in the README.
 * **Soft joint limits** (:class:`JointLimits`, ``slack_weight``): near joint-limit bounds
   get a penalised slack. The use of slack is counted in :attr:`WholeBodyController.stats`.
 * **Joint-limit velocity barrier** (``JointLimits.braking_accel``, off by default; ``None``

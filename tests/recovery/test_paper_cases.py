@@ -6,7 +6,7 @@ prints the measured figures next to the published ones (``pytest -s``). The VH s
 quiet stance (COM above the middle of the soles, :mod:`pushrec_cosim.model.posture`) and
 is pushed at the thorax (the shipped studies; the paper does not say where, see their
 comments). All three recover with the published kind of step; the one miss is Table IV's
-touch-down, 0.154 m behind the published P along y against a 0.15 m tolerance (its P is
+touch-down, 0.155 m behind the published P along y against a 0.15 m tolerance (its P is
 0.144 m off).
 """
 
@@ -137,7 +137,7 @@ def test_table4_backward_push_steps_behind(tables):
     assert td[1] < -0.2                                     # behind
     assert _sole_tilt_deg(res, "left_foot") < 2.0
     assert abs(td[0] - PUBLISHED[4]["P"][0]) <= 0.15
-    # the miss, printed by the report: touch-down y -0.286 against -0.44 (0.154 m)
+    # the miss, printed by the report: touch-down y -0.285 against -0.44 (0.155 m)
 
 
 def test_table5_diagonal_push_steps_left_and_forward(tables):

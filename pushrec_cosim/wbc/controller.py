@@ -39,23 +39,23 @@ lift-off, slow drifts off the support after the step):
   the load on one foot) is tipped or spun by errors of a few N m over a held period, then
   lifts although the QP counts on it (Table V: the right sole lifted before t_BR). Soft
   in the relaxed QP (below).
-* **Friction margin** (``friction_fraction`` = 0.5): the QP's friction pyramids use half
-  of each surface's friction coefficient (0.4 on the paper's mu = 0.8 surfaces). With the
+* **Friction margin** (``friction_fraction`` = 0.55): the QP's friction pyramids use 55 %
+  of each surface's friction coefficient (0.44 on the paper's mu = 0.8 surfaces). With the
   full coefficient the minimiser puts the force of a lightly loaded sole exactly on the
   cone's edge (measured: 40 N tangential on 50 N normal on the rear sole of the
   pelvis-pushed Table III, which then slid 14 cm, and the VH fell); the plant's contact
   has the same coefficient, so any model error slips. People likewise use a fraction of
   the available friction (the required friction coefficient of walking is about
-  0.2-0.3). Measured over 5 initial
-  postures (COM 58-62 mm ahead of the ankles) on the thorax-pushed Tables III-V, runs
-  recovered of 15: 15 with 0.5 and 0.55, 14 with 0.6, 12 with 0.65, 10 with 0.7 and 0.8,
-  5 with 1.0; below 0.5 Table III fails (10 of 15 with 0.45 and 0.4: the sole on the
-  30 deg slope then cannot take its share of the weight, which alone needs a
-  tangential-to-normal ratio of tan 30 deg = 0.58). The window is narrow on the low side.
-  The closed loop's planner plans with the same fraction (as with the COP margin, so that
-  its fall indicator and static regions are the controller's; measured: with the full
-  coefficient it found the pelvis-pushed Table III stable at 0.91 s while the COM, its
-  COPs pinned in the sole corners, drifted off the support).
+  0.2-0.3). The closed loop's planner plans with the same fraction (as with the COP
+  margin, so that its fall indicator and static regions are the controller's; measured:
+  with the full coefficient it found the pelvis-pushed Table III stable at 0.91 s while
+  the COM, its COPs pinned in the sole corners, drifted off the support). Measured over 5
+  initial postures (COM 58-62 mm ahead of the ankles) on the thorax-pushed Tables III-V,
+  runs recovered of 15: 15 with 0.4, 11 with 0.45, 15 with 0.5 and 0.55, 12 with 0.6,
+  13 with 0.65, 10 with 0.7, 7 with 0.8 and 6 with 1.0 (not monotonic: Table III is the
+  sensitive case). 0.55 rather than 0.5 because Table III pushed at the abdomen then
+  recovers too (5 of 5 against 0 of 5); too little friction fails the sole on the 30 deg
+  slope, which alone needs a tangential-to-normal ratio of tan 30 deg = 0.58.
 * **Contact velocity gain** (``contact_velocity_gain`` = 10 1/s): an established contact
   obeys ``J_c vdot + Jdot_c v = -k_c J_c v`` instead of ``= 0``: identical for a contact
   at rest (the paper's case), and a contact that the plant let slip or roll is brought
@@ -172,7 +172,7 @@ class ControllerParams:
     gains: PDGains = PDGains()
     clearance_m: float = 0.05
     mu: float = 0.8
-    friction_fraction: float = 0.5
+    friction_fraction: float = 0.55
     solver: str = DEFAULT_SOLVER
     reg_vdot: float = 1e-6
     reg_force: float = 1e-8

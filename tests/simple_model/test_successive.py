@@ -49,3 +49,23 @@ def test_cli_still_rejects_a_non_number(capsys):
     with pytest.raises(SystemExit) as info:  # argparse usage error: one line, exit 2
         main(["plan", "--env", "env1", "--com", "-x,0,0.86", "--com-vel", "0,0.1,0"])
     assert info.value.code == 2 and capsys.readouterr().err.count("\n") == 1
+
+
+def test_a_successive_change_succeeds_where_the_first_fails():
+    """Table III with a shorter leg (reach 0.65 m): no stabilising P is reachable at
+    t_E = 0.3 s, but one more step time brings the COM (and the hip) forward, and the second
+    attempt lands on the slope at t_E = 0.5 s."""
+    import numpy as np
+
+    table3 = ("env2", (0.0, 0.11, 0.86), (0.01, 0.83, 0.0))
+    limb = replace(default_limb(), reach_m=0.65)
+    with pytest.raises(PlannerInfeasible, match="1 successive attempts"):
+        plan(*table3, config=TimelineConfig(max_support_changes=1), limb=limb)
+    p = plan(*table3, config=TimelineConfig(max_support_changes=2), limb=limb)
+    assert p.support_change and p.n_support_changes == 2
+    assert p.t_E == pytest.approx(p.t_BR + 2 * 0.2)
+    assert p.surface == "slope"
+    n, o = np.array([0.0, -0.5, np.sqrt(3) / 2]), np.array([0.0, 0.5, 0.0])
+    assert abs((np.asarray(p.P) - o) @ n) < 1e-6
+    # the second P is further along the push than the default leg's first one
+    assert p.P[1] > plan(*table3).P[1]

@@ -63,6 +63,7 @@ from pydantic import (
 )
 
 from pushrec_cosim.model.body_geometry import SOLE_HEEL_M, SOLE_TOE_M
+from pushrec_cosim.model.posture import POSTURES, QUIET_STANCE_COM_AHEAD_M
 
 
 def _list_to_tuple(v: object) -> object:
@@ -72,14 +73,9 @@ def _list_to_tuple(v: object) -> object:
 Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_list_to_tuple)]
 PositiveS = Annotated[float, Field(gt=0.0)]
 
-#: COM ahead of the ankles in the standing posture, m: the middle of the sole rectangle
-#: (the same as pushrec_cosim.model.posture.QUIET_STANCE_COM_AHEAD_M).
-QUIET_STANCE_COM_AHEAD_M = round(0.5 * (SOLE_TOE_M - SOLE_HEEL_M), 12)
 
 LIMBS = ("left_foot", "right_foot", "left_hand", "right_hand")
 FEET = ("left_foot", "right_foot")
-#: Initial postures the run layer knows (extend it with the run layer).
-POSTURES = ("standing", "upright")   # pushrec_cosim.model.posture.POSTURES
 DESIGN_TYPES = ("list", "full_factorial", "latin_hypercube", "one_at_a_time")
 
 

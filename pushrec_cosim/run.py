@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 
 from pushrec_cosim.study.outcome import RunOutcome
-from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.config.run import ResolvedRun
 
 
 def run(resolved: ResolvedRun, *, backend: str | None = None,

@@ -1,7 +1,7 @@
 """FMI co-simulation: the three units as FMUs, their SSP system, and the FMPy master.
 
 Only this package and ``fmus/`` import fmpy / pythonfmu. ``run_fmu(resolved)`` runs a
-:class:`~pushrec_cosim.study.resolved.ResolvedRun` through the FMUs and returns the same
+:class:`~pushrec_cosim.config.run.ResolvedRun` through the FMUs and returns the same
 :class:`~pushrec_cosim.recovery.RecoveryResult` as the in-process loop.
 """
 

@@ -143,7 +143,7 @@ class Adapter(Fmi2Slave):
 
     def resolved_run(self):
         """The run of the parameters: ``run_json`` with the overrides applied."""
-        from pushrec_cosim.study.resolved import ResolvedRun
+        from pushrec_cosim.config.run import ResolvedRun
 
         if not self.run_json:
             raise ValueError("parameter run_json is not set (give a ResolvedRun JSON)")

@@ -112,7 +112,7 @@ def fmu_complete(path: Path, unit: str) -> bool:
 
 
 def _postprocess(path: Path, unit: str, run_json: str) -> None:
-    from pushrec_cosim.study.resolved import ResolvedRun
+    from pushrec_cosim.config.run import ResolvedRun
 
     with zipfile.ZipFile(path) as z:
         entries = {i.filename: z.read(i.filename) for i in z.infolist()}

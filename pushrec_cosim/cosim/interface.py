@@ -78,7 +78,7 @@ def _established(c: str) -> list[Var]:
 
 
 RUN_JSON = Var("run_json", "String", "parameter",
-               "the run: ResolvedRun JSON (pushrec_cosim.study.resolved); the individual "
+               "the run: ResolvedRun JSON (pushrec_cosim.config.run); the individual "
                "parameters override its fields when set")
 ENVIRONMENT = Var("environment", "String", "parameter",
                   "environment name (studies/environments); set: replaces the embedded "

@@ -38,7 +38,7 @@ from pushrec_cosim.recovery.log import RunLog
 from pushrec_cosim.recovery.loop import RecoveryResult
 from pushrec_cosim.recovery.monitor import RunMonitor
 from pushrec_cosim.recovery.units import PlannerOutput
-from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.config.run import ResolvedRun
 
 #: Failure reasons the units log in the in-process loop's words.
 _KNOWN_REASONS = ("controller QP failed:", "plant diverged:", "planner infeasible")

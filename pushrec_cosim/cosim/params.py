@@ -15,7 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 from pushrec_cosim.errors import StudySpecError
-from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.config.run import ResolvedRun
 
 _FILE = "<FMU parameters>"
 

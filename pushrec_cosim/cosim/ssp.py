@@ -59,7 +59,7 @@ def unconnected_inputs() -> list[tuple[str, str]]:
 def system_structure(run_json: str, step_s: float | None = None) -> ET.Element:
     """The SSD of ``run_json``; ``step_s``: communication step (s, default
     :func:`communication_step`)."""
-    from pushrec_cosim.study.resolved import ResolvedRun
+    from pushrec_cosim.config.run import ResolvedRun
 
     run = ResolvedRun.from_json(run_json)
     step_s = communication_step(run) if step_s is None else float(step_s)

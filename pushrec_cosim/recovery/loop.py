@@ -31,7 +31,7 @@ from pushrec_cosim.plant import PushSpec, PyBulletPlant, steps_per_period
 from pushrec_cosim.recovery.log import RunLog
 from pushrec_cosim.recovery.monitor import RunMonitor
 from pushrec_cosim.recovery.units import ControllerUnit, PlannerUnit
-from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.config.run import ResolvedRun
 
 
 @dataclass

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.config.run import ResolvedRun
 
 STOP_SPEED_M_S = 0.05
 STOP_HOLD_S = 0.5

@@ -31,7 +31,7 @@ from pushrec_cosim.recovery.offline import (
     plan_at_t_br,
 )
 from pushrec_cosim.simple_model.timeline import TimelineConfig
-from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.wbc import (
     ControllerParams,
     JointLimits,

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from pushrec_cosim.errors import StudySpecError
-from pushrec_cosim.study.resolved import (
+from pushrec_cosim.config.run import (
     ResolvedMethod,
     ResolvedPlant,
     ResolvedPush,

@@ -23,7 +23,7 @@ import time
 import pandas as pd
 
 from pushrec_cosim.study.outcome import RunOutcome
-from pushrec_cosim.study.resolved import ResolvedRun
+from pushrec_cosim.config.run import ResolvedRun
 
 MASS_KG = 79.0
 COM_HEIGHT_M = 0.86

@@ -25,7 +25,7 @@ from typing import Any
 
 from pushrec_cosim.errors import PushRecError, StudySpecError
 from pushrec_cosim.study.outcome import RunOutcome, split_summary
-from pushrec_cosim.study.resolved import ResolvedRun, canonical_json
+from pushrec_cosim.config.run import ResolvedRun, canonical_json
 
 #: Key of the run record in the Parquet file's key-value metadata.
 META_KEY = b"pushrec.run"

@@ -1,0 +1,18 @@
+"""Physical constants and the paper's VH figures: each defined here once.
+
+Units are SI and named in each constant: the gravity magnitude in m/s^2, the world frame's
+gravity vector (the paper's frame, z up), and the virtual human's mass and stature from the
+paper's Section IV.
+"""
+
+from __future__ import annotations
+
+#: Standard gravity, m/s^2 (the paper's g).
+GRAVITY_MPS2 = 9.81
+#: Gravity in the paper's world frame (x right, y forward, z up), m/s^2.
+GRAVITY_WORLD_MPS2 = (0.0, 0.0, -GRAVITY_MPS2)
+
+#: The VH's body mass, kg (paper Section IV).
+VH_MASS_KG = 79.0
+#: The VH's stature, m (paper Section IV).
+VH_STATURE_M = 1.46

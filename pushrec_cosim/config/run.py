@@ -17,8 +17,6 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from pushrec_cosim.study.schema import Gains
-
 
 def canonical_json(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
@@ -27,6 +25,22 @@ def canonical_json(obj: Any) -> str:
 
 class _Resolved(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class StrictSpec(BaseModel):
+    """Base of the study file's tables: unknown keys refused, frozen, finite numbers, strict
+    types (a string is not a number, ``true`` is not 1)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
+
+
+class Gains(StrictSpec):
+    """Swing-tracking PD gains of eq. (6) (``[method.gains]``)."""
+
+    kp_lin: float = Field(default=2500.0, ge=0.0, description="1/s^2")
+    kd_lin: float = Field(default=100.0, ge=0.0, description="1/s")
+    kp_rot: float = Field(default=2500.0, ge=0.0, description="1/s^2")
+    kd_rot: float = Field(default=100.0, ge=0.0, description="1/s")
 
 
 class ResolvedPush(_Resolved):

@@ -55,13 +55,13 @@ from typing import Annotated, Literal
 from pydantic import (
     BaseModel,
     BeforeValidator,
-    ConfigDict,
     Discriminator,
     Field,
     Tag,
     model_validator,
 )
 
+from pushrec_cosim.config.run import Gains, StrictSpec
 from pushrec_cosim.model.body_geometry import SOLE_HEEL_M, SOLE_TOE_M
 from pushrec_cosim.model.posture import POSTURES, QUIET_STANCE_COM_AHEAD_M
 
@@ -79,8 +79,7 @@ FEET = ("left_foot", "right_foot")
 DESIGN_TYPES = ("list", "full_factorial", "latin_hypercube", "one_at_a_time")
 
 
-class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
+_Spec = StrictSpec
 
 
 class StudyHeader(_Spec):
@@ -134,13 +133,6 @@ class ScenarioFile(_Spec):
                                        le=SOLE_TOE_M, description="m, standing posture")
     duration: PositiveS = Field(default=3.0, description="s simulated")
     push: PushFile
-
-
-class Gains(_Spec):
-    kp_lin: float = Field(default=2500.0, ge=0.0, description="1/s^2")
-    kd_lin: float = Field(default=100.0, ge=0.0, description="1/s")
-    kp_rot: float = Field(default=2500.0, ge=0.0, description="1/s^2")
-    kd_rot: float = Field(default=100.0, ge=0.0, description="1/s")
 
 
 class MethodFile(_Spec):

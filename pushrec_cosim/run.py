@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import os
 
-from pushrec_cosim.study.outcome import RunOutcome
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.study.outcome import RunOutcome
 
 
 def run(resolved: ResolvedRun, *, backend: str | None = None,

@@ -35,7 +35,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--env", default=None, help="env1, env2 or an environment TOML path")
     p.add_argument("--com", type=_triple, required=True, help="COM at t_BR, m: X,Y,Z")
     p.add_argument("--com-vel", type=_triple, required=True, help="COM velocity, m/s")
-    p.add_argument("--study", default=None, help="study TOML overriding [method] times")
+    p.add_argument("--study", default=None,
+                   help="study TOML: its times, reaction, limb and environment")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -46,8 +47,17 @@ def run(args: argparse.Namespace) -> int:
     if args.env is None and args.study is None:
         raise StudySpecError("no environment given", key="--env",
                              fix="use --env env1|env2|PATH or --study FILE")
+    env, kwargs = args.env, {}
+    if args.study is not None:
+        from pushrec_cosim.simple_model.timeline import TimelineConfig
+        from pushrec_cosim.study import load_study
+
+        run_spec = load_study(args.study).base_run()
+        kwargs = {"config": TimelineConfig.from_run(run_spec), "limb": run_spec.method.limb}
+        if env is None:
+            env = run_spec.environment()
     try:
-        result = plan(args.env, args.com, args.com_vel, study=args.study)
+        result = plan(env, args.com, args.com_vel, **kwargs)
     except PlannerInfeasible as exc:
         out = {"status": "infeasible", "reason": exc.reason, "message": str(exc),
                "support_change": True, "limb": None, "P": None, "surface": None,

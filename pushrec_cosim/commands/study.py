@@ -51,6 +51,8 @@ def run_run(args: argparse.Namespace) -> int:
               f"{result['pending']} pending of {result['total']} "
               f"({result['ran']} ran, {result['skipped']} already finished) -> "
               f"{result['results']}")
+        for why, n in result["recomputed"].items():
+            print(f"  {n} run(s) recomputed: the stored results were made with {why}")
     return 0
 
 

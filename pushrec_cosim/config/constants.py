@@ -16,3 +16,7 @@ GRAVITY_WORLD_MPS2 = (0.0, 0.0, -GRAVITY_MPS2)
 VH_MASS_KG = 79.0
 #: The VH's stature, m (paper Section IV).
 VH_STATURE_M = 1.46
+
+#: Friction coefficient of the paper's Env1 and Env2 surfaces (the environments' files
+#: carry their own; this is the default of a contact built without an environment).
+PAPER_MU = 0.8

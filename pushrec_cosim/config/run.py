@@ -3,7 +3,9 @@
 :class:`ResolvedRun` is frozen and JSON-serialisable (``to_json`` / ``from_json``), so it
 crosses process and machine boundaries as is. Its :attr:`~ResolvedRun.key` is the first 16
 hex digits of the sha256 of its canonical JSON (sorted keys, no spaces, shortest float
-repr): two runs with the same parameters share a key, whatever study they come from. The
+repr) with the result format and the numerics' code version: two runs with the same
+parameters share a key, whatever study they come from, and a change of the code that
+computes runs changes every key. The
 environment is embedded (``scenario.environment_spec``, the TOML mapping), so a worker does
 not need the file and editing an environment changes the keys of the runs that use it.
 """
@@ -17,6 +19,12 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from pushrec_cosim.config.settings import ControllerSettings, Gains, StrictSpec
+from pushrec_cosim.config.versions import RESULT_FORMAT, numerics_version
+
+__all__ = ["ControllerSettings", "Gains", "ResolvedMethod", "ResolvedPlant", "ResolvedPush",
+           "ResolvedRun", "ResolvedScenario", "StrictSpec", "canonical_json"]
+
 
 def canonical_json(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
@@ -25,22 +33,6 @@ def canonical_json(obj: Any) -> str:
 
 class _Resolved(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
-class StrictSpec(BaseModel):
-    """Base of the study file's tables: unknown keys refused, frozen, finite numbers, strict
-    types (a string is not a number, ``true`` is not 1)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
-
-
-class Gains(StrictSpec):
-    """Swing-tracking PD gains of eq. (6) (``[method.gains]``)."""
-
-    kp_lin: float = Field(default=2500.0, ge=0.0, description="1/s^2")
-    kd_lin: float = Field(default=100.0, ge=0.0, description="1/s")
-    kp_rot: float = Field(default=2500.0, ge=0.0, description="1/s^2")
-    kd_rot: float = Field(default=100.0, ge=0.0, description="1/s")
 
 
 class ResolvedPush(_Resolved):
@@ -76,6 +68,7 @@ class ResolvedMethod(_Resolved):
     w_omega: float
     w_t: float
     gains: Gains
+    controller: ControllerSettings
     controller_period: float
     reaction: Literal["contact_change", "contact_addition"]
     limb: str
@@ -101,8 +94,11 @@ class ResolvedRun(_Resolved):
 
     @cached_property
     def key(self) -> str:
-        """sha256 of the canonical JSON, first 16 hex digits."""
-        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+        """First 16 hex digits of the sha256 of the canonical JSON of the parameters, the
+        result format and the numerics' code version (:mod:`.versions`)."""
+        payload = {"format": RESULT_FORMAT, "numerics": numerics_version(),
+                   "run": self.to_dict()}
+        return hashlib.sha256(canonical_json(payload).encode()).hexdigest()[:16]
 
     def to_dict(self) -> dict[str, Any]:
         return self.model_dump(mode="json")

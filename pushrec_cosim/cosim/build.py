@@ -17,7 +17,6 @@ pythonfmu's modelDescription is post-processed (the zip is rewritten):
 
 from __future__ import annotations
 
-import hashlib
 import os
 import shutil
 import sys
@@ -51,14 +50,10 @@ def sources_digest() -> str:
     """sha256[:16] of everything an FMU bundles (to cache built FMUs)."""
     import pythonfmu
 
-    h = hashlib.sha256(pythonfmu.__version__.encode())
-    for root in (PACKAGE_DIR, FMUS_SRC, ENVIRONMENTS_SRC, DEFAULT_STUDY):
-        files = [root] if root.is_file() else sorted(
-            p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
-        for p in files:
-            h.update(str(p.relative_to(REPO_DIR)).encode())
-            h.update(p.read_bytes())
-    return h.hexdigest()[:16]
+    from pushrec_cosim.config.versions import tree_digest
+
+    return tree_digest([PACKAGE_DIR, FMUS_SRC, ENVIRONMENTS_SRC, DEFAULT_STUDY], REPO_DIR,
+                       seed=pythonfmu.__version__.encode())[:16]
 
 
 def default_run_json() -> str:

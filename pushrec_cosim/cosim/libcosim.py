@@ -34,8 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pushrec_cosim.cosim.interface import SOLES
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.cosim.interface import SOLES
 
 _NAMES_R = ("command_P[1]", "command_P[2]", "command_P[3]", "command_normal[1]",
             "command_normal[2]", "command_normal[3]", "command_lift_off",

@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.cosim.interface import SOLES, UNITS, connections, limb_name, var_type
 from pushrec_cosim.errors import FMUCallError, StudySpecError
 from pushrec_cosim.plant.base import PlantObservation
@@ -38,7 +39,6 @@ from pushrec_cosim.recovery.log import RunLog
 from pushrec_cosim.recovery.loop import RecoveryResult
 from pushrec_cosim.recovery.monitor import RunMonitor
 from pushrec_cosim.recovery.units import PlannerOutput
-from pushrec_cosim.config.run import ResolvedRun
 
 #: Failure reasons the units log in the in-process loop's words.
 _KNOWN_REASONS = ("controller QP failed:", "plant diverged:", "planner infeasible")

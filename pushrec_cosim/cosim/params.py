@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.errors import StudySpecError
 
 _FILE = "<FMU parameters>"
 

@@ -32,13 +32,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pushrec_cosim.config.constants import VH_MASS_KG, VH_STATURE_M
+
 #: de Leva's reference subject (male), m and kg.
 DE_LEVA_STATURE_M = 1.741
 DE_LEVA_MASS_KG = 73.0
 
 #: The VH of the paper (Section IV), m and kg.
-VH_STATURE_M = 1.46
-VH_MASS_KG = 79.0
 #: Standing COM height above the soles, m (paper Tables III-V: COM z = 0.86 m).
 VH_COM_HEIGHT_M = 0.86
 

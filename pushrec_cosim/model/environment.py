@@ -163,6 +163,19 @@ class Environment:
                 patches.extend(_box_patches(s))
         return patches
 
+    def start_surface_mu(self, points_world=((-0.1, 0.0, 0.0), (0.1, 0.0, 0.0))) -> float:
+        """Friction coefficient of the surface the VH starts on: the least of the patches
+        holding the ankles' ground points (m, world; Table I), so that the initial
+        contacts use the environment's own friction."""
+        mus = [p.mu for p in self.contact_patches()
+               if any(p.contains(np.asarray(x, dtype=float)) for x in points_world)]
+        if not mus:
+            raise StudySpecError(f"environment {self.name!r}: no surface under the start "
+                                 "soles at z = 0", file=self.file,
+                                 fix="add a ground plane through (0, 0, 0) with normal "
+                                     "(0, 0, 1)")
+        return min(mus)
+
     def patch(self, name: str) -> ContactPatch:
         for p in self.contact_patches():
             if p.name == name:

@@ -45,6 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pushrec_cosim.config.defaults import JOINT_SPEED_MAX_RAD_S
+
 JOINT_LIMITS_SOURCES = (
     "AAOS (1965), Joint Motion: Method of Measuring and Recording (ranges of motion)",
     "White & Panjabi (1990), Clinical Biomechanics of the Spine (lumbar/thoracic split)",
@@ -53,7 +55,7 @@ JOINT_LIMITS_SOURCES = (
 )
 
 #: Joint speed bound, rad/s: in the URDF and the controller's velocity damper (see above).
-VELOCITY_LIMIT_RAD_S = 15.0
+VELOCITY_LIMIT_RAD_S = JOINT_SPEED_MAX_RAD_S
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,7 @@ from itertools import chain
 
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
@@ -55,7 +56,7 @@ class PyBulletPlant:
     """Torque-controlled VH on a PyBullet environment. See the module docstring."""
 
     def __init__(self, environment: Environment, vh=None, time_step_s: float = 1e-3,
-                 gravity_world: tuple[float, float, float] = (0.0, 0.0, -9.81),
+                 gravity_world: tuple[float, float, float] = GRAVITY_WORLD_MPS2,
                  solver_iterations: int = 20, initial_posture: str = "standing",
                  initial_com_ahead_m: float | None = None) -> None:
         from pushrec_cosim.model.posture import initial_configuration

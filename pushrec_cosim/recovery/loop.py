@@ -25,13 +25,13 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import ControllerQPFailed, PlantDiverged
 from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.plant import PushSpec, PyBulletPlant, steps_per_period
 from pushrec_cosim.recovery.log import RunLog
 from pushrec_cosim.recovery.monitor import RunMonitor
 from pushrec_cosim.recovery.units import ControllerUnit, PlannerUnit
-from pushrec_cosim.config.run import ResolvedRun
 
 
 @dataclass

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import ContactPatch, Environment
@@ -22,8 +23,6 @@ from pushrec_cosim.simple_model.contact import ContactSurface, sole_contact
 from pushrec_cosim.simple_model.support_change import default_limb
 from pushrec_cosim.simple_model.timeline import Plan, TimelineConfig, plan_recovery
 from pushrec_cosim.wbc import SupportChangeCommand
-
-_G = 9.81
 
 
 @dataclass(frozen=True)
@@ -80,7 +79,7 @@ def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],
         if patch is None:  # e.g. a sole on a patch border: the nearest plane's friction
             patch = min(patches, key=lambda p: abs(p.signed_distance(pos)))
         out.append(sole_contact(limb, pos, rot, sole, friction_fraction * patch.mu,
-                                mass_kg * _G))
+                                mass_kg * GRAVITY_MPS2))
     return out
 
 

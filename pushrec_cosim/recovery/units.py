@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pushrec_cosim.model.joint_limits import VELOCITY_LIMIT_RAD_S
+from pushrec_cosim.config import defaults as D
+from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import VirtualHuman
 from pushrec_cosim.recovery.offline import (
@@ -31,32 +32,14 @@ from pushrec_cosim.recovery.offline import (
     plan_at_t_br,
 )
 from pushrec_cosim.simple_model.timeline import TimelineConfig
-from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.wbc import (
     ControllerParams,
-    JointLimits,
-    PDGains,
     SupportChangeCommand,
     WholeBodyController,
     kinetic_energies,
 )
 
-#: Support changes planned in one run at most (the first and one successive).
-MAX_SUPPORT_CHANGES = 2
 FEET = ("left_foot", "right_foot")
-
-
-def controller_params(run: ResolvedRun) -> ControllerParams:
-    m = run.method
-    return ControllerParams(period_s=m.controller_period, w_v=m.w_v, w_omega=m.w_omega,
-                            w_t=m.w_t, gains=PDGains(**m.gains.model_dump()))
-
-
-def timeline_config(run: ResolvedRun, reaction: str | None = None) -> TimelineConfig:
-    m = run.method
-    return TimelineConfig(reflex_time_s=m.reflex_time, step_time_s=m.step_time,
-                          post_step_time_s=m.effective_post_step_time, h_pst=m.h_pst,
-                          reaction=reaction or m.reaction)
 
 
 @dataclass(frozen=True)
@@ -76,10 +59,10 @@ class ControllerUnit:
     def __init__(self, run: ResolvedRun, vh: VirtualHuman) -> None:
         model, _ = load_pinocchio(vh)
         self.sole_frames = dict(vh.sole_frames)
+        params = ControllerParams.from_run(run)
         self.controller = WholeBodyController(
-            model, vh.sole_frames, controller_params(run),
-            JointLimits(vh.lower_rad, vh.upper_rad, vh.effort_Nm,
-                        velocity_max=VELOCITY_LIMIT_RAD_S))
+            model, vh.sole_frames, params,
+            params.joint_limits(vh.lower_rad, vh.upper_rad, vh.effort_Nm))
         self._command_id = 0
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, in_contact: dict[str, bool],
@@ -131,9 +114,9 @@ class PlannerUnit:
         self.frame_ids = {lb: self.model.getFrameId(f) for lb, f in self.sole_frames.items()}
         # the simple model plans with the soles and friction the controller can use (its
         # COP and friction margins)
-        params = controller_params(run)
-        self.sole_local = effective_sole_local(params.cop_margin_m)
-        self.friction_fraction = params.friction_fraction
+        settings = run.method.controller
+        self.sole_local = effective_sole_local(settings.cop_margin_m)
+        self.friction_fraction = settings.friction_fraction
         self.t_br = run.scenario.push.onset + run.method.reflex_time
         self.next_plan_s: float | None = self.t_br
         self.n_changes = 0
@@ -160,7 +143,7 @@ class PlannerUnit:
             if self.n_changes == 1:
                 o.touchdown_position = self.sole_poses(q)[o.swing_limb][0]
                 o.touchdown_time_s = t
-            if self.n_changes < MAX_SUPPORT_CHANGES and not stopped:
+            if self.n_changes < D.MAX_SUPPORT_CHANGES and not stopped:
                 self.next_plan_s = t + self.run.method.effective_post_step_time
         if self.next_plan_s is None or t < self.next_plan_s - 1e-9:
             return o
@@ -173,7 +156,7 @@ class PlannerUnit:
                                     self.env.contact_patches(), self.mass_kg, self.sole_local,
                                     self.friction_fraction)
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
-                           contacts, self.env, limb, timeline_config(self.run, reaction),
+                           contacts, self.env, limb, TimelineConfig.from_run(self.run, reaction),
                            self.mass_kg, self.sole_local, self.friction_fraction)
         o.offline_time_s += off.wall_time_s
         self.plans.append(_plan_record(t, limb, off))

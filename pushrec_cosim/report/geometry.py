@@ -19,10 +19,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
 from pushrec_cosim.errors import PushRecError
 from pushrec_cosim.report.data import first_plan, is_missing
-
-_G = 9.81
 
 
 @dataclass
@@ -58,7 +57,7 @@ def vh_mass_kg() -> float:
     try:
         return float(_vh_model()[0].mass_kg)
     except Exception:  # noqa: BLE001 (the model cannot be built here: the paper's mass)
-        return 79.0
+        return VH_MASS_KG
 
 
 def sole_poses(q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -165,7 +164,7 @@ def run_geometry(row: pd.Series, ts: pd.DataFrame, env, run=None,
             from pushrec_cosim.simple_model.contact import contact_on_patch
 
             patch = env.patch(surface) if surface else _patch_for(env, g.P)
-            new = contact_on_patch(limb, patch, g.P, bg.sole_rectangle_local(), mass * _G)
+            new = contact_on_patch(limb, patch, g.P, bg.sole_rectangle_local(), mass * GRAVITY_MPS2)
             g.sole_after = new.vertices_world[:, :2]
             g.region_after = static_region([*stance, new], mass)
         except (PushRecError, ValueError) as exc:

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.model.environment import ContactPatch, halfplanes_of_polygon
 
@@ -212,7 +213,8 @@ def contact_on_patch(name: str, patch: ContactPatch, position_world: np.ndarray,
                           np.asarray(sole_local, float), patch.mu, f_max, alpha, n_facets)
 
 
-def table1_contacts(mass_kg: float = 79.0, g: float = 9.81, alpha: float | None = DEFAULT_ALPHA,
+def table1_contacts(mass_kg: float = VH_MASS_KG, g: float = GRAVITY_MPS2,
+                    alpha: float | None = DEFAULT_ALPHA,
                     n_facets: int = DEFAULT_FACETS) -> list[ContactSurface]:
     """The paper's Table I contacts: both soles flat on level ground, mu = 0.8, f_max = m g.
 

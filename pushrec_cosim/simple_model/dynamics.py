@@ -1,7 +1,8 @@
 r"""Discretised point-mass dynamics of the simple model (paper Section II-A).
 
 State ``(X, Xd)`` of the COM (m, m/s, world frame), mass ``m`` (kg), gravity
-``g = (0, 0, -9.81)`` m/s^2. Over period k (``t in ]t_k, t_k+1]``, length ``T`` s) the
+``g = (0, 0, -g)`` m/s^2 (:mod:`pushrec_cosim.config.constants`). Over period k
+(``t in ]t_k, t_k+1]``, length ``T`` s) the
 contact wrenches ``W_k = (W_1k ... W_nk)`` are constant, so the acceleration is constant
 (zero jerk, the paper's Taylor expansion):
 
@@ -25,8 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
+
 #: Gravity, world frame, m/s^2.
-GRAVITY_WORLD = np.array([0.0, 0.0, -9.81])
+GRAVITY_WORLD = np.array(GRAVITY_WORLD_MPS2)
 
 
 def skew(v: np.ndarray) -> np.ndarray:

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.simple_model._qp import solve_lp
 from pushrec_cosim.simple_model.contact import ContactSurface, stacked_constraints
@@ -87,7 +88,7 @@ class FallIndicatorResult:
 def build_period_lp(contacts: Sequence[ContactSurface], mass_kg: float, com: np.ndarray,
                     com_vel: np.ndarray, d: np.ndarray, period_s: float, hold_height: bool):
     """LP data (c, A_eq, b_eq, A_ub, b_ub) over the scaled wrench w = W / (m g0)."""
-    mg = mass_kg * 9.81
+    mg = mass_kg * GRAVITY_MPS2
     maps = period_maps(np.array([c.origin_world for c in contacts]), com)
     F = maps.force_sum * mg  # sum f in N for scaled w
     acc0 = GRAVITY_WORLD
@@ -147,7 +148,7 @@ def solve_fall_indicator(contacts: Sequence[ContactSurface], mass_kg: float,
         xs.append(x.copy())
         vs.append(v.copy())
         ts.append((k + 1) * T)
-        ws.append(res.x * mass_kg * 9.81)
+        ws.append(res.x * mass_kg * GRAVITY_MPS2)
         s = float(d @ (x - x_start))
         if s_bd is None or s > s_bd + 1e-9:
             reason = "passed_X_bd"

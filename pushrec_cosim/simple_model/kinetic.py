@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.simple_model._qp import solve_qp
 from pushrec_cosim.simple_model.contact import ContactSurface, stacked_constraints
@@ -51,7 +52,7 @@ def solve_kinetic_steps(contacts: Sequence[ContactSurface], mass_kg: float,
     n_per = max(1, int(round(duration_s / period_s)))
     T = duration_s / n_per
     n = len(contacts)
-    mg = mass_kg * 9.81
+    mg = mass_kg * GRAVITY_MPS2
     x = np.asarray(com_world, float).copy()
     v = np.asarray(com_vel_world, float).copy()
     xs, vs = [x.copy()], [v.copy()]

@@ -23,6 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.simple_model._qp import solve_lp, solve_qp
 from pushrec_cosim.simple_model.contact import ContactSurface
@@ -30,10 +31,9 @@ from pushrec_cosim.simple_model.dynamics import skew
 
 #: Half-size of the box bounding the horizontal COM in the LPs, m.
 BOX_M = 10.0
-G0 = 9.81
 
 
-def static_system(contacts: Sequence[ContactSurface], mass_kg: float, g0: float = G0
+def static_system(contacts: Sequence[ContactSurface], mass_kg: float, g0: float = GRAVITY_MPS2
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(A_eq, b_eq, A_ub, b_ub) over z = (W_1..W_n, c_x, c_y) for static equilibrium."""
     if not contacts:

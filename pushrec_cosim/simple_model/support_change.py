@@ -57,12 +57,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pushrec_cosim.config import defaults as D
+from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
 from pushrec_cosim.model.environment import ContactPatch, clip_polygon, halfplanes_of_polygon
 from pushrec_cosim.simple_model.contact import DEFAULT_ALPHA, DEFAULT_FACETS, ContactSurface
 from pushrec_cosim.simple_model.support_change_nlp import poly_dist, solve_candidate
-
-_G0 = 9.81
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,7 @@ class LimbSpec:
     source: str = "custom"
 
 
-def default_limb(name: str = "left_foot", mass_kg: float = 79.0) -> LimbSpec:
+def default_limb(name: str = "left_foot", mass_kg: float = VH_MASS_KG) -> LimbSpec:
     """The VH's limb (hip offset and reach from :func:`pushrec_cosim.model.vh.build_vh`)."""
     from pushrec_cosim.model import body_geometry as bg
     from pushrec_cosim.model.vh import build_vh
@@ -107,15 +107,15 @@ def default_limb(name: str = "left_foot", mass_kg: float = 79.0) -> LimbSpec:
     limb = limbs[name]
     hip = tuple(float(x) for x in limb.hip_offset_from_com_m)
     return LimbSpec(name, hip, float(limb.reach_m), bg.sole_rectangle_local(),
-                    bg.ANKLE_HEIGHT_M, mass_kg * _G0, source="vh")
+                    bg.ANKLE_HEIGHT_M, mass_kg * GRAVITY_MPS2, source="vh")
 
 
 @dataclass(frozen=True)
 class SupportChangeConfig:
     """Horizon of the support change: ``post_step_time_s = h_pst T``."""
 
-    post_step_time_s: float = 0.55
-    h_pst: int = 4
+    post_step_time_s: float = D.POST_STEP_TIME_S
+    h_pst: int = D.H_PST
     final: str = "last_period"
     nominal: str = "mid_range"
     n_directions: int = 8
@@ -155,7 +155,7 @@ def nominal_point(stance: Sequence[ContactSurface], com: np.ndarray, vel: np.nda
                   ) -> np.ndarray:
     """Capture point at t_E on the stance plane height (see the module docstring), m."""
     z0 = float(np.mean([c.origin_world[2] for c in stance])) if stance else 0.0
-    omega = math.sqrt(_G0 / max(com[2] - z0, 0.1))
+    omega = math.sqrt(GRAVITY_MPS2 / max(com[2] - z0, 0.1))
     return np.array([com[0] + vel[0] / omega, com[1] + vel[1] / omega, z0])
 
 

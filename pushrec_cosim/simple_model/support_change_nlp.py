@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
 
-_G0 = 9.81
 _REG = 1e-6
 CHECK_TOL = 1e-5  # on scaled wrenches (units of m g) and m/s
 
@@ -68,7 +68,7 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     P = po + pr @ u
     origins = O + [P]
     g = ca.DM(GRAVITY_WORLD)
-    mg = m * _G0
+    mg = m * GRAVITY_MPS2
     eqs, ineqs = [], []
     X, V = X0, V0
     for k in range(h_w):
@@ -144,7 +144,7 @@ def _traj(w, X0, V0, T, m, nc, h, g):
     out = [ca.vertcat(X, V)]
     for k in range(h):
         fsum = sum(w[6 * i:6 * i + 3, k] for i in range(nc))
-        acc = fsum * _G0 + g
+        acc = fsum * GRAVITY_MPS2 + g
         X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
         out.append(ca.vertcat(X, V))
     return out
@@ -207,11 +207,11 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     P = patch.origin_world + patch.rotation_world[:, :2] @ u
     nw = 6 * nc * h_w
     w = xs[:nw].reshape((6 * nc, h_w), order="F")
-    wr = (w.T.reshape(h_w, nc, 6)) * mass * _G0
+    wr = (w.T.reshape(h_w, nc, 6)) * mass * GRAVITY_MPS2
     tr = np.array(traj(xs, p)).T
     # independent check of the moment with numpy maps
     for k in range(h):
         mp = period_maps(np.array([c.origin_world for c in stance] + [P]), tr[k, :3])
-        if np.max(np.abs(mp.moment @ wr[k].ravel())) > CHECK_TOL * mass * _G0:
+        if np.max(np.abs(mp.moment @ wr[k].ravel())) > CHECK_TOL * mass * GRAVITY_MPS2:
             return None
     return float(np.sum((P[:2] - nom[:2]) ** 2)), P, wr, tr, u

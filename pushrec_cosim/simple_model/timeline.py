@@ -26,6 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pushrec_cosim.config import defaults as D
+from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.model.environment import ContactPatch
 from pushrec_cosim.simple_model.contact import ContactSurface
@@ -52,14 +54,23 @@ class TimelineConfig:
         max_support_changes: successive attempts before giving up.
     """
 
-    reflex_time_s: float = 0.1
-    step_time_s: float = 0.2
-    post_step_time_s: float = 0.55
-    h_pst: int = 4
-    reaction: str = "contact_change"
-    step_period_s: float = 0.05
-    max_support_changes: int = 2
+    reflex_time_s: float = D.REFLEX_TIME_S
+    step_time_s: float = D.STEP_TIME_S
+    post_step_time_s: float = D.POST_STEP_TIME_S
+    h_pst: int = D.H_PST
+    reaction: str = D.REACTION
+    step_period_s: float = D.PLANNER_STEP_PERIOD_S
+    max_support_changes: int = D.MAX_SUPPORT_CHANGES
     fall_indicator: FallIndicatorConfig = field(default_factory=FallIndicatorConfig)
+
+    @classmethod
+    def from_run(cls, run: ResolvedRun, reaction: str | None = None) -> TimelineConfig:
+        """The times of a resolved run (the post-step time on the controller clock,
+        ``method.effective_post_step_time``) and its reaction, or ``reaction``."""
+        m = run.method
+        return cls(reflex_time_s=m.reflex_time, step_time_s=m.step_time,
+                   post_step_time_s=m.effective_post_step_time, h_pst=m.h_pst,
+                   reaction=reaction or m.reaction)
 
 
 @dataclass(frozen=True)

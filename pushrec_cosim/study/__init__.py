@@ -14,8 +14,8 @@ A run function ``run_fn(run: ResolvedRun) -> RunOutcome`` is found by an import 
 ``pushrec_cosim.run:run``.
 """
 
-from pushrec_cosim.study.outcome import MEASURED_FIELDS, RUN_FIELDS, RunOutcome
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.study.outcome import MEASURED_FIELDS, RUN_FIELDS, RunOutcome
 from pushrec_cosim.study.study import DEFAULT_RUN_FN, RUN_FN_ENV, Study, load_study, parse_study
 
 

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pandas as pd
 
+from pushrec_cosim.config.constants import VH_MASS_KG
+
 #: Mass of the virtual human, kg (used when the runs do not report ``mass_kg``).
-DEFAULT_MASS_KG = 79.0
 
 
 def impulse_table(df: pd.DataFrame, mass_kg: float | None = None) -> pd.DataFrame:
@@ -49,4 +50,4 @@ def _mass(df: pd.DataFrame) -> float:
 
         return float(model_info()["mass"])
     except Exception:  # the VH model is not importable here: the paper's 79 kg
-        return DEFAULT_MASS_KG
+        return VH_MASS_KG

@@ -34,8 +34,8 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Protocol
 
-from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study.worker import Record, execute, failed
 
 _PRELOAD = ["pushrec_cosim.study.worker", "pandas", "pyarrow.parquet"]

@@ -22,7 +22,6 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.config.run import (
     ResolvedMethod,
     ResolvedPlant,
@@ -30,6 +29,7 @@ from pushrec_cosim.config.run import (
     ResolvedRun,
     ResolvedScenario,
 )
+from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study.schema import FEET, RunFile
 
 _EPS = 1e-9

@@ -12,6 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from pushrec_cosim.config.run import canonical_json
+from pushrec_cosim.config.versions import RESULT_FORMAT, numerics_version
 from pushrec_cosim.study.executors import Executor, make_executor
 from pushrec_cosim.study.progress import StudyProgress
 from pushrec_cosim.study.results import write_results
@@ -29,6 +31,27 @@ def study_index(study: Study, run_fn: str) -> dict[str, Any]:
             "factors": study.factors, "reference": study.reference,
             "runs": [{"key": r.key, "point": p, "params": r.flat()}
                      for r, p in zip(study.runs(), study.points, strict=True)]}
+
+
+def _stale_results(store: Store, finished: set[str], runs: list) -> dict[str, int]:
+    """Results in the folder with the parameters of one of ``runs`` but another key: made
+    by another code version or result format, so recomputed; counted by their reason."""
+    wanted = {r.to_json(): r.key for r in runs}
+    out: dict[str, int] = {}
+    for key in finished - set(wanted.values()):
+        try:
+            meta = store.meta(key)
+        except (OSError, KeyError, ValueError):
+            continue
+        params = meta.get("params")
+        if params is None or canonical_json(params) not in wanted:
+            continue
+        if meta.get("format") != RESULT_FORMAT:
+            why = f"result format {meta.get('format')} -> {RESULT_FORMAT}"
+        else:
+            why = f"code version {meta.get('numerics', 'unknown')} -> {numerics_version()}"
+        out[why] = out.get(why, 0) + 1
+    return out
 
 
 def run_study(study: Study, out: str | Path, *, executor: str = "local", workers: int = 1,
@@ -61,6 +84,7 @@ def _run(study: Study, store: Store, ex: Executor, run_fn: str, runs: list,
         finished = store.finished()
         todo = [r for r in runs if r.key not in finished
                 or (retry_failed and store.meta(r.key)["status"] == "failed")]
+        stale = _stale_results(store, finished, runs)
         if todo:
             with StudyProgress(study.name, len(runs), len(runs) - len(todo),
                                enabled=progress) as bar:
@@ -70,6 +94,7 @@ def _run(study: Study, store: Store, ex: Executor, run_fn: str, runs: list,
         results = write_results(out)
         counts = store.status()
     return {"dir": str(out), "study": study.name, "run_fn": run_fn, "total": len(runs),
-            "ran": len(todo), "skipped": len(runs) - len(todo), "done": counts["done"],
+            "ran": len(todo), "skipped": len(runs) - len(todo), "recomputed": stale,
+            "done": counts["done"],
             "failed": counts["failed"], "pending": counts["pending"],
             "results": str(results)}

@@ -61,7 +61,8 @@ from pydantic import (
     model_validator,
 )
 
-from pushrec_cosim.config.run import Gains, StrictSpec
+from pushrec_cosim.config import defaults as D
+from pushrec_cosim.config.settings import ControllerSettings, Gains, PlantSettings, StrictSpec
 from pushrec_cosim.model.body_geometry import SOLE_HEEL_M, SOLE_TOE_M
 from pushrec_cosim.model.posture import POSTURES, QUIET_STANCE_COM_AHEAD_M
 
@@ -95,9 +96,9 @@ class PushFile(_Spec):
     force: Vec3 | None = Field(default=None, description="N, world frame")
     magnitude: float | None = Field(default=None, ge=0.0, description="N")
     direction_deg: float | None = Field(default=None, description="deg, from +y, CCW")
-    link: str = Field(default="pelvis", pattern=r"^[A-Za-z_]\w*$")
-    onset: float = Field(default=0.0, ge=0.0, description="s, t_I")
-    duration: PositiveS = Field(default=0.1, description="s, t_B - t_I")
+    link: str = Field(default=D.PUSH_LINK, pattern=r"^[A-Za-z_]\w*$")
+    onset: float = Field(default=D.PUSH_ONSET_S, ge=0.0, description="s, t_I")
+    duration: PositiveS = Field(default=D.PUSH_DURATION_S, description="s, t_B - t_I")
 
     @model_validator(mode="after")
     def _one_form(self) -> PushFile:
@@ -127,33 +128,31 @@ def _clean(x: float) -> float:
 
 
 class ScenarioFile(_Spec):
-    environment: str = Field(default="env1", min_length=1)
-    initial_posture: Literal[POSTURES] = "standing"  # type: ignore[valid-type]
+    environment: str = Field(default=D.ENVIRONMENT, min_length=1)
+    initial_posture: Literal[POSTURES] = D.INITIAL_POSTURE  # type: ignore[valid-type]
     initial_com_ahead_m: float = Field(default=QUIET_STANCE_COM_AHEAD_M, ge=-SOLE_HEEL_M,
                                        le=SOLE_TOE_M, description="m, standing posture")
-    duration: PositiveS = Field(default=3.0, description="s simulated")
+    duration: PositiveS = Field(default=D.SIMULATED_DURATION_S, description="s simulated")
     push: PushFile
 
 
 class MethodFile(_Spec):
-    reflex_time: PositiveS = 0.1
-    step_time: PositiveS = 0.2
-    post_step_time: PositiveS = 0.55
-    h_pst: int = Field(default=4, ge=1, le=1000)
-    w_v: float = Field(default=1.0, ge=0.0)
-    w_omega: float = Field(default=1.0, ge=0.0)
-    w_t: float = Field(default=1.0, ge=0.0)
+    reflex_time: PositiveS = D.REFLEX_TIME_S
+    step_time: PositiveS = D.STEP_TIME_S
+    post_step_time: PositiveS = D.POST_STEP_TIME_S
+    h_pst: int = Field(default=D.H_PST, ge=1, le=1000)
+    w_v: float = Field(default=D.W_V, ge=0.0)
+    w_omega: float = Field(default=D.W_OMEGA, ge=0.0)
+    w_t: float = Field(default=D.W_T, ge=0.0)
     gains: Gains = Gains()
-    controller_period: PositiveS = 0.01
-    reaction: Literal["contact_change", "contact_addition"] = "contact_change"
-    limb: Literal[LIMBS] = "left_foot"  # type: ignore[valid-type]
-    horizon_rounding: Literal["nearest", "floor", "ceil", "exact"] = "nearest"
+    controller: ControllerSettings = ControllerSettings()
+    controller_period: PositiveS = D.CONTROLLER_PERIOD_S
+    reaction: Literal["contact_change", "contact_addition"] = D.REACTION
+    limb: Literal[LIMBS] = D.LIMB  # type: ignore[valid-type]
+    horizon_rounding: Literal["nearest", "floor", "ceil", "exact"] = D.HORIZON_ROUNDING
 
 
-class PlantFile(_Spec):
-    time_step: PositiveS = Field(default=0.001, description="s")
-    solver_iterations: int = Field(default=20, ge=1, le=1000,
-                                   description="contact solver iterations per physics step")
+PlantFile = PlantSettings
 
 
 class FactorRange(_Spec):

@@ -22,12 +22,11 @@ import time
 
 import pandas as pd
 
-from pushrec_cosim.study.outcome import RunOutcome
+from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.study.outcome import RunOutcome
 
-MASS_KG = 79.0
 COM_HEIGHT_M = 0.86
-G = 9.81
 HALF_WIDTH, HEEL, TOE = 0.045, 0.05, 0.17  # sole, m (model.body_geometry)
 MAX_STEP_M = 0.7
 ANKLES = {"left_foot": (-0.1, 0.0), "right_foot": (0.1, 0.0)}
@@ -55,7 +54,7 @@ def simulate(run: ResolvedRun) -> RunOutcome:
     """Simulate ``run`` (see the module docstring)."""
     t0 = time.perf_counter()
     sc, m, dt = run.scenario, run.method, run.plant.time_step
-    w0 = math.sqrt(G / COM_HEIGHT_M)
+    w0 = math.sqrt(GRAVITY_MPS2 / COM_HEIGHT_M)
     gain = 1.0 + 0.5 * m.w_v / (m.w_v + m.w_omega)
     feet = dict(ANKLES)
     limb = m.limb if m.limb in feet else "left_foot"
@@ -109,8 +108,8 @@ def simulate(run: ResolvedRun) -> RunOutcome:
             support = _union(_sole_box(feet[stance]), _sole_box(step_to))
         fx = push.force[0] if push.onset <= t < t_b else 0.0
         fy = push.force[1] if push.onset <= t < t_b else 0.0
-        ax = w0 * w0 * (x - cop[0]) + fx / MASS_KG
-        ay = w0 * w0 * (y - cop[1]) + fy / MASS_KG
+        ax = w0 * w0 * (x - cop[0]) + fx / VH_MASS_KG
+        ay = w0 * w0 * (y - cop[1]) + fy / VH_MASS_KG
         vx, vy = vx + ax * dt, vy + ay * dt
         x, y = x + vx * dt, y + vy * dt
         if _outside((x, y), support) > 0.4:
@@ -134,7 +133,7 @@ def simulate(run: ResolvedRun) -> RunOutcome:
         "t_BR": t_br, "t_E": t_e, "final_com": [x, y, COM_HEIGHT_M],
         "time_to_stop_s": None if fallen_reason or stop_time is None else stop_time - t_b,
         "offline_time_s": offline_s, "wall_time_s": wall,
-        "real_time_factor": sc.duration / wall if wall > 0 else None, "mass_kg": MASS_KG,
+        "real_time_factor": sc.duration / wall if wall > 0 else None, "mass_kg": VH_MASS_KG,
     }
     columns = ["time_s", "com_x", "com_y", "com_z", "com_vx", "com_vy", "cop_x", "cop_y",
                "capture_x", "capture_y", "push_fx", "push_fy"]

@@ -17,12 +17,12 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
 from pushrec_cosim.study.designs import Point, expand_design
 from pushrec_cosim.study.outcome import RUN_FIELDS
 from pushrec_cosim.study.resolve import EnvironmentCache, resolve_run
-from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.study.schema import RunFile, StudyFile
 
 #: The run function used when neither ``PUSHREC_RUN_FN`` nor ``[study] run_fn`` is set.

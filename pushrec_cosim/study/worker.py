@@ -23,13 +23,14 @@ from dataclasses import dataclass, field
 from functools import cache
 from typing import Any
 
+from pushrec_cosim.config.run import ResolvedRun, canonical_json
+from pushrec_cosim.config.versions import RESULT_FORMAT, numerics_version
 from pushrec_cosim.errors import PushRecError, StudySpecError
 from pushrec_cosim.study.outcome import RunOutcome, split_summary
-from pushrec_cosim.config.run import ResolvedRun, canonical_json
 
 #: Key of the run record in the Parquet file's key-value metadata.
 META_KEY = b"pushrec.run"
-FORMAT = 1
+FORMAT = RESULT_FORMAT
 
 
 @dataclass
@@ -125,7 +126,8 @@ def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str,
     if not isinstance(ts, pd.DataFrame):
         raise TypeError("RunOutcome.timeseries must be a pandas DataFrame")
     table = pa.Table.from_pandas(ts.reset_index(drop=True), preserve_index=False)
-    meta = {"format": FORMAT, "key": run.key, "status": status, "reason": reason,
+    meta = {"format": FORMAT, "numerics": numerics_version(), "key": run.key,
+            "status": status, "reason": reason,
             "summary": det, "params": run.to_dict()}
     table = table.replace_schema_metadata({**(table.schema.metadata or {}),
                                            META_KEY: canonical_json(meta).encode()})

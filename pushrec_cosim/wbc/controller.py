@@ -100,11 +100,13 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from pushrec_cosim.config import defaults as D
+from pushrec_cosim.config.constants import PAPER_MU
+from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
 from pushrec_cosim.wbc.contacts import ContactSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
-    DEFAULT_SOLVER,
     JointLimits,
     QPProblem,
     QPRelaxation,
@@ -164,27 +166,73 @@ class ControllerParams:
     DAQP cycled on the degenerate ray variables) are in the module docstring.
     """
 
-    period_s: float = 0.01
-    w_v: float = 1.0
-    w_omega: float = 1.0
-    w_t: float = 1.0
-    rotation_weight: float = 1.0
+    period_s: float = D.CONTROLLER_PERIOD_S
+    w_v: float = D.W_V
+    w_omega: float = D.W_OMEGA
+    w_t: float = D.W_T
+    rotation_weight: float = D.ROTATION_WEIGHT_M2
     gains: PDGains = PDGains()
-    clearance_m: float = 0.05
-    mu: float = 0.8
-    friction_fraction: float = 0.55
-    solver: str = DEFAULT_SOLVER
-    reg_vdot: float = 1e-6
-    reg_force: float = 1e-8
-    accel_cap: float = 200.0
-    touchdown_min_phase: float = 0.8
-    midpoint_tracking: bool = True
-    touchdown_depth_m: float = 0.005
-    cop_margin_m: float = 0.02
-    contact_velocity_gain: float = 10.0
-    energy_horizon_s: float | None = 0.02
-    min_normal_force_N: float = 50.0
+    clearance_m: float = D.SWING_CLEARANCE_M
+    mu: float = PAPER_MU
+    friction_fraction: float = D.FRICTION_FRACTION
+    solver: str = D.QP_SOLVER
+    reg_vdot: float = D.REG_VDOT
+    reg_force: float = D.REG_FORCE_J_N2
+    accel_cap: float = D.JOINT_ACCEL_CAP_RAD_S2
+    joint_limit_horizon_steps: int = D.JOINT_LIMIT_HORIZON_STEPS
+    soft_accel_threshold: float = D.JOINT_SOFT_ACCEL_THRESHOLD_RAD_S2
+    joint_slack_weight: float = D.JOINT_SLACK_WEIGHT
+    braking_accel: float = D.JOINT_BRAKING_ACCEL_RAD_S2
+    joint_speed_max: float = D.JOINT_SPEED_MAX_RAD_S
+    joint_speed_horizon_s: float = D.JOINT_SPEED_HORIZON_S
+    touchdown_min_phase: float = D.TOUCHDOWN_MIN_PHASE
+    midpoint_tracking: bool = D.MIDPOINT_TRACKING
+    touchdown_depth_m: float = D.TOUCHDOWN_DEPTH_M
+    cop_margin_m: float = D.COP_MARGIN_M
+    contact_velocity_gain: float = D.CONTACT_VELOCITY_GAIN_1_S
+    energy_horizon_s: float | None = D.ENERGY_HORIZON_S
+    min_normal_force_N: float = D.MIN_NORMAL_FORCE_N
     relaxation: QPRelaxation = QPRelaxation()
+
+    @classmethod
+    def from_run(cls, run: ResolvedRun) -> ControllerParams:
+        """The parameters of a resolved run: ``[method]`` weights, period and gains, and
+        every ``[method.controller]`` setting."""
+        m, c = run.method, run.method.controller
+        return cls(
+            mu=run.environment().start_surface_mu(), period_s=m.controller_period,
+            w_v=m.w_v, w_omega=m.w_omega, w_t=m.w_t,
+            gains=PDGains(**m.gains.model_dump()), rotation_weight=c.rotation_weight,
+            clearance_m=c.clearance_m, friction_fraction=c.friction_fraction,
+            solver=c.solver, reg_vdot=c.reg_vdot, reg_force=c.reg_force,
+            accel_cap=c.accel_cap, joint_limit_horizon_steps=c.joint_limit_horizon_steps,
+            soft_accel_threshold=c.soft_accel_threshold,
+            joint_slack_weight=c.joint_slack_weight, braking_accel=c.braking_accel,
+            joint_speed_max=c.joint_speed_max, joint_speed_horizon_s=c.joint_speed_horizon_s,
+            touchdown_min_phase=c.touchdown_min_phase,
+            midpoint_tracking=c.midpoint_tracking, touchdown_depth_m=c.touchdown_depth_m,
+            cop_margin_m=c.cop_margin_m, contact_velocity_gain=c.contact_velocity_gain,
+            energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
+            relaxation=QPRelaxation(
+                joint_limit_weight=c.relax_joint_limit_weight, cop_weight=c.relax_cop_weight,
+                min_force_weight=c.relax_min_force_weight,
+                accel_weight=c.relax_accel_weight,
+                rotation_length_m=c.relax_rotation_length_m,
+                quad_weight=c.relax_quad_weight))
+
+    def joint_limits(self, q_min: np.ndarray, q_max: np.ndarray, tau_max: np.ndarray
+                     ) -> JointLimits:
+        """The QP's joint limits: position and torque bounds (rad, N m) with these
+        parameters' acceleration cap, horizon, slacks, barrier and velocity damper."""
+        return JointLimits(q_min=np.asarray(q_min, dtype=float),
+                           q_max=np.asarray(q_max, dtype=float),
+                           tau_max=np.asarray(tau_max, dtype=float), accel_cap=self.accel_cap,
+                           horizon_steps=self.joint_limit_horizon_steps,
+                           soft_accel_threshold=self.soft_accel_threshold,
+                           slack_weight=self.joint_slack_weight,
+                           braking_accel=self.braking_accel,
+                           velocity_max=self.joint_speed_max,
+                           velocity_horizon_s=self.joint_speed_horizon_s)
 
     def weights(self) -> QPWeights:
         return QPWeights(w_v=self.w_v, w_omega=self.w_omega, w_t=self.w_t,
@@ -206,10 +254,10 @@ class SupportChangeCommand:
 
     limb: str
     target_position_world: tuple[float, float, float]
-    target_normal_world: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    lift_off_s: float = 0.1
-    step_time_s: float = 0.2
-    mu: float = 0.8
+    target_normal_world: tuple[float, float, float]
+    lift_off_s: float
+    step_time_s: float
+    mu: float
 
 
 @dataclass(frozen=True)
@@ -247,11 +295,9 @@ class WholeBodyController:
                                        "joints only (nq - 7 == nv - 6)")
         self.dynamics = DynamicsComputer(model, list(self.sole_frames.values()))
         if limits is None:
-            limits = JointLimits(q_min=np.array(model.lowerPositionLimit[7:]),
-                                 q_max=np.array(model.upperPositionLimit[7:]),
-                                 tau_max=np.array(model.effortLimit[6:]),
-                                 accel_cap=self.params.accel_cap,
-                                 velocity_max=np.array(model.velocityLimit[6:]))
+            limits = self.params.joint_limits(model.lowerPositionLimit[7:],
+                                              model.upperPositionLimit[7:],
+                                              model.effortLimit[6:])
         self.limits = limits
         self.solver = QPSolver(self.params.solver)
         self.reset()

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from pushrec_cosim.config import defaults as D
+
 _EZ = np.array([0.0, 0.0, 1.0])
 
 
@@ -114,10 +116,10 @@ class SwingTrajectory:
 class PDGains:
     """PD gains of eq. (6): translation (1/s^2, 1/s) and rotation (1/s^2, 1/s)."""
 
-    kp_lin: float = 2500.0
-    kd_lin: float = 100.0
-    kp_rot: float = 2500.0
-    kd_rot: float = 100.0
+    kp_lin: float = D.KP_LIN_1_S2
+    kd_lin: float = D.KD_LIN_1_S
+    kp_rot: float = D.KP_ROT_1_S2
+    kd_rot: float = D.KD_ROT_1_S
 
 
 def desired_acceleration(sample: SwingSample, position: np.ndarray, rotation: np.ndarray,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -50,25 +51,51 @@ def test_zero_area_sole():
         ContactSurface("bad", np.zeros(3), np.eye(3), flat, 0.8, 700.0)
 
 
-def test_h_pst_below_one(tmp_path):
+_STUDY = ('[study]\nname = "s"\n[scenario]\nenvironment = "env1"\n'
+          '[scenario.push]\nforce = [0.0, 400.0, 0.0]\n')
+
+
+def test_h_pst_below_one(tmp_path, capsys):
     with pytest.raises(PlannerInfeasible, match="h_pst"):
         solve_support_change(table1_contacts()[1:], 79.0, np.array([0, 0.2, 0.86]),
                              np.array([0, 0.8, 0]), [], default_limb(),
                              SupportChangeConfig(h_pst=0))
     study = tmp_path / "s.toml"
-    study.write_text('[scenario]\nenvironment = "env1"\n[method]\nh_pst = 0\n')
-    with pytest.raises(StudySpecError, match="method.h_pst.*integer >= 1"):
-        plan(None, (0.0, 0.0, 0.86), (0.0, 0.5, 0.0), study=study)
+    study.write_text(_STUDY + '[method]\nh_pst = 0\n')
+    assert main(["plan", "--study", str(study), "--com", "0,0,0.86", "--com-vel", "0,0.5,0"]
+                ) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "method.h_pst" in err
 
 
-def test_bad_study_values(tmp_path):
+@pytest.mark.parametrize(("method", "key"), [("step_time = -0.2", "method.step_time"),
+                                             ('limb = "tail"', "method.limb")])
+def test_bad_study_values(tmp_path, capsys, method, key):
     study = tmp_path / "s.toml"
-    study.write_text('[method]\nstep_time = -0.2\n')
-    with pytest.raises(StudySpecError, match="method.step_time"):
-        plan("env1", (0.0, 0.0, 0.86), (0.0, 0.5, 0.0), study=study)
-    study.write_text('[method]\nlimb = "tail"\n')
-    with pytest.raises(StudySpecError, match="left_foot"):
-        plan("env1", (0.0, 0.0, 0.86), (0.0, 0.5, 0.0), study=study)
+    study.write_text(_STUDY + f"[method]\n{method}\n")
+    assert main(["plan", "--env", "env1", "--study", str(study), "--com", "0,0,0.86",
+                 "--com-vel", "0,0.5,0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and key in err
+
+
+def test_plan_with_a_study_uses_the_closed_loops_times(capsys):
+    """``pushrec plan --study`` plans with the run's post-step time on the controller clock
+    (0.55 s / 4 rounded to 0.14 s: 0.56 s), as the closed loop does."""
+    from pushrec_cosim.simple_model.timeline import TimelineConfig
+    from pushrec_cosim.study import load_study
+
+    path = Path(__file__).parents[2] / "studies" / "paper" / "table3.toml"
+    run = load_study(path).base_run()
+    cfg = TimelineConfig.from_run(run)
+    assert cfg.post_step_time_s == pytest.approx(run.method.effective_post_step_time)
+    assert cfg.post_step_time_s != pytest.approx(run.method.post_step_time)
+    assert main(["plan", "--study", str(path), "--com", "0,0.11,0.86", "--com-vel",
+                 "0.01,0.83,0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    expected = plan(run.environment(), (0, 0.11, 0.86), (0.01, 0.83, 0), config=cfg,
+                    limb=run.method.limb)
+    assert out["P"] == pytest.approx(expected.P.tolist(), abs=1e-9)
 
 
 def test_cli_plan_json(capsys):

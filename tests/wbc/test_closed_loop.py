@@ -91,8 +91,8 @@ def test_swing_reaches_target_and_lands_flat(vh_setup):
     def command(ctrl, obs):
         start = ctrl.dynamics.compute(obs.q, obs.v).frames["left_sole"].position_world
         state["target"] = start + np.array([0.0, 0.3, 0.0])
-        return SupportChangeCommand("left_foot", tuple(state["target"]),
-                                    lift_off_s=lift_off_s, step_time_s=step_time_s)
+        return SupportChangeCommand("left_foot", tuple(state["target"]), (0.0, 0.0, 1.0),
+                                    lift_off_s=lift_off_s, step_time_s=step_time_s, mu=0.8)
 
     def on_step(ctrl, obs):
         if "landed" not in state and ctrl._landed:

@@ -45,15 +45,16 @@ def test_unknown_contact_limb_raises(controller, test_model):
 
 def test_unknown_command_limb_raises(controller):
     with pytest.raises(ControllerInputError, match="no sole frame"):
-        controller.set_command(SupportChangeCommand("tail", (0.0, 0.3, 0.0)))
+        controller.set_command(SupportChangeCommand("tail", (0.0, 0.3, 0.0), (0.0, 0.0, 1.0),
+                                                    lift_off_s=0.1, step_time_s=0.2, mu=0.8))
 
 
 def test_contact_switch(controller, test_model):
     q, v = test_model.q_standing, np.zeros(test_model.model.nv)
     limbs = sorted(test_model.sole_frames)
     swing_limb = limbs[0]
-    controller.set_command(SupportChangeCommand(swing_limb, (-0.1, 0.3, 0.0),
-                                                lift_off_s=0.1, step_time_s=0.2))
+    controller.set_command(SupportChangeCommand(swing_limb, (-0.1, 0.3, 0.0), (0.0, 0.0, 1.0),
+                                                lift_off_s=0.1, step_time_s=0.2, mu=0.8))
     out = controller.step(0.05, q, v, _both(test_model))
     assert set(out.contacts) == set(limbs) and not out.tracking
     # lift-off: released although the plant still reports the contact

@@ -143,7 +143,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     H = np.zeros((n, n))
     g = np.zeros(n)
     Hv = H[:nv, :nv]
-    he = dt if weights.energy_horizon_s is None else weights.energy_horizon_s
+    he = weights.energy_horizon(dt)
     np.multiply(Q, he * he, out=Hv)
     Hv.flat[::nv + 1] += dt * dt * weights.reg_vdot
     Qv = Q @ v

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pushrec_cosim.config import defaults as D
 from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface
 
 
@@ -29,13 +30,17 @@ class QPWeights:
             ``h_E = energy_horizon_s`` (s; ``None``: the control period, the next step).
     """
 
-    w_v: float = 1.0
-    w_omega: float = 1.0
-    w_t: float = 1.0
-    rotation_weight: float = 1.0
-    reg_vdot: float = 1e-6
+    w_v: float = D.W_V
+    w_omega: float = D.W_OMEGA
+    w_t: float = D.W_T
+    rotation_weight: float = D.ROTATION_WEIGHT_M2
+    reg_vdot: float = D.REG_VDOT
     reg_force: float = 1e-10
     energy_horizon_s: float | None = None
+
+    def energy_horizon(self, dt: float) -> float:
+        """``h_E``, s: ``energy_horizon_s``, or the control period ``dt`` if None."""
+        return dt if self.energy_horizon_s is None else self.energy_horizon_s
 
 
 @dataclass(frozen=True)
@@ -70,13 +75,13 @@ class JointLimits:
     q_min: np.ndarray
     q_max: np.ndarray
     tau_max: np.ndarray
-    accel_cap: float = 200.0
-    horizon_steps: int = 4
-    soft_accel_threshold: float = 25.0
-    slack_weight: float = 100.0
-    braking_accel: float | None = 0.0
+    accel_cap: float = D.JOINT_ACCEL_CAP_RAD_S2
+    horizon_steps: int = D.JOINT_LIMIT_HORIZON_STEPS
+    soft_accel_threshold: float = D.JOINT_SOFT_ACCEL_THRESHOLD_RAD_S2
+    slack_weight: float = D.JOINT_SLACK_WEIGHT
+    braking_accel: float | None = D.JOINT_BRAKING_ACCEL_RAD_S2
     velocity_max: float | np.ndarray = np.inf
-    velocity_horizon_s: float = 0.05
+    velocity_horizon_s: float = D.JOINT_SPEED_HORIZON_S
 
 
 @dataclass(frozen=True)
@@ -242,7 +247,7 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
     """Cost terms (J) at ``x``: E_KCOM and E_KINT at ``T+``, tracking, regularisation."""
     nv, dt, w = problem.nv, problem.dt, problem.weights
     vdot = x[:nv]
-    he = dt if w.energy_horizon_s is None else w.energy_horizon_s
+    he = w.energy_horizon(dt)
     t_next = problem.v + he * vdot
     e_kcom = 0.5 * float(t_next @ problem.M_v @ t_next)
     e_kint = 0.5 * float(t_next @ problem.M_w @ t_next)

@@ -40,6 +40,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from pushrec_cosim.config import defaults as D
 from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
 from pushrec_cosim.wbc.qp.build import build_qp
@@ -68,12 +69,12 @@ class QPRelaxation:
         quad_weight: quadratic term of every relaxation variable, J per unit^2.
     """
 
-    joint_limit_weight: float = 0.01
-    cop_weight: float = 1.0
-    min_force_weight: float = 100.0
-    accel_weight: float = 1e5
-    rotation_length_m: float = 0.1
-    quad_weight: float = 1e-3
+    joint_limit_weight: float = D.RELAX_JOINT_LIMIT_WEIGHT
+    cop_weight: float = D.RELAX_COP_WEIGHT
+    min_force_weight: float = D.RELAX_MIN_FORCE_WEIGHT
+    accel_weight: float = D.RELAX_ACCEL_WEIGHT
+    rotation_length_m: float = D.RELAX_ROTATION_LENGTH_M
+    quad_weight: float = D.RELAX_QUAD_WEIGHT
 
 
 def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *,

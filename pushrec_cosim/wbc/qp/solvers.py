@@ -12,6 +12,7 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
+from pushrec_cosim.config import defaults as D
 from pushrec_cosim.errors import ControllerQPFailed
 from pushrec_cosim.wbc.qp.problem import QPProblem, QPResult, cost_terms
 
@@ -24,9 +25,8 @@ def installed_solvers() -> tuple[str, ...]:
     return tuple(name for name in SOLVERS if importlib.util.find_spec(name) is not None)
 
 
-#: The default solver: DAQP (dual active set, fastest on this problem: about 4x proxsuite
-#: on the 45-dof VH), proxsuite where DAQP is not installed.
-DEFAULT_SOLVER = "daqp" if importlib.util.find_spec("daqp") is not None else "proxsuite"
+#: The default solver: DAQP (dual active set, the fastest on this problem).
+DEFAULT_SOLVER = D.QP_SOLVER
 
 
 _BIG = 1e20
@@ -49,7 +49,7 @@ class QPSolver:
             iterations; a seed DAQP rejects is dropped and the QP solved cold).
     """
 
-    def __init__(self, solver: str = "proxsuite", eps_abs: float = 1e-7,
+    def __init__(self, solver: str = DEFAULT_SOLVER, eps_abs: float = D.QP_SOLVER_EPS_ABS,
                  warm_start: bool | None = None) -> None:
         if solver not in SOLVERS:
             raise ValueError(f"unknown QP solver {solver!r}; use one of {SOLVERS}")

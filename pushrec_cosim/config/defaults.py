@@ -1,0 +1,76 @@
+"""Every default of a run, defined once (the study file's keys in brackets).
+
+The method's defaults are the paper's Table II; the controller's and the plant's are this
+implementation's choices, each explained in ``docs/deviations.md``. The study schema, the
+resolved run and the numerics' own parameter classes all take their defaults from here.
+"""
+
+from __future__ import annotations
+
+# --- [scenario] ---------------------------------------------------------------------------
+ENVIRONMENT = "env1"
+INITIAL_POSTURE = "standing"
+SIMULATED_DURATION_S = 3.0
+
+# --- [scenario.push] ----------------------------------------------------------------------
+PUSH_LINK = "pelvis"
+PUSH_ONSET_S = 0.0  # t_I
+PUSH_DURATION_S = 0.1  # t_B - t_I
+
+# --- [method]: the paper's Table II -------------------------------------------------------
+REFLEX_TIME_S = 0.1  # t_BR - t_I
+STEP_TIME_S = 0.2  # t_E - t_BR
+POST_STEP_TIME_S = 0.55  # t_F - t_E
+H_PST = 4  # planner horizon steps of the post-step time
+W_V = 1.0  # weight of E_KCOM
+W_OMEGA = 1.0  # weight of E_KINT
+W_T = 1.0  # swing tracking weight, J/(m/s^2)^2 (Table II gives none)
+CONTROLLER_PERIOD_S = 0.01
+REACTION = "contact_change"
+LIMB = "left_foot"
+HORIZON_ROUNDING = "nearest"
+
+# --- [method.gains]: swing tracking PD of eq. (6) -----------------------------------------
+KP_LIN_1_S2 = 2500.0
+KD_LIN_1_S = 100.0
+KP_ROT_1_S2 = 2500.0
+KD_ROT_1_S = 100.0
+
+# --- [method.controller]: the whole-body controller ---------------------------------------
+FRICTION_FRACTION = 0.55  # of each surface's mu in the QP's pyramids (and the planner's)
+COP_MARGIN_M = 0.02  # the COP of an established sole stays this far inside its edges
+MIN_NORMAL_FORCE_N = 50.0  # per established contact
+CONTACT_VELOCITY_GAIN_1_S = 10.0  # J_c vdot + Jdot_c v = -k_c J_c v
+ENERGY_HORIZON_S = 0.02  # energies minimised at v + h_E vdot
+ROTATION_WEIGHT_M2 = 1.0  # rotation vs translation tracking errors
+SWING_CLEARANCE_M = 0.05  # mid-swing raise of the swing sole
+TOUCHDOWN_MIN_PHASE = 0.8  # a contact before this fraction of the step is not a touch-down
+TOUCHDOWN_DEPTH_M = 0.005  # the swing target is this far below P along the normal
+MIDPOINT_TRACKING = True  # PD law evaluated at the middle of the control period
+QP_SOLVER = "daqp"
+REG_VDOT = 1e-6  # fraction of dt^2
+REG_FORCE_J_N2 = 1e-8
+QP_SOLVER_EPS_ABS = 1e-7
+# joint limits
+JOINT_ACCEL_CAP_RAD_S2 = 200.0
+JOINT_LIMIT_HORIZON_STEPS = 4
+JOINT_SOFT_ACCEL_THRESHOLD_RAD_S2 = 25.0
+JOINT_SLACK_WEIGHT = 100.0  # J per (rad/s^2)^2
+JOINT_BRAKING_ACCEL_RAD_S2 = 0.0  # 0: no velocity barrier near the limits
+JOINT_SPEED_MAX_RAD_S = 15.0  # the velocity damper's bound (also the URDF's velocity limit)
+JOINT_SPEED_HORIZON_S = 0.05  # the damper's time constant
+# relaxed QP (solved when the QP is infeasible)
+RELAX_JOINT_LIMIT_WEIGHT = 0.01
+RELAX_COP_WEIGHT = 1.0
+RELAX_MIN_FORCE_WEIGHT = 100.0
+RELAX_ACCEL_WEIGHT = 1e5
+RELAX_ROTATION_LENGTH_M = 0.1
+RELAX_QUAD_WEIGHT = 1e-3
+
+# --- [plant] ------------------------------------------------------------------------------
+PLANT_TIME_STEP_S = 0.001
+PLANT_SOLVER_ITERATIONS = 20
+
+# --- the planner (simple model) -----------------------------------------------------------
+PLANNER_STEP_PERIOD_S = 0.05  # kinetic-energy QPs during the step
+MAX_SUPPORT_CHANGES = 2  # support changes planned in one run at most

@@ -28,6 +28,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.geometry.plane import plane_to_world, world_to_plane
+from pushrec_cosim.geometry.polygon import clip_by_halfplanes, contains_point, sort_counterclockwise
 from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
 
 
@@ -125,7 +127,7 @@ class ContactPatch:
 
     @property
     def vertices_world(self) -> np.ndarray:
-        return self.origin_world + self.vertices_local @ self.rotation_world[:, :2].T
+        return plane_to_world(self.origin_world, self.rotation_world, self.vertices_local)
 
     def signed_distance(self, point_world: np.ndarray) -> float:
         """Distance of a point above (+) or below (-) the patch's plane, m."""
@@ -135,9 +137,8 @@ class ContactPatch:
         """True if the point is on the plane (within ``tol_m``) and inside the polygon."""
         if abs(self.signed_distance(point_world)) > tol_m:
             return False
-        local = (np.asarray(point_world) - self.origin_world) @ self.rotation_world[:, :2]
-        a, b = halfplanes_of_polygon(self.vertices_local)
-        return bool(np.all(a @ local <= b + tol_m))
+        local = world_to_plane(self.origin_world, self.rotation_world, point_world)
+        return contains_point(self.vertices_local, local, tol_m)
 
 
 @dataclass(frozen=True)
@@ -187,43 +188,18 @@ def tangent_frame(normal: np.ndarray) -> np.ndarray:
     return np.column_stack([t1, t2, n])
 
 
-def halfplanes_of_polygon(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(A, b) with A x <= b describing a counter-clockwise convex polygon (N, 2)."""
-    v = np.asarray(vertices, dtype=float)
-    e = np.roll(v, -1, axis=0) - v
-    a = np.column_stack([e[:, 1], -e[:, 0]])
-    a /= np.linalg.norm(a, axis=1, keepdims=True)
-    return a, np.einsum("ij,ij->i", a, v)
-
-
-def clip_polygon(poly: np.ndarray, a: np.ndarray, b: float) -> np.ndarray:
-    """Sutherland-Hodgman clip of a convex polygon by the half-plane a.x <= b."""
-    out = []
-    n = len(poly)
-    for i in range(n):
-        p, q = poly[i], poly[(i + 1) % n]
-        fp, fq = a @ p - b, a @ q - b
-        if fp <= 0:
-            out.append(p)
-        if fp * fq < 0:
-            out.append(p + (q - p) * fp / (fp - fq))
-    return np.array(out) if out else np.zeros((0, 2))
-
-
 def _plane_patch(s: PlaneSpec, others: list[PlaneSpec], extent_m: float) -> ContactPatch | None:
     n = np.asarray(s.normal)
     rot = tangent_frame(n)
     origin = np.asarray(s.point, dtype=float)
     e = extent_m
     poly = np.array([[-e, -e], [e, -e], [e, e], [-e, e]])
-    for o in others:
-        # Points of this plane inside the other solid (n_o.(x - p_o) < 0) are not exposed.
-        no = np.asarray(o.normal)
-        a = -(rot[:, :2].T @ no)
-        b = float(no @ (origin - np.asarray(o.point)))
-        poly = clip_polygon(poly, a, b)
-        if len(poly) < 3:
-            return None
+    # Points of this plane inside another solid (n_o.(x - p_o) < 0) are not exposed.
+    a = np.array([-(rot[:, :2].T @ np.asarray(o.normal)) for o in others]).reshape(-1, 2)
+    b = np.array([float(np.asarray(o.normal) @ (origin - np.asarray(o.point))) for o in others])
+    poly = clip_by_halfplanes(poly, a, b)
+    if len(poly) < 3:
+        return None
     centroid = poly.mean(axis=0)
     return ContactPatch(s.name, origin + rot[:, :2] @ centroid, rot, poly - centroid, s.mu)
 
@@ -257,9 +233,8 @@ def _box_patches(s: BoxSpec) -> list[ContactPatch]:
             a, b = others
             off = c0 * half[a] * rot_box[:, a] + c1 * half[b] * rot_box[:, b]
             corners.append(off @ rot[:, :2])
-        pts = np.array(corners)
-        order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))
-        patches.append(ContactPatch(f"{s.name}.{face}", center, rot, pts[order], s.mu))
+        patches.append(ContactPatch(f"{s.name}.{face}", center, rot,
+                                    sort_counterclockwise(np.array(corners)), s.mu))
     return patches
 
 

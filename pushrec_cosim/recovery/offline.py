@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import ContactPatch, Environment
 from pushrec_cosim.simple_model.contact import ContactSurface, sole_contact
@@ -56,8 +57,7 @@ def effective_sole_local(cop_margin_m: float = 0.0) -> np.ndarray:
     controller can realise (with the full sole, a planned final COM near the edge of the
     support polygon is outside the controller's and the VH drifts off it).
     """
-    sole = bg.sole_rectangle_local()
-    return sole - cop_margin_m * np.sign(sole)
+    return inset_rectangle(bg.sole_rectangle_local(), cop_margin_m)
 
 
 def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],

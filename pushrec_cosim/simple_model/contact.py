@@ -49,7 +49,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pushrec_cosim.errors import StudySpecError
-from pushrec_cosim.model.environment import ContactPatch, halfplanes_of_polygon
+from pushrec_cosim.geometry.plane import plane_to_world
+from pushrec_cosim.geometry.polygon import halfplanes_of_polygon, signed_area
+from pushrec_cosim.model.environment import ContactPatch
 
 #: Default torsion coefficient (see the module docstring), m.
 DEFAULT_ALPHA = 0.6
@@ -99,9 +101,9 @@ class ContactSurface:
         if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3 or not np.all(np.isfinite(v)):
             raise StudySpecError("the polygon needs at least 3 finite (x, y) vertices",
                                  key=key, fix="give vertices_local as an (N, 2) array")
-        if polygon_area(v) <= 1e-8:
+        if signed_area(v) <= 1e-8:
             raise StudySpecError(
-                f"the contact polygon has zero or negative area ({polygon_area(v):.3g} m^2)",
+                f"the contact polygon has zero or negative area ({signed_area(v):.3g} m^2)",
                 key=key, fix="give a convex polygon with non-zero area, counter-clockwise")
         if not (self.mu >= 0.0 and math.isfinite(self.mu)):
             raise StudySpecError("mu must be finite and >= 0", key=key, fix=f"got {self.mu}")
@@ -119,7 +121,7 @@ class ContactSurface:
 
     @property
     def vertices_world(self) -> np.ndarray:
-        return self.origin_world + self.vertices_local @ self.rotation_world[:, :2].T
+        return plane_to_world(self.origin_world, self.rotation_world, self.vertices_local)
 
     def constraints_local(self) -> tuple[np.ndarray, np.ndarray]:
         """(A, b) on the wrench in the contact frame, ``A (f, tau) <= b``."""
@@ -156,12 +158,6 @@ def stacked_constraints(contacts: Sequence[ContactSurface], scale: float = 1.0
         rows.append(blk)
         rhs.append(b)
     return np.vstack(rows), np.concatenate(rhs)
-
-
-def polygon_area(v: np.ndarray) -> float:
-    """Signed area of a polygon (N, 2), positive when counter-clockwise, m^2."""
-    x, y = v[:, 0], v[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
 def wrench_constraints_local(vertices: np.ndarray, mu: float, f_max: float = math.inf,

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pushrec_cosim.geometry.polygon import point_polygon_distance
 from pushrec_cosim.model.environment import ContactPatch
 from pushrec_cosim.simple_model.contact import ContactSurface
 from pushrec_cosim.simple_model.kinetic import solve_kinetic_steps
@@ -34,7 +35,7 @@ from pushrec_cosim.simple_model.support_change import (
     SupportChangeConfig,
     candidate_regions,
 )
-from pushrec_cosim.simple_model.support_change_nlp import poly_dist, solve_candidate
+from pushrec_cosim.simple_model.support_change_nlp import solve_candidate
 
 #: Default grid spacing, m.
 DEFAULT_SPACING_M = 0.05
@@ -103,7 +104,7 @@ def landing_region(stance: Sequence[ContactSurface], mass_kg: float, com_world: 
             for j in range(j0, j1 + 1):
                 u = np.array([i * spacing_m, j * spacing_m])
                 inside = [c for c in group if np.linalg.norm(u - c["disk"][0]) <= c["disk"][1]
-                          and poly_dist(u, c["reg"]) == 0.0]
+                          and point_polygon_distance(u, c["reg"]) == 0.0]
                 if not inside or n_tested >= max_samples:
                     continue
                 n_tested += 1

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.geometry.polygon import convex_hull, drop_collinear_vertices
 from pushrec_cosim.simple_model._qp import solve_lp, solve_qp
 from pushrec_cosim.simple_model.contact import ContactSurface
 from pushrec_cosim.simple_model.dynamics import skew
@@ -109,41 +110,6 @@ def ray_extent(contacts: Sequence[ContactSurface], mass_kg: float, start_xy: np.
     return out[0], out[1]
 
 
-def _hull(points: np.ndarray) -> np.ndarray:
-    pts = sorted({(round(p[0], 12), round(p[1], 12)) for p in points})
-    if len(pts) < 3:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
-def _drop_collinear(v: np.ndarray, tol: float) -> np.ndarray:
-    keep = True
-    while keep and len(v) > 3:
-        keep = False
-        for i in range(len(v)):
-            a, b, c = v[i - 1], v[i], v[(i + 1) % len(v)]
-            e = c - a
-            dist = abs(e[0] * (b[1] - a[1]) - e[1] * (b[0] - a[0])) / max(np.linalg.norm(e), 1e-15)
-            if dist < tol:
-                v = np.delete(v, i, axis=0)
-                keep = True
-                break
-    return v
-
-
 def static_region(contacts: Sequence[ContactSurface], mass_kg: float, tol: float = 1e-7,
                   max_lps: int = 400) -> np.ndarray:
     """Vertices (N, 2), counter-clockwise, of the static region (m, world x-y).
@@ -161,7 +127,7 @@ def static_region(contacts: Sequence[ContactSurface], mass_kg: float, tol: float
     done: set[tuple] = set()
     n_lp = 3
     while n_lp < max_lps:
-        hull = _hull(np.array(pts))
+        hull = convex_hull(np.array(pts))
         if len(hull) < 3:
             return hull
         new = False
@@ -181,4 +147,4 @@ def static_region(contacts: Sequence[ContactSurface], mass_kg: float, tol: float
                 done.add(key)
         if not new:
             break
-    return _drop_collinear(_hull(np.array(pts)), 10 * tol)
+    return drop_collinear_vertices(convex_hull(np.array(pts)), 10 * tol)

@@ -58,9 +58,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
-from pushrec_cosim.model.environment import ContactPatch, clip_polygon, halfplanes_of_polygon
+from pushrec_cosim.geometry.plane import world_to_plane
+from pushrec_cosim.geometry.polygon import (
+    clip_by_halfplane,
+    clip_by_halfplanes,
+    convex_hull,
+    counterclockwise,
+    halfplane_intersection,
+    halfplanes_of_polygon,
+    inset_halfplanes,
+    point_polygon_distance,
+    polygon_centroid,
+    signed_area,
+)
+from pushrec_cosim.model.environment import ContactPatch
 from pushrec_cosim.simple_model.contact import DEFAULT_ALPHA, DEFAULT_FACETS, ContactSurface
-from pushrec_cosim.simple_model.support_change_nlp import poly_dist, solve_candidate
+from pushrec_cosim.simple_model.support_change_nlp import solve_candidate
 
 _G0 = 9.81
 
@@ -227,20 +240,12 @@ _EDGE_SLACK_M = 1e-6
 
 
 def _centroid(pts: np.ndarray) -> np.ndarray:
-    """Area centroid of the convex hull of 3-D points (by their x-y), z averaged."""
-    from pushrec_cosim.simple_model.static_region import _hull
-
-    hull = _hull(pts[:, :2])
-    if len(hull) < 3:
+    """Area centroid of the convex hull of 3-D points (by their x-y), z averaged; the mean
+    point when the hull has no area."""
+    hull = convex_hull(pts[:, :2])
+    if len(hull) < 3 or abs(signed_area(hull)) < 1e-12:
         return pts.mean(axis=0)
-    x, y = hull[:, 0], hull[:, 1]
-    cr = x * np.roll(y, -1) - np.roll(x, -1) * y
-    a = 0.5 * cr.sum()
-    if abs(a) < 1e-12:
-        return pts.mean(axis=0)
-    cx = ((x + np.roll(x, -1)) * cr).sum() / (6 * a)
-    cy = ((y + np.roll(y, -1)) * cr).sum() / (6 * a)
-    return np.array([cx, cy, float(pts[:, 2].mean())])
+    return np.append(polygon_centroid(hull), float(pts[:, 2].mean()))
 
 
 def _raise_infeasible(limb: LimbSpec, cands: list) -> None:
@@ -256,10 +261,7 @@ def _raise_infeasible(limb: LimbSpec, cands: list) -> None:
 def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[dict]:
     """(patch, stance-sole edge) regions where the new sole may go (module docstring)."""
     ref = min(stance, key=lambda c: np.linalg.norm(c.origin_world[:2] - hip[:2]))
-    ref_xy = ref.vertices_world[:, :2]
-    if polygon_area_xy(ref_xy) < 0:
-        ref_xy = ref_xy[::-1]
-    ea, eb = halfplanes_of_polygon(ref_xy)
+    ea, eb = halfplanes_of_polygon(counterclockwise(ref.vertices_world[:, :2]))
     cands = []
     for patch in patches:
         n = patch.normal_world
@@ -268,38 +270,31 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
         ank = limb.ankle_height_m * n
         if abs(patch.signed_distance(hip - ank)) > limb.reach_m:
             continue
-        pa, pb = halfplanes_of_polygon(patch.vertices_local)
-        pb_s = pb - np.max(pa @ limb.sole_local.T, axis=1)
+        # where the ankle may be with the whole sole on the patch
+        pa, pb_s = inset_halfplanes(*halfplanes_of_polygon(patch.vertices_local),
+                                    limb.sole_local)
         r2 = patch.rotation_world[:, :2]
         sole_xy = limb.sole_local @ r2[:2].T
-        shrunk = _shrunk_polygon(pa, pb_s)
+        shrunk = halfplane_intersection(pa, pb_s)
         for ge, he in zip(ea, eb, strict=True):
             gu = ge @ r2[:2]
             hu = he + limb.clearance_m - ge @ patch.origin_world[:2] - np.min(sole_xy @ ge)
-            reg = clip_polygon(shrunk, -gu, -hu) if len(shrunk) else shrunk
+            reg = clip_by_halfplane(shrunk, -gu, -hu)
             if len(reg) < 3:
                 continue
             # reach: the disk of the sphere ||P + ank - hip|| <= reach on the patch plane
             dist = patch.signed_distance(hip - ank)
             rad = math.sqrt(max(limb.reach_m**2 - dist**2, 0.0))
-            centre = (hip - ank - patch.origin_world) @ r2
-            if poly_dist(centre, reg) > rad:
+            centre = world_to_plane(patch.origin_world, patch.rotation_world, hip - ank)
+            if point_polygon_distance(centre, reg) > rad:
                 continue
-            reg_xy = patch.origin_world[:2] + reg @ r2[:2].T
-            if polygon_area_xy(reg_xy) < 0:
-                reg_xy = reg_xy[::-1]
+            reg_xy = counterclockwise(patch.origin_world[:2] + reg @ r2[:2].T)
             # region within reach: clip by the polygon circumscribing the reach disk (a
             # superset, so the distance to it is still a lower bound of the cost)
-            reach_poly = reg
-            for ai, bi in zip(_DISK_A, centre @ _DISK_A.T + rad, strict=True):
-                reach_poly = clip_polygon(reach_poly, ai, bi)
-                if len(reach_poly) < 3:
-                    break
+            reach_poly = clip_by_halfplanes(reg, _DISK_A, centre @ _DISK_A.T + rad)
             if len(reach_poly) < 3:
                 continue
-            bound_xy = patch.origin_world[:2] + reach_poly @ r2[:2].T
-            if polygon_area_xy(bound_xy) < 0:
-                bound_xy = bound_xy[::-1]
+            bound_xy = counterclockwise(patch.origin_world[:2] + reach_poly @ r2[:2].T)
             cands.append({"patch": patch, "pa": pa, "pb": pb_s, "gu": gu, "hu": hu,
                           "ank": ank, "reg": reg, "reg_xy": reg_xy, "bound_xy": bound_xy,
                           "edge": ge, "disk": (centre, rad)})
@@ -309,7 +304,8 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
 def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
     """Best-first over candidates by the lower bound of their cost; None if none feasible."""
     stance, mass, X, V, T, h, config, limb, hip = args
-    order = sorted(((poly_dist(nom[:2], c["bound_xy"]), i) for i, c in enumerate(cands)))
+    order = sorted(((point_polygon_distance(nom[:2], c["bound_xy"]), i)
+                    for i, c in enumerate(cands)))
     best = None
     found: list[tuple[dict, np.ndarray, tuple]] = []
     for lb, i in order:
@@ -354,18 +350,3 @@ def _same_solution(c: dict, found: list) -> tuple | None:
                 and c["gu"] @ u - c["hu"] > _EDGE_SLACK_M):
             return out
     return None
-
-
-def polygon_area_xy(v: np.ndarray) -> float:
-    x, y = v[:, 0], v[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-
-
-def _shrunk_polygon(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    big = 1e3
-    poly = np.array([[-big, -big], [big, -big], [big, big], [-big, big]])
-    for ai, bi in zip(a, b, strict=True):
-        poly = clip_polygon(poly, ai, bi)
-        if len(poly) < 3:
-            return np.zeros((0, 2))
-    return poly

@@ -7,32 +7,17 @@ module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from pushrec_cosim.geometry.polygon import point_polygon_distance
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
 
 _G0 = 9.81
 _REG = 1e-6
 CHECK_TOL = 1e-5  # on scaled wrenches (units of m g) and m/s
-
-
-def poly_dist(p: np.ndarray, poly: np.ndarray) -> float:
-    """Distance from a 2-D point to a convex polygon (CCW); 0 inside."""
-    if len(poly) < 3:
-        return math.inf
-    q0 = poly
-    e = np.roll(poly, -1, axis=0) - q0
-    r = p - q0
-    if np.all(e[:, 0] * r[:, 1] - e[:, 1] * r[:, 0] >= -1e-12 * np.hypot(e[:, 0], e[:, 1])):
-        return 0.0
-    t = np.clip(np.einsum("ij,ij->i", r, e) / np.maximum(np.einsum("ij,ij->i", e, e), 1e-18),
-                0.0, 1.0)
-    d = r - t[:, None] * e
-    return float(np.sqrt(np.min(np.einsum("ij,ij->i", d, d))))
 
 
 _SOLVERS: dict[tuple, _Solvers] = {}
@@ -175,7 +160,7 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     off = u_nom - centre
     if np.linalg.norm(off) > 0.95 * rad:  # start inside the reach disk
         u_nom = centre + 0.95 * rad * off / np.linalg.norm(off)
-    u0 = u_nom if poly_dist(u_nom, reg) == 0.0 else reg.mean(axis=0)
+    u0 = u_nom if point_polygon_distance(u_nom, reg) == 0.0 else reg.mean(axis=0)
     x0 = np.concatenate([w0.reshape(-1, order="F"), u0])
     n_eq = int(np.sum(np.isinf(lbg) == 0))
 

@@ -25,6 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model.body_geometry import SOLE_HALF_WIDTH_M, sole_rectangle_local
 
 #: Number of pyramid edges per corner and of corners per sole.
@@ -96,8 +97,7 @@ def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
 
 @lru_cache(maxsize=8)
 def _corners_cached(margin_m: float) -> np.ndarray:
-    c2 = sole_rectangle_local()
-    c2 = c2 - margin_m * np.sign(c2)        # the rectangle shrunk by the margin
+    c2 = inset_rectangle(sole_rectangle_local(), margin_m)
     c = np.hstack([c2, np.zeros((N_CORNERS, 1))])
     c.flags.writeable = False
     return c

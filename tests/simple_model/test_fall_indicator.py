@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from pushrec_cosim.model.environment import halfplanes_of_polygon
+from pushrec_cosim.geometry.polygon import halfplanes_of_polygon
 from pushrec_cosim.simple_model.api import plan
 from pushrec_cosim.simple_model.contact import table1_contacts
 from pushrec_cosim.simple_model.fall_indicator import FallIndicatorConfig, solve_fall_indicator

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linprog
 
-from pushrec_cosim.model.environment import halfplanes_of_polygon, load_environment
+from pushrec_cosim.geometry.polygon import halfplanes_of_polygon
+from pushrec_cosim.model.environment import load_environment
 from pushrec_cosim.simple_model.contact import contact_on_patch, table1_contacts
 from pushrec_cosim.simple_model.dynamics import skew
 from pushrec_cosim.simple_model.static_region import static_region

@@ -52,7 +52,7 @@ def effective_sole_local(cop_margin_m: float = 0.0) -> np.ndarray:
     """(4, 2) sole rectangle (sole frame, m) shrunk by the controller's COP margin.
 
     The whole-body controller keeps each sole's centre of pressure ``cop_margin_m``
-    inside the sole edges (:class:`pushrec_cosim.wbc.ContactSurface`); the simple model is
+    inside the sole edges (:class:`pushrec_cosim.wbc.SupportSurface`); the simple model is
     given the same region, so that the static region it plans with is the one the
     controller can realise (with the full sole, a planned final COM near the edge of the
     support polygon is outside the controller's and the VH drifts off it).

@@ -23,11 +23,11 @@ def write_report(dirs: list[str | Path], html: str | Path | None = None,
 
     Raises :class:`~pushrec_cosim.errors.StudySpecError` for a missing or empty folder.
     ``options``: ``keyframes``, ``landing``, ``max_detailed_runs``, ``title`` (see
-    :func:`pushrec_cosim.report.build.build_context`).
+    :func:`pushrec_cosim.report.assemble.build_context`).
     """
     import time
 
-    from pushrec_cosim.report.build import build_context
+    from pushrec_cosim.report.assemble import build_context
     from pushrec_cosim.report.data import read_results
     from pushrec_cosim.report.html import render_html
     from pushrec_cosim.study.store import write_atomic

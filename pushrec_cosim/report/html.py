@@ -26,7 +26,7 @@ def render_html(context: dict[str, Any]) -> str:
                              autoescape=jinja2.select_autoescape(["html", "j2"]),
                              undefined=jinja2.StrictUndefined, trim_blocks=False)
     css = resources.files("pushrec_cosim.report").joinpath("templates/style.css").read_text()
-    from pushrec_cosim.report.build import MAX_DETAILED_RUNS
+    from pushrec_cosim.report.assemble import MAX_DETAILED_RUNS
 
     ctx = {"max_detailed": MAX_DETAILED_RUNS, **context}
     return env.get_template(TEMPLATE).render(css=css, num=_num, **ctx)

@@ -26,7 +26,19 @@ _SETTINGS.tol_feas = 1e-9
 
 
 @dataclass(frozen=True)
-class QPResult:
+class DenseQPSolution:
+    """What :func:`solve_qp` / :func:`solve_lp` found.
+
+    Attributes:
+        ok: an optimum was found (Clarabel ``Solved`` or ``AlmostSolved``, or DAQP's
+            optimum passing the feasibility re-check).
+        status: the solver's status string.
+        x: the minimiser, or ``None`` when not ``ok``.
+        objective: the cost at ``x`` (``nan`` when not ``ok``).
+
+    (The whole-body controller's result is :class:`pushrec_cosim.wbc.qp.QPResult`.)
+    """
+
     ok: bool
     status: str
     x: np.ndarray | None
@@ -35,7 +47,7 @@ class QPResult:
 
 def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
              b_eq: np.ndarray | None, A_ub: np.ndarray | None,
-             b_ub: np.ndarray | None) -> QPResult:
+             b_ub: np.ndarray | None) -> DenseQPSolution:
     n = len(q)
     blocks, rhs, cones = [], [], []
     if A_eq is not None and len(A_eq):
@@ -54,7 +66,7 @@ def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
     status = str(sol.status)
     ok = status in ("Solved", "AlmostSolved")
     x = np.array(sol.x) if ok else None
-    return QPResult(ok, status, x, float(sol.obj_val) if ok else float("nan"))
+    return DenseQPSolution(ok, status, x, float(sol.obj_val) if ok else float("nan"))
 
 
 #: DAQP: proximal weight of the LP iterations, and primal feasibility tolerance.
@@ -63,7 +75,7 @@ _DAQP_PRIMAL_TOL = 1e-10
 
 
 def solve_lp(q: np.ndarray, A_eq: np.ndarray, b_eq: np.ndarray, A_ub: np.ndarray,
-             b_ub: np.ndarray) -> QPResult:
+             b_ub: np.ndarray) -> DenseQPSolution:
     """``min q'x`` s.t. ``A_eq x = b_eq``, ``A_ub x <= b_ub`` (dense, DAQP, Clarabel fallback)."""
     q = np.asarray(q, float)
     n, m_eq, m_ub = len(q), len(A_eq), len(A_ub)
@@ -77,5 +89,5 @@ def solve_lp(q: np.ndarray, A_eq: np.ndarray, b_eq: np.ndarray, A_ub: np.ndarray
         x = np.asarray(x, float)
         if (np.max(np.abs(A_eq @ x - b_eq), initial=0.0) <= 1e-8
                 and np.max(A_ub @ x - b_ub, initial=0.0) <= 1e-8):
-            return QPResult(True, "Solved", x, float(q @ x))
+            return DenseQPSolution(True, "Solved", x, float(q @ x))
     return solve_qp(None, q, A_eq, b_eq, A_ub, b_ub)

@@ -5,7 +5,7 @@ Modules: :mod:`.dynamics` (Pinocchio terms, kinetic-energy split), :mod:`.contac
 :mod:`.qp` (build + solve), :mod:`.controller` (the controller object).
 """
 
-from pushrec_cosim.wbc.contacts import ContactSurface
+from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.controller import (
     ControllerInputError,
     ControllerParams,
@@ -18,7 +18,7 @@ from pushrec_cosim.wbc.qp import JointLimits, QPProblem, QPResult, QPSolver, QPW
 from pushrec_cosim.wbc.swing import PDGains, SwingTrajectory
 
 __all__ = [
-    "ContactSurface", "ControllerInputError", "ControllerParams", "ControlOutput",
+    "SupportSurface", "ControllerInputError", "ControllerParams", "ControlOutput",
     "SupportChangeCommand", "WholeBodyController", "DynamicsComputer", "DynamicsTerms",
     "kinetic_energies", "JointLimits", "QPProblem", "QPResult", "QPSolver", "QPWeights",
     "build_qp", "PDGains", "SwingTrajectory",

@@ -35,8 +35,12 @@ N_RAYS = N_EDGES * N_CORNERS
 
 
 @dataclass(frozen=True)
-class ContactSurface:
-    """The surface an established sole contact lies on.
+class SupportSurface:
+    """The surface an established sole contact lies on, and the COP margin kept on it.
+
+    The whole-body controller's view of a contact: the sole's pose comes from the
+    kinematics. (The simple model's contact, with its pose, polygon and wrench constraints,
+    is :class:`pushrec_cosim.simple_model.contact.ContactSurface`.)
 
     Attributes:
         normal_world: (3,) unit outward normal of the surface, world frame.
@@ -87,7 +91,7 @@ def _edges_cached(normal: tuple[float, float, float], mu: float) -> np.ndarray:
 
 def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
     """(3, 4) unit edge directions of the inscribed friction pyramid (read-only)."""
-    if type(normal) is tuple and type(mu) is float:   # fast path: a ContactSurface's fields
+    if type(normal) is tuple and type(mu) is float:   # fast path: a SupportSurface's fields
         try:
             return _edges_cached(normal, mu)
         except TypeError:   # unhashable entries
@@ -109,7 +113,7 @@ def sole_corners_local(margin_m: float = 0.0) -> np.ndarray:
     return _corners_cached(float(margin_m))
 
 
-def contact_wrench_matrix(rotation_world: np.ndarray, surface: ContactSurface,
+def contact_wrench_matrix(rotation_world: np.ndarray, surface: SupportSurface,
                           corners_local: np.ndarray | None = None,
                           out: np.ndarray | None = None) -> np.ndarray:
     """(6, 16) map from the ray intensities ``lambda`` (N) to the contact wrench.
@@ -144,7 +148,7 @@ def _corner_skews(margin_m: float = 0.0) -> np.ndarray:
     return _skews(sole_corners_local(margin_m))
 
 
-def corner_forces(G_lambda: np.ndarray, surface: ContactSurface) -> np.ndarray:
+def corner_forces(G_lambda: np.ndarray, surface: SupportSurface) -> np.ndarray:
     """(4, 3) corner forces (N, world) from the 16 ray intensities of one contact."""
     edges = pyramid_edges(np.asarray(surface.normal_world, dtype=float), surface.mu)
     lam = np.asarray(G_lambda).reshape(N_CORNERS, N_EDGES)

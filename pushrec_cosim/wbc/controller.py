@@ -101,7 +101,7 @@ import numpy as np
 import pinocchio as pin
 
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
-from pushrec_cosim.wbc.contacts import ContactSurface
+from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
     DEFAULT_SOLVER,
@@ -149,7 +149,7 @@ class ControllerParams:
             so that the sole presses on the surface at the end of the step time (a target
             exactly on the surface leaves the sole hovering a fraction of a millimetre).
         cop_margin_m: the COP of an established sole stays this far inside its edges, m
-            (see :class:`ContactSurface`).
+            (see :class:`SupportSurface`).
         contact_velocity_gain: ``k_c`` (1/s): an established contact's condition is
             ``J_c vdot + Jdot_c v = -k_c J_c v`` (the paper's zero acceleration for a
             contact at rest; a contact that the plant lets slip or roll is brought back to
@@ -258,9 +258,9 @@ class WholeBodyController:
 
     def reset(self) -> None:
         """Forget the command, the swing and the contact surfaces."""
-        surf = ContactSurface(mu=self.params.friction_fraction * self.params.mu,
+        surf = SupportSurface(mu=self.params.friction_fraction * self.params.mu,
                               cop_margin_m=self.params.cop_margin_m)
-        self.surfaces: dict[str, ContactSurface] = {k: surf for k in self.sole_frames}
+        self.surfaces: dict[str, SupportSurface] = {k: surf for k in self.sole_frames}
         self.command: SupportChangeCommand | None = None
         self.trajectory: SwingTrajectory | None = None
         self._airborne_seen = False
@@ -316,7 +316,7 @@ class WholeBodyController:
             if contact_now and (phase >= self.params.touchdown_min_phase - 1e-9) and (
                     self._airborne_seen or phase >= 1.0 - 1e-9):
                 self._landed = True
-                self.surfaces[limb] = ContactSurface(tuple(cmd.target_normal_world),
+                self.surfaces[limb] = SupportSurface(tuple(cmd.target_normal_world),
                                                      self.params.friction_fraction * cmd.mu,
                                                      self.params.cop_margin_m)
             else:

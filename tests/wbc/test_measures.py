@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pushrec_cosim.wbc.contacts import ContactSurface
+from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer
 from pushrec_cosim.wbc.qp import JointLimits, QPSolver, QPWeights, build_qp, residuals
 
@@ -27,7 +27,7 @@ def _build(test_model, q, v, *, margin=0.0, limits=None, weights=None, **kw):
     model = test_model.model
     frames = test_model.sole_frames
     terms = DynamicsComputer(model, list(frames.values())).compute(q, v)
-    contacts = {k: (frames[k], ContactSurface(cop_margin_m=margin)) for k in sorted(frames)}
+    contacts = {k: (frames[k], SupportSurface(cop_margin_m=margin)) for k in sorted(frames)}
     limits = limits or JointLimits(q_min=np.array(model.lowerPositionLimit[7:]),
                                    q_max=np.array(model.upperPositionLimit[7:]),
                                    tau_max=np.array(model.effortLimit[6:]))

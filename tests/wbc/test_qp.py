@@ -8,7 +8,7 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-from pushrec_cosim.wbc.contacts import ContactSurface, pyramid_edges
+from pushrec_cosim.wbc.contacts import SupportSurface, pyramid_edges
 from pushrec_cosim.wbc.dynamics import DynamicsComputer
 from pushrec_cosim.wbc.qp import (
     SOLVERS,
@@ -46,7 +46,7 @@ def _problem(test_model, seed, swing=False, weights=None):
     dc = DynamicsComputer(model, list(frames.values()))
     terms = dc.compute(q, v)
     limbs = sorted(frames)
-    contacts = {k: (frames[k], ContactSurface()) for k in limbs}
+    contacts = {k: (frames[k], SupportSurface()) for k in limbs}
     task = None
     if swing:
         del contacts[limbs[0]]

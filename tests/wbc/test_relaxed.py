@@ -8,7 +8,7 @@ import pytest
 
 from pushrec_cosim.errors import ControllerQPFailed
 from pushrec_cosim.wbc import ControllerParams, WholeBodyController
-from pushrec_cosim.wbc.contacts import ContactSurface
+from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer
 from pushrec_cosim.wbc.qp import (
     JointLimits,
@@ -32,7 +32,7 @@ def _setup(test_model, seed=0, margin=0.02):
     v = rng.normal(scale=0.1, size=model.nv)
     frames = test_model.sole_frames
     terms = DynamicsComputer(model, list(frames.values())).compute(q, v)
-    contacts = {k: (frames[k], ContactSurface(cop_margin_m=margin)) for k in sorted(frames)}
+    contacts = {k: (frames[k], SupportSurface(cop_margin_m=margin)) for k in sorted(frames)}
     limits = JointLimits(q_min=np.array(model.lowerPositionLimit[7:]),
                          q_max=np.array(model.upperPositionLimit[7:]),
                          tau_max=np.array(model.effortLimit[6:]))

@@ -35,8 +35,8 @@ them on, see there for the reasons):
   acceleration ``J_c vdot + Jdot_c v = 0``);
 * minimum normal force ``f_min`` (``min_normal_force_N``; default 0, unilateral only),
   one inequality row per contact after the torque rows;
-* COP margin: the corners of :class:`ContactSurface` moved inwards (``cop_margin_m``);
-* friction margin: the controller gives :class:`ContactSurface` a fraction of the
+* COP margin: the corners of :class:`SupportSurface` moved inwards (``cop_margin_m``);
+* friction margin: the controller gives :class:`SupportSurface` a fraction of the
   surface's ``mu`` (``ControllerParams.friction_fraction``);
 * soft joint limits and the joint-speed damper ``JointLimits.velocity_max`` (below).
 
@@ -69,7 +69,7 @@ has a solution, so that ``ControllerQPFailed`` means a broken state (non-finite 
 a solver failure.
 
 Modules: :mod:`.problem` (weights, limits, :class:`QPProblem`, :class:`QPResult`, cost
-terms, residuals), :mod:`.build` (:func:`build_qp`), :mod:`.relax` (the relaxed problem),
+terms, residuals), :mod:`.formulate` (:func:`build_qp`), :mod:`.relax` (the relaxed problem),
 :mod:`.solvers` (:class:`QPSolver` over DAQP, proxsuite, Clarabel). Every public name is
 re-exported here.
 
@@ -77,7 +77,7 @@ The cost is divided by ``dt^2`` inside the solver (same minimiser, better condit
 reported cost terms are in joules.
 """
 
-from pushrec_cosim.wbc.qp.build import build_qp, joint_limit_bounds
+from pushrec_cosim.wbc.qp.formulate import build_qp, joint_limit_bounds
 from pushrec_cosim.wbc.qp.problem import (
     JointLimits,
     QPProblem,

@@ -1,6 +1,6 @@
 """The data of the whole-body QP: weights, limits, the problem's matrices, the result.
 
-See :mod:`pushrec_cosim.wbc.qp` for the formulation; :mod:`.build` and :mod:`.relax` fill
+See :mod:`pushrec_cosim.wbc.qp` for the formulation; :mod:`.formulate` and :mod:`.relax` fill
 :class:`QPProblem`, :mod:`.solvers` turns it into a :class:`QPResult`.
 """
 
@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface
+from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface
 
 
 @dataclass(frozen=True)
@@ -119,7 +119,7 @@ class QPProblem:
     nv: int
     contacts: list[str]              # limb names of the established contacts, in order
     frames: list[str]                # their sole frames
-    surfaces: list[ContactSurface]
+    surfaces: list[SupportSurface]
     H: np.ndarray
     g: np.ndarray
     c: float

@@ -1,6 +1,6 @@
 """The relaxed QP: the same step with the constraints that can become impossible made soft.
 
-When the QP of :func:`~pushrec_cosim.wbc.qp.build.build_qp` is infeasible (measured: a
+When the QP of :func:`~pushrec_cosim.wbc.qp.formulate.build_qp` is infeasible (measured: a
 sole rolling or a limb at its joint limit at high speed, where the joint-limit braking,
 the contact condition of a moving sole and the torque bounds cannot all hold), the
 controller solves this problem instead. It always has a solution (``lambda = 0``, any
@@ -40,9 +40,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface, contact_wrench_matrix
+from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
-from pushrec_cosim.wbc.qp.build import build_qp
+from pushrec_cosim.wbc.qp.formulate import build_qp
 from pushrec_cosim.wbc.qp.problem import (
     JointLimits,
     QPProblem,
@@ -78,12 +78,12 @@ class QPRelaxation:
 
 def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *,
                      time_s: float, dt: float,
-                     contacts: dict[str, tuple[str, ContactSurface]], limits: JointLimits,
+                     contacts: dict[str, tuple[str, SupportSurface]], limits: JointLimits,
                      weights: QPWeights, swing: SwingTask | None = None,
                      contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0,
                      relaxation: QPRelaxation = QPRelaxation()) -> QPProblem:
     """Build the relaxed QP of one control step (arguments as
-    :func:`~pushrec_cosim.wbc.qp.build.build_qp`, plus the penalties).
+    :func:`~pushrec_cosim.wbc.qp.formulate.build_qp`, plus the penalties).
 
     Variables: ``(vdot, lambda, lambda_outer, s_joints, e+, e-, s_force)``; the rows are
     those of the normal problem with every joint-limit bound soft.

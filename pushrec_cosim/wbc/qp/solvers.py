@@ -1,6 +1,6 @@
 """QP solver back-ends (DAQP, proxsuite, Clarabel) behind one :class:`QPSolver`.
 
-Each back-end is an optional import; the problem is built by :mod:`.build` (or
+Each back-end is an optional import; the problem is built by :mod:`.formulate` (or
 :mod:`.relax`) and the result is a :class:`~pushrec_cosim.wbc.qp.problem.QPResult`.
 """
 

@@ -1,4 +1,4 @@
-"""Build the QP of one control step (matrices only; :mod:`.solvers` solves it).
+"""Formulate the QP of one control step (matrices only; :mod:`.solvers` solves it).
 
 The formulation, the measures and the soft joint limits are described in
 :mod:`pushrec_cosim.wbc.qp`.
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pushrec_cosim.wbc.contacts import N_RAYS, ContactSurface, contact_wrench_matrix
+from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
 from pushrec_cosim.wbc.qp.problem import JointLimits, QPProblem, QPWeights, SwingTask
 
@@ -63,7 +63,7 @@ def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.n
 
 
 def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_s: float,
-             dt: float, contacts: dict[str, tuple[str, ContactSurface]],
+             dt: float, contacts: dict[str, tuple[str, SupportSurface]],
              limits: JointLimits, weights: QPWeights, swing: SwingTask | None = None,
              contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0
              ) -> QPProblem:

@@ -1,14 +1,15 @@
-"""Plane geometry shared by the environment, the simple model, the controller and the report.
+"""Plane geometry shared by the environment, the simple model and the whole-body controller.
 
 Bottom floor: imports numpy and scipy only, never another ``pushrec_cosim`` module.
 
 * :mod:`.polygon`: 2-D convex polygons (area, hull, half-planes, clipping, insetting,
   distance, centroid).
 * :mod:`.plane`: points of a plane given by a frame (origin, rotation ``(t1 t2 n)``) in
-  world and in plane coordinates.
+  world and in plane coordinates; :class:`~.plane.PlanarPolygon`, the world view of a
+  polygon in such a plane (environment patches, simple-model contacts).
 """
 
-from pushrec_cosim.geometry.plane import plane_to_world, world_to_plane
+from pushrec_cosim.geometry.plane import PlanarPolygon, plane_to_world, world_to_plane
 from pushrec_cosim.geometry.polygon import (
     clip_by_halfplane,
     clip_by_halfplanes,
@@ -28,9 +29,9 @@ from pushrec_cosim.geometry.polygon import (
 )
 
 __all__ = [
-    "clip_by_halfplane", "clip_by_halfplanes", "clip_by_polygon", "contains_point", "convex_hull",
-    "counterclockwise", "drop_collinear_vertices", "halfplane_intersection",
-    "halfplanes_of_polygon", "inset_halfplanes", "inset_rectangle", "plane_to_world",
-    "point_polygon_distance", "polygon_centroid", "signed_area", "sort_counterclockwise",
-    "world_to_plane",
+    "PlanarPolygon", "clip_by_halfplane", "clip_by_halfplanes", "clip_by_polygon",
+    "contains_point", "convex_hull", "counterclockwise", "drop_collinear_vertices",
+    "halfplane_intersection", "halfplanes_of_polygon", "inset_halfplanes", "inset_rectangle",
+    "plane_to_world", "point_polygon_distance", "polygon_centroid", "signed_area",
+    "sort_counterclockwise", "world_to_plane",
 ]

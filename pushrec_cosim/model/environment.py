@@ -28,7 +28,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from pushrec_cosim.errors import StudySpecError
-from pushrec_cosim.geometry.plane import plane_to_world, world_to_plane
+from pushrec_cosim.geometry.plane import PlanarPolygon, world_to_plane
 from pushrec_cosim.geometry.polygon import clip_by_halfplanes, contains_point, sort_counterclockwise
 from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
 
@@ -103,7 +103,7 @@ class EnvironmentSpec(_Spec):
 
 
 @dataclass(frozen=True)
-class ContactPatch:
+class ContactPatch(PlanarPolygon):
     """A bounded convex planar patch of the environment where a contact may be made.
 
     Attributes:
@@ -120,14 +120,6 @@ class ContactPatch:
     rotation_world: np.ndarray
     vertices_local: np.ndarray
     mu: float
-
-    @property
-    def normal_world(self) -> np.ndarray:
-        return self.rotation_world[:, 2]
-
-    @property
-    def vertices_world(self) -> np.ndarray:
-        return plane_to_world(self.origin_world, self.rotation_world, self.vertices_local)
 
     def signed_distance(self, point_world: np.ndarray) -> float:
         """Distance of a point above (+) or below (-) the patch's plane, m."""

@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pushrec_cosim.errors import StudySpecError
-from pushrec_cosim.geometry.plane import plane_to_world
+from pushrec_cosim.geometry.plane import PlanarPolygon
 from pushrec_cosim.geometry.polygon import halfplanes_of_polygon, signed_area
 from pushrec_cosim.model.environment import ContactPatch
 
@@ -60,7 +60,7 @@ DEFAULT_FACETS = 4
 
 
 @dataclass(frozen=True)
-class ContactSurface:
+class ContactSurface(PlanarPolygon):
     """A planar convex contact surface (see the module docstring for the conventions).
 
     Attributes:
@@ -114,14 +114,6 @@ class ContactSurface:
         if int(self.n_facets) != self.n_facets or self.n_facets < 3:
             raise StudySpecError("n_facets must be an integer >= 3", key=key,
                                  fix=f"got {self.n_facets}")
-
-    @property
-    def normal_world(self) -> np.ndarray:
-        return self.rotation_world[:, 2]
-
-    @property
-    def vertices_world(self) -> np.ndarray:
-        return plane_to_world(self.origin_world, self.rotation_world, self.vertices_local)
 
     def constraints_local(self) -> tuple[np.ndarray, np.ndarray]:
         """(A, b) on the wrench in the contact frame, ``A (f, tau) <= b``."""

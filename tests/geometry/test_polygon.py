@@ -6,12 +6,14 @@ Random cases use seeded numpy generators (one seed per case, so a failure names 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
 from pushrec_cosim.geometry import (
+    PlanarPolygon,
     clip_by_halfplane,
     clip_by_halfplanes,
     clip_by_polygon,
@@ -313,3 +315,18 @@ def test_plane_to_world_and_back():
     # a point off the plane projects along the normal
     np.testing.assert_allclose(world_to_plane(origin, rot, x[0] + 0.7 * rot[:, 2]), u[0],
                                atol=1e-15)
+
+
+def test_planar_polygon_mixin_on_a_frozen_dataclass():
+    @dataclass(frozen=True)
+    class Patch(PlanarPolygon):
+        origin_world: np.ndarray
+        rotation_world: np.ndarray
+        vertices_local: np.ndarray
+
+    rot = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # yaw 90 deg
+    p = Patch(np.array([1.0, 2.0, 3.0]), rot, SQUARE)
+    np.testing.assert_array_equal(p.normal_world, [0.0, 0.0, 1.0])
+    np.testing.assert_allclose(p.vertices_world[2], [0.0, 3.0, 3.0], atol=1e-15)
+    assert [f for f in Patch.__dataclass_fields__] == ["origin_world", "rotation_world",
+                                                        "vertices_local"]

@@ -17,6 +17,7 @@ import numpy as np
 
 from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import ContactPatch, Environment
 from pushrec_cosim.simple_model.contact import ContactSurface, sole_contact
@@ -50,13 +51,12 @@ def effective_sole_local(cop_margin_m: float = 0.0) -> np.ndarray:
     """(4, 2) sole rectangle (sole frame, m) shrunk by the controller's COP margin.
 
     The whole-body controller keeps each sole's centre of pressure ``cop_margin_m``
-    inside the sole edges (:class:`pushrec_cosim.wbc.ContactSurface`); the simple model is
+    inside the sole edges (:class:`pushrec_cosim.wbc.SupportSurface`); the simple model is
     given the same region, so that the static region it plans with is the one the
     controller can realise (with the full sole, a planned final COM near the edge of the
     support polygon is outside the controller's and the VH drifts off it).
     """
-    sole = bg.sole_rectangle_local()
-    return sole - cop_margin_m * np.sign(sole)
+    return inset_rectangle(bg.sole_rectangle_local(), cop_margin_m)
 
 
 def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],

@@ -9,12 +9,25 @@ from __future__ import annotations
 
 import numpy as np
 
-#: (name, environment, COM at t_BR (m), COM velocity (m/s), published P (m)).
-PAPER_CASES = (
-    ("table3", "env2", (0.0, 0.11, 0.86), (0.01, 0.83, 0.0), (-0.17, 0.73, 0.13)),
-    ("table4", "env1", (0.0, 0.01, 0.86), (0.01, -0.58, 0.02), (-0.14, -0.44, 0.0)),
-    ("table5", "env1", (-0.02, 0.08, 0.86), (-0.32, 0.49, 0.06), (-0.44, 0.29, 0.0)),
-)
+#: The paper studies whose published state after the push is the planner's input.
+PAPER_TABLES = ("table3", "table4", "table5")
+
+
+def paper_cases() -> list[tuple]:
+    """``(name, environment, COM at t_BR (m), COM velocity (m/s), published P (m))`` per
+    table, read from ``studies/paper/<name>.toml`` (the published values live only in its
+    ``[reference]``)."""
+    from pushrec_cosim.commands.check import PAPER_DIR
+    from pushrec_cosim.study import load_study
+
+    out = []
+    for name in PAPER_TABLES:
+        study = load_study(PAPER_DIR / f"{name}.toml")
+        ref = study.reference
+        out.append((name, study.base_run().scenario.environment,
+                    tuple(ref["com_after_push"]["value"]),
+                    tuple(ref["com_vel_after_push"]["value"]), np.asarray(ref["P"]["value"])))
+    return out
 
 
 def run(repeats: int = 20) -> list[dict]:
@@ -22,7 +35,7 @@ def run(repeats: int = 20) -> list[dict]:
     from pushrec_cosim.simple_model.api import plan
 
     out = []
-    for name, env_name, com, vel, published in PAPER_CASES:
+    for name, env_name, com, vel, published in paper_cases():
         env = load_environment(env_name)
         first = plan(env, com, vel)  # warm-up (solver build)
         samples = {"fall_indicator_s": [], "support_change_s": [], "total_s": []}

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.paper import published
 
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.model.environment import load_environment, tangent_frame
@@ -33,14 +34,14 @@ def test_env2_slope_is_the_papers_plane():
 
 
 def test_env2_slope_holds_table3_foot_within_its_printed_rounding():
-    """Table III's new foot position P = (-0.17, 0.73, 0.13) is printed to 0.01 m.
+    """Table III's new foot position P (studies/paper/table3.toml) is printed to 0.01 m.
 
     The rounded point itself is 2.4 mm below the exact 30 deg plane, so the 1 mm figure of
     the issue can only hold for the unrounded value: we check that the plane passes through
     the rounding box of P (|dy|, |dz| <= 5 mm) to 1 mm, and state the raw distance.
     """
     slope = load_environment("env2").patch("slope")
-    p = np.array([-0.17, 0.73, 0.13])
+    p = published(3, "P")
     raw = slope.signed_distance(p)
     assert raw == pytest.approx(-0.0024167, abs=1e-6)
     # Point of the plane at the same (x, y): z = (y - 0.5) tan 30 deg = 0.1328 m: within the box.

@@ -5,9 +5,11 @@ the paper's did, the test asserts what it does instead (so that a change is noti
 prints the measured figures next to the published ones (``pytest -s``). The VH starts in
 quiet stance (COM above the middle of the soles, :mod:`pushrec_cosim.model.posture`) and
 is pushed at the thorax (the shipped studies; the paper does not say where, see their
-comments). All three recover with the published kind of step; the one miss is Table IV's
-touch-down, 0.155 m behind the published P along y against a 0.15 m tolerance (its P is
-0.144 m off).
+comments). All three recover with the published kind of step. Every published value (the
+studies' ``[reference]``, read by :mod:`helpers.paper`) is checked per axis against its
+tolerance for every table; the one known miss, Table IV's touch-down 0.155 m behind the
+published y against a 0.15 m tolerance (its P is 0.144 m off), is a strict xfail on exactly
+that value, so that it fails loudly once it is fixed.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.paper import REPO, ROMAN, TABLES, published, reference, study_file, tolerance
 
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import build_vh
@@ -23,18 +26,16 @@ from pushrec_cosim.study import load_study
 
 pytestmark = pytest.mark.slow
 
-STUDIES = "studies/paper/table{}.toml"
-#: published (Tables III-V): P, the COM velocity and position after the push
-PUBLISHED = {3: {"P": (-0.17, 0.73, 0.13), "v": (0.01, 0.83, 0.0), "x": (0.0, 0.11, 0.86)},
-             4: {"P": (-0.14, -0.44, 0.0), "v": (0.01, -0.58, 0.02), "x": (0.0, 0.01, 0.86)},
-             5: {"P": (-0.44, 0.29, 0.0), "v": (-0.32, 0.49, 0.06),
-                 "x": (-0.02, 0.08, 0.86)}}
+#: Published values our closed loop is known to miss: (table, quantity, axis) -> why.
+#: Each is a strict xfail: it fails loudly when the value comes within its tolerance.
+KNOWN_MISSES = {
+    (4, "touchdown_position", "y"): "Table IV's touch-down lands 0.155 m short of the "
+    "published y (-0.285 against -0.44 m, tolerance 0.15 m): the VH's step behind is shorter",
+}
 
 
 def _run(table: int, force=None, duration=None):
-    from pathlib import Path
-    root = Path(__file__).resolve().parents[2]
-    run = load_study(root / STUDIES.format(table)).base_run()
+    run = load_study(study_file(table)).base_run()
     if force is not None or duration is not None:
         push = run.scenario.push
         if force is not None:
@@ -53,19 +54,22 @@ def tables():
 
 def _report(table, run, res):
     s = res.summary
-    pub = PUBLISHED[table]
+    pub = {"P": published(table, "P"), "v": published(table, "com_vel_after_push"),
+           "x": published(table, "com_after_push")}
     push = np.asarray(run.scenario.push.force) * run.scenario.push.duration / 79.0
-    print(f"\nTable {['III', 'IV', 'V'][table - 3]}: recovered={s['recovered']} "
+    print(f"\nTable {ROMAN[table]}: recovered={s['recovered']} "
           f"({s['fall_reason']}), support change={s['support_change']}, P={s['P']}, "
           f"touch-down={s['touchdown_position']}, time to stop={s['time_to_stop_s']} s")
     print(f"  COM velocity after the push {np.round(s['com_vel_after_push'], 3)} m/s, "
-          f"published {pub['v']}, impulse / m {np.round(push, 3)}")
-    print(f"  COM after the push {np.round(s['com_after_push'], 3)} m, published {pub['x']}")
+          f"published {pub['v'].tolist()}, impulse / m {np.round(push, 3)}")
+    print(f"  COM after the push {np.round(s['com_after_push'], 3)} m, "
+          f"published {pub['x'].tolist()}")
     if s["P"] is not None:
         print(f"  |P - published P| = {np.linalg.norm(np.subtract(s['P'], pub['P'])):.3f} m")
     if s["touchdown_position"] is not None:
         d = np.linalg.norm(np.subtract(s["touchdown_position"], pub["P"]))
-        print(f"  |touch-down - published P| = {d:.3f} m (target 0.15 m)")
+        print(f"  |touch-down - published P| = {d:.3f} m (target "
+              f"{tolerance(table, 'touchdown_position')} m per axis)")
 
 
 def _sole_tilt_deg(res, limb: str, row: int = -1) -> float:
@@ -97,17 +101,42 @@ def _common(table, tables):
     assert s["fall_reason"] is None
     assert s["time_to_stop_s"] is not None and s["time_to_stop_s"] < 1.5
     assert s["support_change"] and s["limb"] == "left_foot"
-    # the acceptance target: the COM velocity after the push within 0.15 m/s per axis
-    v = np.asarray(s["com_vel_after_push"])
-    assert np.all(np.abs(v - PUBLISHED[table]["v"]) <= 0.15)
+    # the published values, per axis: test_published_value_within_its_tolerance
     # the ground pushes along the push while the thorax is pushed (published III and IV
     # exceed impulse / m too), but it does not double it
     v_push, v_impulse = _push_direction_speed(run, res)
     assert 0.7 * v_impulse < v_push < 1.2 * v_impulse
     td = np.asarray(s["touchdown_position"])
     assert np.linalg.norm(td - np.asarray(s["P"])) < 0.03   # the step goes where planned
-    assert np.all(np.abs(np.subtract(s["P"], PUBLISHED[table]["P"])) <= 0.15)
     return run, res, s, td
+
+
+def _value_cases():
+    """One case per published value: (table, quantity, axis), the known misses xfail."""
+    for t in TABLES:
+        for quantity, spec in reference(t).items():
+            axes = ("x", "y", "z") if isinstance(spec["value"], list) else ("",)
+            for i, ax in enumerate(axes):
+                why = KNOWN_MISSES.get((t, quantity, ax))
+                marks = [pytest.mark.xfail(strict=True, reason=why)] if why else []
+                yield pytest.param(t, quantity, i if ax else None,
+                                   id=f"table{t}-{quantity}{'-' + ax if ax else ''}",
+                                   marks=marks)
+
+
+@pytest.mark.parametrize(("table", "quantity", "axis"), list(_value_cases()))
+def test_published_value_within_its_tolerance(tables, table, quantity, axis):
+    """Every value of the study's [reference], per axis, with its tolerance (the same
+    verdict as ``pushrec check``)."""
+    _, res = tables[table]
+    ours = res.summary[quantity]
+    paper, tol = reference(table)[quantity]["value"], tolerance(table, quantity)
+    if axis is None:
+        assert ours == paper if isinstance(paper, bool) else abs(ours - paper) <= tol
+        return
+    assert ours is not None, f"no {quantity}"
+    assert abs(ours[axis] - paper[axis]) <= tol, (
+        f"{quantity}[{axis}] = {ours[axis]:.3f}, published {paper[axis]} +- {tol}")
 
 
 def _touchdown_row(res, limb: str, t_from: float) -> int:
@@ -125,7 +154,6 @@ def test_table3_forward_push_steps_onto_the_slope_and_recovers(tables):
     P = np.asarray(s["P"])
     n, o = np.array([0.0, -0.5, np.sqrt(3) / 2]), np.array([0.0, 0.5, 0.0])
     assert abs((P - o) @ n) < 1e-6 and P[2] > 0.1               # on the slope plane
-    assert np.all(np.abs(td - PUBLISHED[3]["P"]) <= 0.15)
     # the sole lands flat on the slope (30 deg) and stays so
     row = _touchdown_row(res, "left_foot", s["t_BR"]) + 1
     assert abs(_sole_tilt_deg(res, "left_foot", row) - 30.0) < 3.0
@@ -136,14 +164,11 @@ def test_table4_backward_push_steps_behind(tables):
     _, res, s, td = _common(4, tables)
     assert td[1] < -0.2                                     # behind
     assert _sole_tilt_deg(res, "left_foot") < 2.0
-    assert abs(td[0] - PUBLISHED[4]["P"][0]) <= 0.15
-    # the miss, printed by the report: touch-down y -0.285 against -0.44 (0.155 m)
 
 
 def test_table5_diagonal_push_steps_left_and_forward(tables):
     _, res, s, td = _common(5, tables)
     assert td[0] < -0.2 and td[1] > 0.1                     # to the left and forward
-    assert np.all(np.abs(td - PUBLISHED[5]["P"]) <= 0.15)
     assert _sole_tilt_deg(res, "left_foot") < 2.0
 
 
@@ -180,8 +205,6 @@ def test_two_runs_give_identical_time_series(tables):
                    "the swing, leaves the support; the successive step does not save it); the "
                    "shipped studies push the thorax")
 def test_pelvis_pushed_table3_recovers():
-    from pathlib import Path
-    root = Path(__file__).resolve().parents[2]
-    res = run_recovery(load_study(root / "studies/paper/pelvis/table3.toml").base_run())
+    res = run_recovery(load_study(REPO / "studies/paper/pelvis/table3.toml").base_run())
     assert res.plans[0]["surface"] == "slope"
     assert res.summary["recovered"], res.summary["fall_reason"]

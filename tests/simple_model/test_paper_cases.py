@@ -1,6 +1,7 @@
 """The paper's cases (Tables III, IV, V) from the published COM states after Delta t.
 
-Inputs and published P are the paper's, unchanged. The direction checks must hold; the
+Inputs and published P are the paper's, unchanged, read from the studies' ``[reference]``
+(``studies/paper/table{3,4,5}.toml``, :mod:`helpers.paper`). The direction checks must hold; the
 distance to the published P is printed (run with -s) and compared with 0.15 m. The limb's
 hip offset and reach come from the VH (pushrec_cosim.model.vh: reach 0.798 m hip-to-ankle,
 of which 0.08 m is the pelvis allowance; README shows how P moves with it).
@@ -10,23 +11,20 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers.paper import ROMAN, TABLES, published, state_after_push, tolerance
 
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import load_environment
 from pushrec_cosim.simple_model.api import plan
 
-CASES = {
-    "III": ("env2", (0.0, 0.11, 0.86), (0.01, 0.83, 0.0), (-0.17, 0.73, 0.13)),
-    "IV": ("env1", (0.0, 0.01, 0.86), (0.01, -0.58, 0.02), (-0.14, -0.44, 0.0)),
-    "V": ("env1", (-0.02, 0.08, 0.86), (-0.32, 0.49, 0.06), (-0.44, 0.29, 0.0)),
-}
+#: Table name -> table number (the study file's)
+CASES = {ROMAN[t]: t for t in TABLES}
 _PLANS: dict = {}
 
 
 def _plan(name):
     if name not in _PLANS:
-        env, com, vel, _ = CASES[name]
-        _PLANS[name] = plan(env, com, vel)
+        _PLANS[name] = plan(*state_after_push(CASES[name]))
     return _PLANS[name]
 
 
@@ -57,10 +55,11 @@ def test_table5_steps_left_and_forward():
 @pytest.mark.parametrize("name", list(CASES))
 def test_distance_to_published_P(name):
     p = _plan(name)
-    dist = float(np.linalg.norm(p.P - np.array(CASES[name][3])))
+    paper_P = published(CASES[name], "P")
+    dist = float(np.linalg.norm(p.P - paper_P))
     print(f"Table {name}: P = {np.round(p.P, 3).tolist()}, published "
-          f"{list(CASES[name][3])}, distance {dist:.3f} m")
-    assert dist <= 0.15
+          f"{paper_P.tolist()}, distance {dist:.3f} m")
+    assert dist <= tolerance(CASES[name], "P")
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -68,7 +67,7 @@ def test_P_is_within_reach_of_the_hip_at_touch_down(name):
     """Independent check of the reach constraint on the returned plan (numpy, not CasADi)."""
     from pushrec_cosim.model.vh import build_vh
 
-    env, *_ = CASES[name]
+    env, *_ = state_after_push(CASES[name])
     p = _plan(name)
     x_e = p.com_world[np.argmin(np.abs(p.times_s - p.t_E))]
     limb = build_vh().limbs["left_foot"]

@@ -6,6 +6,7 @@ import json
 from dataclasses import replace
 
 import pytest
+from helpers.paper import state_after_push
 
 from pushrec_cosim.cli import main
 from pushrec_cosim.errors import PlannerInfeasible
@@ -13,7 +14,7 @@ from pushrec_cosim.simple_model.api import plan
 from pushrec_cosim.simple_model.support_change import default_limb
 from pushrec_cosim.simple_model.timeline import TimelineConfig
 
-TABLE4 = ("env1", (0.0, 0.01, 0.86), (0.01, -0.58, 0.02))
+TABLE4 = state_after_push(4)  # (environment, COM, COM velocity) after the push
 
 
 def test_short_limb_fails_every_attempt_with_a_reason():
@@ -37,7 +38,9 @@ def test_one_attempt_when_successive_changes_are_off():
 
 @pytest.mark.parametrize("form", ["separate", "equals"])
 def test_cli_accepts_negative_components(capsys, form):
-    com, vel = "-0.02,0.08,0.86", "-0.32,0.49,0.06"
+    _, com_v, vel_v = state_after_push(5)  # Table V: negative x components
+    assert com_v[0] < 0 and vel_v[0] < 0
+    com, vel = (",".join(repr(c) for c in v) for v in (com_v, vel_v))
     args = (["--com", com, "--com-vel", vel] if form == "separate"
             else [f"--com={com}", f"--com-vel={vel}"])
     assert main(["plan", "--env", "env1", *args, "--json"]) == 0
@@ -57,7 +60,7 @@ def test_a_successive_change_succeeds_where_the_first_fails():
     attempt lands on the slope at t_E = 0.5 s."""
     import numpy as np
 
-    table3 = ("env2", (0.0, 0.11, 0.86), (0.01, 0.83, 0.0))
+    table3 = state_after_push(3)
     limb = replace(default_limb(), reach_m=0.65)
     with pytest.raises(PlannerInfeasible, match="1 successive attempts"):
         plan(*table3, config=TimelineConfig(max_support_changes=1), limb=limb)

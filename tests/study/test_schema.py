@@ -161,8 +161,8 @@ def test_latin_hypercube_is_stratified_and_seeded():
 
 def test_reference_values():
     s = parse_study({**MINIMAL, "reference": {
-        "P": {"value": [-0.17, 0.73, 0.13], "tol": 0.15}, "t_BR": {"value": 0.1, "tol": 0.0}}})
-    assert s.reference == {"P": {"value": [-0.17, 0.73, 0.13], "tol": 0.15},
+        "P": {"value": [-0.5, 1.25, 0.25], "tol": 0.15}, "t_BR": {"value": 0.1, "tol": 0.0}}})
+    assert s.reference == {"P": {"value": [-0.5, 1.25, 0.25], "tol": 0.15},
                            "t_BR": {"value": 0.1, "tol": 0.0}}
 
 

@@ -1,6 +1,7 @@
 """The feasible landing region contains the planner's P and excludes the stance sole."""
 
 import numpy as np
+from helpers.paper import state_after_push
 
 from pushrec_cosim.model.environment import load_environment
 from pushrec_cosim.simple_model.api import plan
@@ -10,8 +11,9 @@ from pushrec_cosim.simple_model.support_change import SupportChangeConfig, defau
 
 
 def test_table4_region_contains_the_planned_P():
-    com, vel = np.array([0.0, 0.01, 0.86]), np.array([0.01, -0.58, 0.02])
-    env = load_environment("env1")
+    env_name, com, vel = state_after_push(4)  # Table IV: a backward push
+    com, vel = np.array(com), np.array(vel)
+    env = load_environment(env_name)
     p = plan(env, com, vel)
     lr = landing_region_from_t_br(table1_contacts(), 79.0, com, vel, env.contact_patches(),
                                   default_limb(), 0.2, SupportChangeConfig())

@@ -4,11 +4,11 @@ from report.util import PAPER, make_results
 
 @pytest.fixture(scope="module")
 def paper_like(tmp_path_factory):
-    """Results of Tables III and IV made by the controlled run function ``paper_values``."""
+    """Results of Tables III and IV made by the stand-in run function ``stand_in``."""
     mp = pytest.MonkeyPatch()
     root = tmp_path_factory.mktemp("paper_like")
     try:
-        dirs = [make_results(PAPER / f"table{n}.toml", root / f"t{n}", "report.runfns:paper_values",
+        dirs = [make_results(PAPER / f"table{n}.toml", root / f"t{n}", "report.runfns:stand_in",
                              mp) for n in (3, 4)]
     finally:
         mp.undo()

@@ -1,10 +1,12 @@
 """Run functions for the report and check tests (``PUSHREC_RUN_FN=report.runfns:NAME``).
 
-``paper_values`` returns a summary that hits the paper's published values (Tables III-V,
-chosen by the push force) and a time series shaped like the closed loop's (``t``,
-``q_*``, COM, energies, sole forces, torques), with the real planner's decision at t_BR, so
-that every report section has data without depending on the closed loop's quality.
-``always_infeasible`` records every run as failed.
+``stand_in`` returns a summary made by :func:`stand_in_values` (a closed form of the run's
+push, independent of the paper's published values: the tests compute the verdicts that
+follow from it and the studies' ``[reference]``, or write references a known offset
+away) and a time series shaped like the closed loop's (``t``, ``q_*``, COM, energies, sole
+forces, torques), with the real planner's decision at t_BR, so that every report section
+has data without depending on the closed loop's quality. ``always_infeasible`` records
+every run as failed.
 """
 
 from __future__ import annotations
@@ -15,18 +17,34 @@ import pandas as pd
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.study.outcome import RunOutcome
 
-#: Push force -> (com_after_push, com_vel_after_push, P), the paper's Tables III, IV, V.
-PAPER = {(0.0, 600.0, 0.0): ([0.0, 0.11, 0.86], [0.01, 0.83, 0.0], [-0.17, 0.73, 0.13]),
-         (0.0, -400.0, 0.0): ([0.0, 0.01, 0.86], [0.01, -0.58, 0.02], [-0.14, -0.44, 0.0]),
-         (-300.0, 400.0, 0.0): ([-0.02, 0.08, 0.86], [-0.32, 0.49, 0.06], [-0.44, 0.29, 0.0])}
+#: The stand-in's own model (not the paper's values): a point mass of MASS_KG at
+#: COM_HEIGHT_M above the origin takes the push's impulse; the left foot steps from its
+#: ankle along that velocity for STEP_AHEAD_S, on the ground.
+MASS_KG = 79.0
+COM_HEIGHT_M = 0.9
+LEFT_ANKLE_M = (-0.1, 0.0, 0.0)
+STEP_AHEAD_S = 0.6
 
 
-def paper_values(run):
+def stand_in_values(run) -> dict:
+    """The summary values :func:`stand_in` reports for ``run``: ``recovered`` (true),
+    ``com_after_push`` (m), ``com_vel_after_push`` (impulse / mass, m/s), ``P`` and
+    ``touchdown_position`` (m)."""
+    push = run.scenario.push
+    vel = np.asarray(push.force, dtype=float) * push.duration / MASS_KG
+    com = np.array([0.0, 0.0, COM_HEIGHT_M])
+    P = np.asarray(LEFT_ANKLE_M) + vel * STEP_AHEAD_S
+    P[2] = 0.0
+    return {"recovered": True, "com_after_push": com.tolist(), "com_vel_after_push":
+            vel.tolist(), "P": P.tolist(), "touchdown_position": P.tolist()}
+
+
+def stand_in(run):
     from pushrec_cosim.model.vh import build_vh
     from pushrec_cosim.simple_model.api import plan
 
-    force = tuple(float(f) for f in run.scenario.push.force)
-    com, vel, P = PAPER[force]
+    v = stand_in_values(run)
+    com, vel, P = v["com_after_push"], v["com_vel_after_push"], v["P"]
     vh = build_vh()
     p = plan(run.environment(), np.array(com), np.array(vel))
     rec = {"t_s": 0.1, "limb": "left_foot", "infeasible_reason": None, **p.to_json(),
@@ -51,10 +69,9 @@ def paper_values(run):
         cols[f"{limb}_contact"] = np.ones(n)
     for i in range(len(vh.joint_names)):
         cols[f"tau_{i}"] = np.sin(t + i) * 10.0
-    summary = {"recovered": True, "fall_reason": None, "support_change": True,
-               "limb": "left_foot", "P": P, "touchdown_position": P, "com_after_push": com,
-               "com_vel_after_push": vel, "t_BR": 0.1, "t_E": 0.3,
-               "final_com": [P[0] / 2, P[1] / 2, 0.86], "time_to_stop_s": 0.9,
+    summary = {"fall_reason": None, "support_change": True, "limb": "left_foot", **v,
+               "t_BR": 0.1, "t_E": 0.3,
+               "final_com": [P[0] / 2, P[1] / 2, com[2]], "time_to_stop_s": 0.9,
                "offline_time_s": 0.01, "wall_time_s": 0.1, "real_time_factor": 10.0,
                "plans": [rec]}
     return RunOutcome(summary, pd.DataFrame(cols))

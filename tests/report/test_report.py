@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pypdf
 import pytest
-from report.util import PAPER, make_results, parse_report
+from report.util import PAPER, expected_rows, make_results, parse_report
 
 from pushrec_cosim.cli import main
 
@@ -43,14 +43,33 @@ def test_html_has_every_section_and_figure(full_report, paper_like):
 
 
 def test_comparison_table_rows(full_report):
+    """Each row shows the published value, the stand-in's and the verdict that follows
+    (computed by the test from the stand-in's values and the study's [reference])."""
     rep = parse_report(full_report[0])
     comp = [t for t in rep.tables if t.get("class") == "comparison"]
     assert [t["data-study"] for t in comp] == ["paper-table-3", "paper-table-4"]
-    header, *rows = comp[0]["rows"]
-    assert header[:8] == ["run", "quantity", "axis", "paper", "ours", "difference",
-                          "tolerance", "verdict"]
-    assert len(rows) == 13  # 4 vectors x 3 axes + recovered
-    assert {r[7] for r in rows} == {"ok"}  # the run function hits the published values
+    verdicts = set()
+    for table, n in zip(comp, (3, 4), strict=True):
+        header, *rows = table["rows"]
+        assert header[:8] == ["run", "quantity", "axis", "paper", "ours", "difference",
+                              "tolerance", "verdict"]
+        assert len(rows) == 13  # 4 vectors x 3 axes + recovered
+        want = expected_rows(PAPER / f"table{n}.toml")
+        got = {(r[1], "" if r[2] == "-" else r[2]): r for r in rows}
+        assert set(got) == set(want)
+        for k, w in want.items():
+            assert got[k][7] == w["verdict"], k
+            if isinstance(w["paper"], bool):
+                assert got[k][3:5] == ["true" if w["paper"] else "false",
+                                       "true" if w["ours"] else "false"]
+            else:
+                paper, ours, diff, tol = map(float, got[k][3:7])
+                assert paper == pytest.approx(w["paper"], abs=6e-4)
+                assert ours == pytest.approx(w["ours"], abs=6e-4)
+                assert diff == pytest.approx(w["ours"] - w["paper"], abs=6e-4)
+                assert tol == pytest.approx(w["tol"])
+        verdicts |= {w["verdict"] for w in want.values()}
+    assert verdicts == {"ok", "MISS"}  # the stand-in meets some values and misses others
     summary = [t for t in rep.tables if t.get("class") == "summary"
                and t.get("data-study") == "sweep-impulse"][0]
     assert len(summary["rows"]) == 1 + 120

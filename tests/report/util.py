@@ -18,16 +18,76 @@ def make_results(study_file: Path, out: Path, run_fn: str, monkeypatch) -> Path:
     return out
 
 
-def shift_reference(src: Path, dst: Path, field: str, axis: int, delta: float) -> Path:
-    """Copy a study file with one reference value moved by ``delta``."""
+AXES = ("x", "y", "z")
+
+
+def stand_in_of(study_file: Path) -> dict:
+    """The values the stand-in run function ``report.runfns:stand_in`` reports for the
+    study's (first) run."""
+    from report.runfns import stand_in_values
+
+    from pushrec_cosim.study import load_study
+
+    return stand_in_values(load_study(study_file).base_run())
+
+
+def expected_rows(study_file: Path) -> dict[tuple[str, str], dict]:
+    """``(quantity, axis) -> {paper, ours, tol, verdict}`` that the stand-in's values and
+    the study's ``[reference]`` give, computed here (not by pushrec_cosim.report)."""
+    from pushrec_cosim.study import load_study
+
+    ours_all = stand_in_of(study_file)
+    out = {}
+    for q, spec in load_study(study_file).reference.items():
+        paper, tol, ours = spec["value"], float(spec["tol"]), ours_all[q]
+        if isinstance(paper, bool):
+            out[(q, "")] = {"paper": paper, "ours": ours, "tol": tol,
+                            "verdict": "ok" if ours == paper else "MISS"}
+            continue
+        for i, ax in enumerate(AXES[:len(paper)]):
+            ok = abs(ours[i] - paper[i]) <= tol
+            out[(q, ax)] = {"paper": paper[i], "ours": ours[i], "tol": tol,
+                            "verdict": "ok" if ok else "MISS"}
+    return out
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(float(v))
+
+
+def with_reference(src: Path, dst: Path, reference: dict[str, dict]) -> Path:
+    """Copy a study file with its ``[reference]`` replaced by ``reference``
+    (``{quantity: {"value": ..., "tol": ...}}``)."""
     text = src.read_text()
-    m = re.search(rf"^{field} = \{{ value = \[([^\]]*)\]", text, flags=re.M)
-    assert m, f"no reference {field} in {src}"
-    vals = [float(x) for x in m.group(1).split(",")]
-    vals[axis] += delta
-    new = ", ".join(repr(v) for v in vals)
-    dst.write_text(text[:m.start(1)] + new + text[m.end(1):])
+    m = re.search(r"^\[reference\][^\n]*\n(?:(?!^\[).*\n?)*", text, flags=re.M)
+    assert m, f"no [reference] in {src}"
+    lines = ["[reference]"] + [f"{q} = {{ value = {_toml_value(s['value'])}, tol = "
+                               f"{_toml_value(s['tol'])} }}" for q, s in reference.items()]
+    dst.write_text(text[:m.start()] + "\n".join(lines) + "\n" + text[m.end():])
     return dst
+
+
+def stand_in_reference(src: Path, dst: Path, offset: dict[tuple[str, int], float] | None = None,
+                       default_offset_tol: float = 0.0) -> Path:
+    """Copy a study file whose reference is the stand-in's own values, each vector axis
+    moved by ``default_offset_tol`` x its tolerance (alternating sign by axis), and the
+    axes in ``offset`` (``(quantity, axis index) -> m``) moved by that much instead. The
+    tolerances stay the study's."""
+    from pushrec_cosim.study import load_study
+
+    ours = stand_in_of(src)
+    ref = {}
+    for q, spec in load_study(src).reference.items():
+        value = ours[q]
+        if not isinstance(value, bool):
+            value = [v + (offset or {}).get((q, i), (-1) ** i * default_offset_tol *
+                                            spec["tol"]) for i, v in enumerate(value)]
+        ref[q] = {"value": value, "tol": spec["tol"]}
+    return with_reference(src, dst, ref)
 
 
 class ReportParser(HTMLParser):

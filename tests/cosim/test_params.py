@@ -1,6 +1,7 @@
 """Individual FMU parameters override the run JSON; derived fields follow."""
 
 import pytest
+from helpers.paper import study_file
 
 from pushrec_cosim.cosim.params import with_overrides
 from pushrec_cosim.errors import StudySpecError
@@ -9,7 +10,7 @@ from pushrec_cosim.study import load_study
 
 @pytest.fixture(scope="module")
 def table3():
-    return load_study("studies/paper/table3.toml").base_run()
+    return load_study(study_file(3)).base_run()  # an absolute path: any working directory
 
 
 def test_no_override_is_the_same_run(table3):

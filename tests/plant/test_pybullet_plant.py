@@ -100,7 +100,13 @@ def test_standing_with_holding_pd_on_env1(env1, pin_model):
     assert drift < 5e-3
     total = sum(w[:3] for w in obs.sole_wrench_world.values())
     np.testing.assert_allclose(total[2], plant.mass_kg * 9.81, rtol=0.02)
-    assert soles0  # readings exist at t = 0
+    # at t = 0, before the first physics step, each sole has a reading and it is zero: no
+    # contact has been solved yet (the weight above is the solver's, not a preset value)
+    assert set(soles0) == set(obs.sole_wrench_world) == {"left_foot", "right_foot"}
+    for w in soles0.values():
+        assert w.shape == (6,)
+        np.testing.assert_array_equal(w, 0.0)
+    assert not any(obs0.sole_in_contact.values())
 
 
 def test_same_inputs_same_outputs_bit_for_bit(env1):

@@ -75,3 +75,28 @@ class FMUCallError(PushRecError):
         self.fmu, self.function, self.status, self.time_s = fmu, function, status, time_s
         self.log = list(log or [])
         super().__init__(f"{fmu}: {function} returned {status} at t={time_s:.4f} s")
+
+
+class MissingExtra(PushRecError, ImportError):
+    """An optional feature's packages are not installed; the message names the extra that
+    installs them (``pip install 'pushrec-cosim[EXTRA]'``).
+
+    Attributes:
+        extra: the name of the optional-dependency group (``pdf``, ``dask``, ``dev``).
+    """
+
+    def __init__(self, feature: str, *, extra: str) -> None:
+        self.extra = extra
+        super().__init__(f"{feature}: pip install 'pushrec-cosim[{extra}]'")
+
+
+def require_extra(module: str, feature: str, extra: str):
+    """Import and return ``module``, or raise :class:`MissingExtra` (``feature`` says what
+    needs it, e.g. ``"PDF reports need WeasyPrint"``) when it or one of its own
+    dependencies is not installed."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError:
+        raise MissingExtra(feature, extra=extra) from None

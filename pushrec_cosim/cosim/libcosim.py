@@ -20,7 +20,8 @@ other masters, fed after each step from a last-value observer; ``trajectory`` ho
 COM state at the controller's sampling points (to compare with the FMPy run's time
 series). Call :func:`run_ssp` in a subprocess (``python -m pushrec_cosim.cosim.libcosim
 SSP_DIR [RUN_JSON_FILE [STEP_S]]``): libcosim 0.x may abort while freeing the Python FMUs
-at process exit.
+at process exit. libcosimpy is a test dependency (the ``dev`` extra); without it
+:func:`run_ssp` raises :class:`~pushrec_cosim.errors.MissingExtra`.
 """
 
 from __future__ import annotations
@@ -36,6 +37,10 @@ import numpy as np
 
 from pushrec_cosim.cosim.interface import SOLES
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.errors import require_extra
+
+#: The one line :func:`run_ssp` gets without libcosimpy (the ``dev`` extra installs it).
+LIBCOSIM_NEEDS = "running the SSP in OSP libcosim needs libcosimpy"
 
 _NAMES_R = ("command_P[1]", "command_P[2]", "command_P[3]", "command_normal[1]",
             "command_normal[2]", "command_normal[3]", "command_lift_off",
@@ -57,6 +62,7 @@ def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None,
     its communication step (or ``step_s``, s); the run summary plus ``libcosim_ok``,
     ``step_s``, ``contacts`` (final) and ``trajectory`` (``t``, ``com``, ``com_vel`` at the
     multiples of the controller period)."""
+    require_extra("libcosimpy", LIBCOSIM_NEEDS, "dev")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
@@ -148,4 +154,10 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    from pushrec_cosim.errors import MissingExtra
+
+    try:
+        main(sys.argv[1:])
+    except MissingExtra as exc:  # one line, as the CLI does
+        sys.stderr.write(f"pushrec: {exc}\n")
+        raise SystemExit(2) from None

@@ -1,6 +1,7 @@
 """The PDF of a report: WeasyPrint renders the same HTML (A4, page numbers).
 
-WeasyPrint needs Pango (with HarfBuzz and fontconfig) from the system; on Debian:
+WeasyPrint is optional (the ``pdf`` extra: ``pip install 'pushrec-cosim[pdf]'``); it needs
+Pango (with HarfBuzz and fontconfig) from the system; on Debian:
 ``libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b libfontconfig1 fonts-dejavu-core``.
 """
 
@@ -9,13 +10,19 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.errors import StudySpecError, require_extra
+
+#: The one line a PDF without WeasyPrint gets (the ``pdf`` extra installs it).
+NEEDS = "PDF reports need WeasyPrint"
 
 
 def write_pdf(html: str, path: str | Path) -> Path:
+    """Render ``html`` to the PDF ``path``. Raises :class:`~pushrec_cosim.errors.MissingExtra`
+    without WeasyPrint (``pip install 'pushrec-cosim[pdf]'``), :class:`StudySpecError`
+    without its system libraries."""
     try:
-        import weasyprint
-    except (ImportError, OSError) as exc:  # OSError: the system libraries are missing
+        weasyprint = require_extra("weasyprint", NEEDS, "pdf")
+    except OSError as exc:  # installed, but the system libraries are missing
         raise StudySpecError(f"cannot make a PDF: WeasyPrint is not usable ({exc})",
                              key="--pdf",
                              fix="install the system libraries: apt-get install "

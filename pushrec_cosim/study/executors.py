@@ -16,7 +16,9 @@
   client, which alone writes the results folder (no shared file system needed). Dask
   workers are long-lived: recycle them with ``dask worker --lifetime`` on a cluster; run
   them with ``--nthreads 1`` and ``distributed.scheduler.worker-saturation: 1.0`` (as the
-  local cluster does) so that a dying worker takes no queued run down with it.
+  local cluster does) so that a dying worker takes no queued run down with it. Dask is
+  optional (``pip install 'pushrec-cosim[dask]'``; without it the executor raises
+  :class:`~pushrec_cosim.errors.MissingExtra`).
 
 Both run :func:`pushrec_cosim.study.worker.execute`, so they give the same bytes.
 """
@@ -34,7 +36,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Protocol
 
-from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.errors import MissingExtra, StudySpecError
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.study.worker import Record, execute, failed
 
@@ -202,11 +204,19 @@ def _exit_text(code: int | None) -> str:
     return f"process exited with code {code}"
 
 
+#: The one line ``--executor dask`` gets without Dask (the ``dask`` extra installs it).
+DASK_NEEDS = "the Dask executor needs dask.distributed"
+
+
 class DaskExecutor:
     """A ``dask.distributed`` cluster (see the module docstring)."""
 
     def __init__(self, scheduler: str | None = None, workers: int = 1, *,
                  connect_timeout_s: float = 10.0) -> None:
+        import importlib.util
+
+        if any(importlib.util.find_spec(m) is None for m in ("dask", "distributed")):
+            raise MissingExtra(DASK_NEEDS, extra="dask")
         if workers < 1:
             raise StudySpecError(f"must be >= 1, got {workers}", key="--workers")
         self.scheduler = scheduler

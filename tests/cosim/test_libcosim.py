@@ -21,6 +21,15 @@ def table4():
     return load_study(REPO / "studies/paper/table4.toml").base_run()
 
 
+def test_without_libcosimpy_the_runner_names_the_extra(monkeypatch, tmp_path):
+    from pushrec_cosim.cosim.libcosim import run_ssp
+    from pushrec_cosim.errors import MissingExtra
+
+    monkeypatch.setitem(sys.modules, "libcosimpy", None)  # as if not installed
+    with pytest.raises(MissingExtra, match=r"libcosimpy: pip install 'pushrec-cosim\[dev\]'"):
+        run_ssp(tmp_path, table4())
+
+
 def test_every_input_is_connected_but_the_planners_stopped():
     assert unconnected_inputs() == list(MASTER_INPUTS) == [("Planner", "stopped")]
 
@@ -38,8 +47,8 @@ def test_ssp_step_is_the_physics_step_and_divides_the_period():
 @pytest.fixture(scope="module")
 def table4_runs(fmu_dir, tmp_path_factory):
     """(FMPy result, libcosim summary) of Table IV; libcosim at the SSP's own step."""
-    pytest.importorskip("libcosimpy", reason="libcosimpy is not installed "
-                        "(pip install libcosimpy)")
+    import libcosimpy  # noqa: F401  (the dev extra: CI installs it, a missing one fails)
+
     folder = tmp_path_factory.mktemp("ssp")
     with zipfile.ZipFile(fmu_dir / "PushRecovery.ssp") as z:
         z.extractall(folder)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import pypdf
 import pytest
 from report.util import PAPER, expected_rows, make_results, parse_report
@@ -83,6 +85,18 @@ def test_pdf_opens_and_has_the_comparison_table(full_report):
     for word in ("com_vel_after_push", "touchdown_position", "tolerance", "verdict",
                  "paper-table-3", "paper-table-4"):
         assert word in text
+
+
+def test_without_weasyprint_the_html_is_written_and_the_pdf_refused(paper_like, tmp_path,
+                                                                   monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "weasyprint", None)  # as if the pdf extra were missing
+    html, pdf = tmp_path / "r.html", tmp_path / "r.pdf"
+    rc = main(["report", *map(str, paper_like), "--html", str(html), "--pdf", str(pdf),
+               "--no-keyframes", "--no-landing-region"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err == "pushrec: PDF reports need WeasyPrint: pip install 'pushrec-cosim[pdf]'\n"
+    assert "comparison" in parse_report(html).sections and not pdf.exists()
 
 
 def test_failed_runs_appear_with_their_reasons(tmp_path, monkeypatch, capsys):

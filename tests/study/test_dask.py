@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import sys
+
+import distributed  # the dask extra (in dev: CI installs it, a missing one fails)
 import pytest
 from study.runfns import BAD_STEP_TIME
 
+from pushrec_cosim.cli import main
+from pushrec_cosim.errors import MissingExtra
 from pushrec_cosim.study import load, load_study, run_study
-
-distributed = pytest.importorskip("distributed")
+from pushrec_cosim.study.executors import make_executor
 
 
 @pytest.fixture(scope="module")
@@ -69,3 +73,23 @@ def test_bad_scheduler_address_is_bad_input(small_study):
     with pytest.raises(StudySpecError, match="cannot reach the Dask scheduler") as err:
         list(ex.run("study.runfns:pointmass", run))
     assert err.value.key == "--scheduler"
+
+
+def test_without_dask_the_executor_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
+    with pytest.raises(MissingExtra, match=r"pip install 'pushrec-cosim\[dask\]'") as info:
+        make_executor("dask", workers=2)
+    assert info.value.extra == "dask"
+
+
+def test_without_dask_the_cli_says_one_line_and_exits_2(monkeypatch, small_study, tmp_path,
+                                                        capsys, run_fn):
+    run_fn("infeasible")
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    rc = main(["study", "run", str(small_study), "--out", str(tmp_path / "out"),
+               "--executor", "dask"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith("pushrec: the Dask executor needs dask.distributed: pip install "
+                          "'pushrec-cosim[dask]'")

@@ -37,10 +37,6 @@ import numpy as np
 
 from pushrec_cosim.cosim.interface import SOLES
 from pushrec_cosim.config.run import ResolvedRun
-from pushrec_cosim.errors import require_extra
-
-#: The one line :func:`run_ssp` gets without libcosimpy (the ``dev`` extra installs it).
-LIBCOSIM_NEEDS = "running the SSP in OSP libcosim needs libcosimpy"
 
 _NAMES_R = ("command_P[1]", "command_P[2]", "command_P[3]", "command_normal[1]",
             "command_normal[2]", "command_normal[3]", "command_lift_off",
@@ -48,6 +44,8 @@ _NAMES_R = ("command_P[1]", "command_P[2]", "command_P[3]", "command_normal[1]",
             "touchdown_position[2]", "touchdown_position[3]", "offline_time")
 _NAMES_I = ("command_id", "command_limb", "swing_limb")
 _NAMES_B = ("landed", "has_touchdown", "infeasible")
+#: The one line :func:`run_ssp` gets without libcosimpy (the ``dev`` extra installs it).
+LIBCOSIM_NEEDS = "running the SSP in OSP libcosim needs libcosimpy"
 
 
 def unpack(ssp: Path, folder: Path) -> Path:
@@ -62,6 +60,8 @@ def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None,
     its communication step (or ``step_s``, s); the run summary plus ``libcosim_ok``,
     ``step_s``, ``contacts`` (final) and ``trajectory`` (``t``, ``com``, ``com_vel`` at the
     multiples of the controller period)."""
+    from pushrec_cosim.errors import require_extra
+
     require_extra("libcosimpy", LIBCOSIM_NEEDS, "dev")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level

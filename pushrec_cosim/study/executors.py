@@ -36,7 +36,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Protocol
 
-from pushrec_cosim.errors import MissingExtra, StudySpecError
+from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.study.worker import Record, execute, failed
 
@@ -214,6 +214,8 @@ class DaskExecutor:
     def __init__(self, scheduler: str | None = None, workers: int = 1, *,
                  connect_timeout_s: float = 10.0) -> None:
         import importlib.util
+
+        from pushrec_cosim.errors import MissingExtra
 
         if any(importlib.util.find_spec(m) is None for m in ("dask", "distributed")):
             raise MissingExtra(DASK_NEEDS, extra="dask")

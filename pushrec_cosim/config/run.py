@@ -95,7 +95,8 @@ class ResolvedRun(_Resolved):
     @cached_property
     def key(self) -> str:
         """First 16 hex digits of the sha256 of the canonical JSON of the parameters, the
-        result format and the numerics' code version (:mod:`.versions`)."""
+        result format and the numerics' code version (:mod:`.versions`).
+        """
         payload = {"format": RESULT_FORMAT, "numerics": numerics_version(),
                    "run": self.to_dict()}
         return hashlib.sha256(canonical_json(payload).encode()).hexdigest()[:16]

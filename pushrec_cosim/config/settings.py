@@ -17,7 +17,8 @@ from pushrec_cosim.config import defaults as D
 
 class StrictSpec(BaseModel):
     """Base of the study file's tables: unknown keys refused, frozen, finite numbers, strict
-    types (a string is not a number, ``true`` is not 1)."""
+    types (a string is not a number, ``true`` is not 1).
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
@@ -34,7 +35,8 @@ class Gains(StrictSpec):
 class ControllerSettings(StrictSpec):
     """Every setting of the whole-body controller (``[method.controller]``); the paper's
     weights and period stay in ``[method]``. Why each departs from the paper's QP is in
-    ``docs/deviations.md``."""
+    ``docs/deviations.md``.
+    """
 
     friction_fraction: float = Field(default=D.FRICTION_FRACTION, gt=0.0, le=1.0,
                                      description="of each surface's mu, in the QP and the "

@@ -26,7 +26,8 @@ def tree_digest(roots: list[Path], base: Path, pattern: str = "*",
                 seed: bytes = b"") -> str:
     """sha256 (hex) of ``seed`` and the files matching ``pattern`` under ``roots`` (a root
     may be a file): paths relative to ``base`` and contents, sorted, ``__pycache__`` left
-    out."""
+    out.
+    """
     h = hashlib.sha256(seed)
     for root in roots:
         files = [root] if root.is_file() else sorted(

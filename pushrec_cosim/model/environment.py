@@ -37,7 +37,8 @@ def environments_dir(package_file: str | Path = __file__, prefix: str | Path = s
                      ) -> Path:
     """``studies/environments`` of the checkout (an editable install, the FMUs' bundle),
     else the copy a wheel installs under ``<prefix>/share/pushrec-cosim/environments``
-    (``[tool.setuptools.data-files]`` of pyproject.toml)."""
+    (``[tool.setuptools.data-files]`` of pyproject.toml).
+    """
     checkout = Path(package_file).resolve().parents[2] / "studies" / "environments"
     if checkout.is_dir():
         return checkout
@@ -159,7 +160,8 @@ class Environment:
     def start_surface_mu(self, points_world=((-0.1, 0.0, 0.0), (0.1, 0.0, 0.0))) -> float:
         """Friction coefficient of the surface the VH starts on: the least of the patches
         holding the ankles' ground points (m, world; Table I), so that the initial
-        contacts use the environment's own friction."""
+        contacts use the environment's own friction.
+        """
         mus = [p.mu for p in self.contact_patches()
                if any(p.contains(np.asarray(x, dtype=float)) for x in points_world)]
         if not mus:

@@ -57,7 +57,8 @@ def quiet_stance_lean_rad(vh: VirtualHuman, com_ahead_m: float = QUIET_STANCE_CO
 def quiet_stance_configuration(vh: VirtualHuman,
                                com_ahead_m: float = QUIET_STANCE_COM_AHEAD_M) -> np.ndarray:
     """Pinocchio ``q`` (nq,) of the quiet stance (module docstring): soles flat at the
-    paper's ankle positions, the body leaning forward by :func:`quiet_stance_lean_rad`."""
+    paper's ankle positions, the body leaning forward by :func:`quiet_stance_lean_rad`.
+    """
     th = quiet_stance_lean_rad(vh, com_ahead_m)
     c, s = math.cos(th), math.sin(th)
     rot = np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])    # R_x(-th): top forward
@@ -76,7 +77,8 @@ def quiet_stance_configuration(vh: VirtualHuman,
 def initial_configuration(vh: VirtualHuman, posture: str = "standing",
                           com_ahead_m: float | None = None) -> np.ndarray:
     """Pinocchio ``q`` of a named initial posture (:data:`POSTURES`); ``com_ahead_m``
-    (m, default :data:`QUIET_STANCE_COM_AHEAD_M`) sets the standing posture's lean."""
+    (m, default :data:`QUIET_STANCE_COM_AHEAD_M`) sets the standing posture's lean.
+    """
     if posture == "standing":
         return quiet_stance_configuration(
             vh, QUIET_STANCE_COM_AHEAD_M if com_ahead_m is None else com_ahead_m)

@@ -54,7 +54,8 @@ HEAD_RADIUS_M = 0.095
 @dataclass(frozen=True)
 class Shape:
     """A collision (and visual) shape in its link frame: ``box`` size = full edges,
-    ``cylinder`` size = (radius, length) along z, ``sphere`` size = (radius,); m."""
+    ``cylinder`` size = (radius, length) along z, ``sphere`` size = (radius,); m.
+    """
 
     kind: str
     size: tuple[float, ...]

@@ -66,7 +66,8 @@ class TimelineConfig:
     @classmethod
     def from_run(cls, run: ResolvedRun, reaction: str | None = None) -> TimelineConfig:
         """The times of a resolved run (the post-step time on the controller clock,
-        ``method.effective_post_step_time``) and its reaction, or ``reaction``."""
+        ``method.effective_post_step_time``) and its reaction, or ``reaction``.
+        """
         m = run.method
         return cls(reflex_time_s=m.reflex_time, step_time_s=m.step_time,
                    post_step_time_s=m.effective_post_step_time, h_pst=m.h_pst,

@@ -126,7 +126,8 @@ def _forwarded_env() -> dict[str, str]:
 
 def worker_init(parent_pid: int) -> None:
     """Set up a local worker: its stdout goes to stderr (the study's ``--json`` stdout stays
-    one JSON object whatever a simulator prints), and it dies with the study process."""
+    one JSON object whatever a simulator prints), and it dies with the study process.
+    """
     sys.stdout.flush()
     os.dup2(2, 1)
     watch_parent(parent_pid)
@@ -134,7 +135,8 @@ def worker_init(parent_pid: int) -> None:
 
 def watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
     """Exit this worker when the study process is gone (killed with SIGKILL, say): a
-    forkserver's children are not the study's children and would be left running."""
+    forkserver's children are not the study's children and would be left running.
+    """
     import threading
 
     import psutil

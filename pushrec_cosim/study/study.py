@@ -74,7 +74,8 @@ class Study:
 
     def to_toml(self) -> str:
         """The resolved study as TOML: every default written out, a relative environment
-        path made absolute (loads back to the same runs)."""
+        path made absolute (loads back to the same runs).
+        """
         from pushrec_cosim.study.toml_out import dumps
 
         data = self.spec.model_dump(exclude_none=True)

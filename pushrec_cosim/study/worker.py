@@ -48,7 +48,8 @@ def resolve_run_fn(path: str) -> tuple[Any, Any]:
     """``"module:function"`` -> (module, function); StudySpecError if it cannot be imported.
 
     Does not call the module's ``init_worker`` (the parent process checks the function
-    this way before it starts workers)."""
+    this way before it starts workers).
+    """
     module_name, _, attr = path.partition(":")
     if not module_name or not attr:
         raise StudySpecError(f"run function {path!r} is not 'module:function'",
@@ -82,7 +83,8 @@ def execute(run_fn_path: str, run_json: str, env: dict[str, str] | None = None) 
 
     ``env``: environment variables to set first (the local executor forwards the parent's
     ``PUSHREC_*`` variables: a forkserver's workers would otherwise see the environment of
-    the moment the server started)."""
+    the moment the server started).
+    """
     if env:
         os.environ.update(env)
     run = ResolvedRun.from_json(run_json)
@@ -114,7 +116,8 @@ def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str,
            timeseries: Any, *, wall_s: float | None = None) -> Record:
     """The Parquet bytes of a run: its time series, and in the file's key-value metadata
     (``pushrec.run``) the canonical JSON of key, parameters, status, reason and the
-    deterministic summary. Measured times go to ``Record.measured``."""
+    deterministic summary. Measured times go to ``Record.measured``.
+    """
     import pandas as pd
     import pyarrow as pa
     import pyarrow.parquet as pq

@@ -127,7 +127,8 @@ def desired_acceleration(sample: SwingSample, position: np.ndarray, rotation: np
                          ) -> np.ndarray:
     """``a_c^des = a_ff + Kp dP + Kd (V_des - V)`` (eq. (6) plus the trajectory's
     acceleration as feed-forward), (6,) world axes; the rotation error is
-    ``log3(R_des R^T)`` (world axes)."""
+    ``log3(R_des R^T)`` (world axes).
+    """
     e_p = sample.position - position
     e_r = pin.log3(sample.rotation @ rotation.T)
     e_v = sample.velocity - twist

@@ -176,7 +176,8 @@ class QPProblem:
 
     def slack(self, x: np.ndarray) -> np.ndarray:
         """Joint-limit slacks (rad/s^2), one per :attr:`soft_joints` (>= 0 in a hard
-        problem; free, both bounds soft, in a relaxed one)."""
+        problem; free, both bounds soft, in a relaxed one).
+        """
         s0 = self.lam_slice.stop
         return x[s0:s0 + self.soft_joints.size]
 

@@ -209,7 +209,8 @@ class QPSolver:
 
 def _relaxation_used(p: QPProblem, x: np.ndarray, tol: float = 1e-6) -> dict[str, float]:
     """The non-zero parts of a relaxed problem's relaxation at ``x`` (see
-    :attr:`QPResult.relaxation`)."""
+    :attr:`QPResult.relaxation`).
+    """
     r = p.relaxed
     out = {}
     e = x[r.accel_pos] - x[r.accel_neg]

@@ -94,8 +94,10 @@ class ResolvedRun(_Resolved):
 
     @cached_property
     def key(self) -> str:
-        """First 16 hex digits of the sha256 of the canonical JSON of the parameters, the
-        result format and the numerics' code version (:mod:`.versions`).
+        """First 16 hex digits of a sha256 identifying the run's results.
+
+        The hash is of the canonical JSON of the parameters, the result format and the
+        numerics' code version (:mod:`.versions`).
         """
         payload = {"format": RESULT_FORMAT, "numerics": numerics_version(),
                    "run": self.to_dict()}

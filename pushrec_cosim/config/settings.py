@@ -16,8 +16,10 @@ from pushrec_cosim.config import defaults as D
 
 
 class StrictSpec(BaseModel):
-    """Base of the study file's tables: unknown keys refused, frozen, finite numbers, strict
-    types (a string is not a number, ``true`` is not 1).
+    """Base of the study file's tables.
+
+    Unknown keys refused, frozen, finite numbers, strict types (a string is not a number,
+    ``true`` is not 1).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
@@ -33,9 +35,10 @@ class Gains(StrictSpec):
 
 
 class ControllerSettings(StrictSpec):
-    """Every setting of the whole-body controller (``[method.controller]``); the paper's
-    weights and period stay in ``[method]``. Why each departs from the paper's QP is in
-    ``docs/deviations.md``.
+    """Every setting of the whole-body controller (``[method.controller]``).
+
+    The paper's weights and period stay in ``[method]``. Why each departs from the paper's
+    QP is in ``docs/deviations.md``.
     """
 
     friction_fraction: float = Field(default=D.FRICTION_FRACTION, gt=0.0, le=1.0,

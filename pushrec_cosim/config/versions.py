@@ -24,9 +24,10 @@ NUMERICS_PACKAGES = ("config", "geometry", "model", "simple_model", "wbc", "plan
 
 def tree_digest(roots: list[Path], base: Path, pattern: str = "*",
                 seed: bytes = b"") -> str:
-    """sha256 (hex) of ``seed`` and the files matching ``pattern`` under ``roots`` (a root
-    may be a file): paths relative to ``base`` and contents, sorted, ``__pycache__`` left
-    out.
+    """Sha256 (hex) of ``seed`` and the files matching ``pattern`` under ``roots``.
+
+    A root may be a file. Hashed: paths relative to ``base`` and contents, sorted,
+    ``__pycache__`` left out.
     """
     h = hashlib.sha256(seed)
     for root in roots:

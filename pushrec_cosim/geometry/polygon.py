@@ -76,8 +76,9 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
 
 def drop_collinear_vertices(vertices: np.ndarray, tol: float) -> np.ndarray:
-    """The polygon without the vertices closer than ``tol`` (m) to the line of their
-    neighbours, removed one at a time until none is left (never below three vertices).
+    """The polygon without the vertices closer than ``tol`` (m) to their neighbours' line.
+
+    Removed one at a time until none is left (never below three vertices).
     """
     v = np.asarray(vertices)
     keep = True
@@ -118,9 +119,7 @@ def halfplanes_of_polygon(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 
 
 def contains_point(vertices: np.ndarray, point: np.ndarray, tol: float = 0.0) -> bool:
-    """True if the point is in the CCW convex polygon grown by ``tol`` (m) along each
-    edge normal.
-    """
+    """True if the point is in the CCW convex polygon grown by ``tol`` (m) along each normal."""
     a, b = halfplanes_of_polygon(vertices)
     return bool(np.all(a @ np.asarray(point) <= b + tol))
 
@@ -162,8 +161,9 @@ def clip_by_polygon(poly: np.ndarray, clip: np.ndarray) -> np.ndarray:
 
 def halfplane_intersection(a: np.ndarray, b: np.ndarray, box_half_m: float = 1e3
                            ) -> np.ndarray:
-    """CCW polygon ``{x : A x <= b}`` within the square ``|x_i| <= box_half_m`` (m), which
-    bounds it when the half-planes do not; ``(0, 2)`` when empty or degenerate.
+    """CCW polygon ``{x : A x <= b}`` within the square ``|x_i| <= box_half_m`` (m).
+
+    The square bounds it when the half-planes do not; ``(0, 2)`` when empty or degenerate.
     """
     s = box_half_m
     square = np.array([[-s, -s], [s, -s], [s, s], [-s, s]])
@@ -183,16 +183,19 @@ def inset_halfplanes(a: np.ndarray, b: np.ndarray, shape: np.ndarray
 
 
 def inset_rectangle(vertices: np.ndarray, margin: float) -> np.ndarray:
-    """An axis-aligned rectangle (its corners) containing the origin, each edge moved
-    ``margin`` (m) towards the origin (each coordinate moves by ``margin`` towards 0).
+    """An axis-aligned rectangle (its corners) containing the origin, shrunk by ``margin``.
+
+    Each edge moves ``margin`` (m) towards the origin (each coordinate moves by ``margin``
+    towards 0).
     """
     v = np.asarray(vertices)
     return v - margin * np.sign(v)
 
 
 def point_polygon_distance(p: np.ndarray, poly: np.ndarray) -> float:
-    """Distance (m) from a 2-D point to a CCW convex polygon: 0 inside or on it, ``inf``
-    for a polygon of fewer than three vertices.
+    """Distance (m) from a 2-D point to a CCW convex polygon: 0 inside or on it.
+
+    ``inf`` for a polygon of fewer than three vertices.
     """
     if len(poly) < 3:
         return math.inf

@@ -35,8 +35,10 @@ from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
 
 def environments_dir(package_file: str | Path = __file__, prefix: str | Path = sys.prefix
                      ) -> Path:
-    """``studies/environments`` of the checkout (an editable install, the FMUs' bundle),
-    else the copy a wheel installs under ``<prefix>/share/pushrec-cosim/environments``
+    """Folder of the shipped environments.
+
+    ``studies/environments`` of the checkout (an editable install, the FMUs' bundle), else
+    the copy a wheel installs under ``<prefix>/share/pushrec-cosim/environments``
     (``[tool.setuptools.data-files]`` of pyproject.toml).
     """
     checkout = Path(package_file).resolve().parents[2] / "studies" / "environments"
@@ -158,9 +160,10 @@ class Environment:
         return patches
 
     def start_surface_mu(self, points_world=((-0.1, 0.0, 0.0), (0.1, 0.0, 0.0))) -> float:
-        """Friction coefficient of the surface the VH starts on: the least of the patches
-        holding the ankles' ground points (m, world; Table I), so that the initial
-        contacts use the environment's own friction.
+        """Friction coefficient of the surface the VH starts on.
+
+        The least of the patches holding the ankles' ground points (m, world; Table I), so
+        that the initial contacts use the environment's own friction.
         """
         mus = [p.mu for p in self.contact_patches()
                if any(p.contains(np.asarray(x, dtype=float)) for x in points_world)]

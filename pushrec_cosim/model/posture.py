@@ -56,8 +56,10 @@ def quiet_stance_lean_rad(vh: VirtualHuman, com_ahead_m: float = QUIET_STANCE_CO
 
 def quiet_stance_configuration(vh: VirtualHuman,
                                com_ahead_m: float = QUIET_STANCE_COM_AHEAD_M) -> np.ndarray:
-    """Pinocchio ``q`` (nq,) of the quiet stance (module docstring): soles flat at the
-    paper's ankle positions, the body leaning forward by :func:`quiet_stance_lean_rad`.
+    """Pinocchio ``q`` (nq,) of the quiet stance (module docstring).
+
+    Soles flat at the paper's ankle positions, the body leaning forward by
+    :func:`quiet_stance_lean_rad`.
     """
     th = quiet_stance_lean_rad(vh, com_ahead_m)
     c, s = math.cos(th), math.sin(th)
@@ -76,8 +78,10 @@ def quiet_stance_configuration(vh: VirtualHuman,
 
 def initial_configuration(vh: VirtualHuman, posture: str = "standing",
                           com_ahead_m: float | None = None) -> np.ndarray:
-    """Pinocchio ``q`` of a named initial posture (:data:`POSTURES`); ``com_ahead_m``
-    (m, default :data:`QUIET_STANCE_COM_AHEAD_M`) sets the standing posture's lean.
+    """Pinocchio ``q`` of a named initial posture (:data:`POSTURES`).
+
+    ``com_ahead_m`` (m, default :data:`QUIET_STANCE_COM_AHEAD_M`) sets the standing
+    posture's lean.
     """
     if posture == "standing":
         return quiet_stance_configuration(

@@ -53,8 +53,10 @@ HEAD_RADIUS_M = 0.095
 
 @dataclass(frozen=True)
 class Shape:
-    """A collision (and visual) shape in its link frame: ``box`` size = full edges,
-    ``cylinder`` size = (radius, length) along z, ``sphere`` size = (radius,); m.
+    """A collision (and visual) shape in its link frame.
+
+    ``box`` size = full edges, ``cylinder`` size = (radius, length) along z, ``sphere``
+    size = (radius,); m.
     """
 
     kind: str

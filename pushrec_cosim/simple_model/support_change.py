@@ -240,8 +240,9 @@ _EDGE_SLACK_M = 1e-6
 
 
 def _centroid(pts: np.ndarray) -> np.ndarray:
-    """Area centroid of the convex hull of 3-D points (by their x-y), z averaged; the mean
-    point when the hull has no area.
+    """Area centroid of the convex hull of 3-D points (by their x-y), z averaged.
+
+    The mean point when the hull has no area.
     """
     hull = convex_hull(pts[:, :2])
     if len(hull) < 3 or abs(signed_area(hull)) < 1e-12:

@@ -1,5 +1,7 @@
-"""The support change's nonlinear program (CasADi): build once per structure, solve by SQP
-with an IPOPT fallback. The problem itself is described in :mod:`.support_change`.
+"""The support change's nonlinear program (CasADi).
+
+Built once per structure, solved by SQP with an IPOPT fallback. The problem itself is
+described in :mod:`.support_change`.
 
 Split from :mod:`.support_change` (the candidate search and the public API) so that each
 module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.

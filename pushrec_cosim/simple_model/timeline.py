@@ -65,8 +65,10 @@ class TimelineConfig:
 
     @classmethod
     def from_run(cls, run: ResolvedRun, reaction: str | None = None) -> TimelineConfig:
-        """The times of a resolved run (the post-step time on the controller clock,
-        ``method.effective_post_step_time``) and its reaction, or ``reaction``.
+        """The times of a resolved run and its reaction, or ``reaction``.
+
+        The post-step time is the one on the controller clock,
+        ``method.effective_post_step_time``.
         """
         m = run.method
         return cls(reflex_time_s=m.reflex_time, step_time_s=m.step_time,

@@ -125,8 +125,9 @@ def _forwarded_env() -> dict[str, str]:
 
 
 def worker_init(parent_pid: int) -> None:
-    """Set up a local worker: its stdout goes to stderr (the study's ``--json`` stdout stays
-    one JSON object whatever a simulator prints), and it dies with the study process.
+    """Set up a local worker: stdout to stderr, and it dies with the study process.
+
+    The study's ``--json`` stdout stays one JSON object whatever a simulator prints.
     """
     sys.stdout.flush()
     os.dup2(2, 1)
@@ -134,8 +135,9 @@ def worker_init(parent_pid: int) -> None:
 
 
 def watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
-    """Exit this worker when the study process is gone (killed with SIGKILL, say): a
-    forkserver's children are not the study's children and would be left running.
+    """Exit this worker when the study process is gone (killed with SIGKILL, say).
+
+    A forkserver's children are not the study's children and would be left running.
     """
     import threading
 

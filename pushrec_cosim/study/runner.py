@@ -34,8 +34,9 @@ def study_index(study: Study, run_fn: str) -> dict[str, Any]:
 
 
 def _stale_results(store: Store, finished: set[str], runs: list) -> dict[str, int]:
-    """Results in the folder with the parameters of one of ``runs`` but another key: made
-    by another code version or result format, so recomputed; counted by their reason.
+    """Results in the folder with the parameters of one of ``runs`` but another key.
+
+    Made by another code version or result format, so recomputed; counted by their reason.
     """
     wanted = {r.to_json(): r.key for r in runs}
     out: dict[str, int] = {}

@@ -146,8 +146,9 @@ def run(run: ResolvedRun) -> RunOutcome:
 
 
 def run_busy(run: ResolvedRun) -> RunOutcome:
-    """The stand-in plus a fixed amount of deterministic CPU work (about 0.3 s), so that
-    benchmarks measure scaling on a cost closer to a real run than executor overhead.
+    """The stand-in plus a fixed amount of deterministic CPU work (about 0.3 s).
+
+    Benchmarks then measure scaling on a cost closer to a real run than executor overhead.
     """
     acc = 0
     for i in range(3_000_000):

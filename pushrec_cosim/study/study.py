@@ -73,8 +73,9 @@ class Study:
         return list(self._runs)
 
     def to_toml(self) -> str:
-        """The resolved study as TOML: every default written out, a relative environment
-        path made absolute (loads back to the same runs).
+        """The resolved study as TOML (loads back to the same runs).
+
+        Every default is written out, a relative environment path made absolute.
         """
         from pushrec_cosim.study.toml_out import dumps
 

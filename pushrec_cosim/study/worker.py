@@ -114,9 +114,11 @@ def failed(run: ResolvedRun, reason: str, *, wall_s: float | None = None) -> Rec
 
 def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str, Any],
            timeseries: Any, *, wall_s: float | None = None) -> Record:
-    """The Parquet bytes of a run: its time series, and in the file's key-value metadata
-    (``pushrec.run``) the canonical JSON of key, parameters, status, reason and the
-    deterministic summary. Measured times go to ``Record.measured``.
+    """The Parquet bytes of a run.
+
+    Its time series, and in the file's key-value metadata (``pushrec.run``) the canonical
+    JSON of key, parameters, status, reason and the deterministic summary. Measured times
+    go to ``Record.measured``.
     """
     import pandas as pd
     import pyarrow as pa

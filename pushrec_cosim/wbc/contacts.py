@@ -108,8 +108,9 @@ def _corners_cached(margin_m: float) -> np.ndarray:
 
 
 def sole_corners_local(margin_m: float = 0.0) -> np.ndarray:
-    """(4, 3) sole corners in the sole frame (z = 0 on the sole plane), m, moved
-    ``margin_m`` inwards (read-only).
+    """(4, 3) sole corners (m) in the sole frame, moved ``margin_m`` inwards (read-only).
+
+    z = 0 on the sole plane.
     """
     return _corners_cached(float(margin_m))
 

@@ -196,8 +196,9 @@ class ControllerParams:
 
     @classmethod
     def from_run(cls, run: ResolvedRun) -> ControllerParams:
-        """The parameters of a resolved run: ``[method]`` weights, period and gains, and
-        every ``[method.controller]`` setting.
+        """The parameters of a resolved run.
+
+        ``[method]`` weights, period and gains, and every ``[method.controller]`` setting.
         """
         m, c = run.method, run.method.controller
         return cls(
@@ -223,8 +224,10 @@ class ControllerParams:
 
     def joint_limits(self, q_min: np.ndarray, q_max: np.ndarray, tau_max: np.ndarray
                      ) -> JointLimits:
-        """The QP's joint limits: position and torque bounds (rad, N m) with these
-        parameters' acceleration cap, horizon, slacks, barrier and velocity damper.
+        """The QP's joint limits: position and torque bounds (rad, N m).
+
+        With these parameters' acceleration cap, horizon, slacks, barrier and velocity
+        damper.
         """
         return JointLimits(q_min=np.asarray(q_min, dtype=float),
                            q_max=np.asarray(q_max, dtype=float),
@@ -264,8 +267,10 @@ class SupportChangeCommand:
 
 @dataclass(frozen=True)
 class ControlOutput:
-    """Output of one control step: torques (nv - 6,) N m, the QP result, the dynamics,
-    the established contacts and whether the swing task was active, timing (s).
+    """Output of one control step.
+
+    Torques (nv - 6,) N m, the QP result, the dynamics, the established contacts and
+    whether the swing task was active, timing (s).
     """
 
     tau: np.ndarray

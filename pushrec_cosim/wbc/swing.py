@@ -28,7 +28,7 @@ def _min_jerk(s: float) -> tuple[float, float, float]:
 
 
 def _raise(s: float) -> tuple[float, float, float]:
-    """b = 64 s^3 (1-s)^3 and its first two derivatives in s."""
+    """Mid-swing raise profile b(s) = 64 s^3 (1-s)^3 and its first two derivatives in s."""
     u = 1.0 - s
     return (64 * s**3 * u**3,
             64 * (3 * s**2 * u**3 - 3 * s**3 * u**2),
@@ -125,8 +125,9 @@ class PDGains:
 def desired_acceleration(sample: SwingSample, position: np.ndarray, rotation: np.ndarray,
                          twist: np.ndarray, gains: PDGains, feedforward: bool = True
                          ) -> np.ndarray:
-    """``a_c^des = a_ff + Kp dP + Kd (V_des - V)`` (eq. (6) plus the trajectory's
-    acceleration as feed-forward), (6,) world axes; the rotation error is
+    """Desired swing acceleration ``a_c^des = a_ff + Kp dP + Kd (V_des - V)``, (6,) world.
+
+    Eq. (6) plus the trajectory's acceleration as feed-forward; the rotation error is
     ``log3(R_des R^T)`` (world axes).
     """
     e_p = sample.position - position

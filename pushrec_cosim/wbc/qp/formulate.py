@@ -71,8 +71,10 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
 
     Args:
         terms: dynamics at the current state.
-        v: (nv,) current velocity; q_joints: (nv - 6,) current joint positions, rad.
-        time_s: current time (for error messages), s; dt: control period, s.
+        v: (nv,) current velocity.
+        q_joints: (nv - 6,) current joint positions, rad.
+        time_s: current time (for error messages), s.
+        dt: control period, s.
         contacts: established contacts, limb -> (sole frame, surface), in a stable order.
         limits: joint limits and torque bounds.
         weights: cost weights.

@@ -175,8 +175,9 @@ class QPProblem:
         return self.M_a @ x[:self.nv] + self.h_a - self.JG_a @ x[self.lam_slice]
 
     def slack(self, x: np.ndarray) -> np.ndarray:
-        """Joint-limit slacks (rad/s^2), one per :attr:`soft_joints` (>= 0 in a hard
-        problem; free, both bounds soft, in a relaxed one).
+        """Joint-limit slacks (rad/s^2), one per :attr:`soft_joints`.
+
+        >= 0 in a hard problem; free, both bounds soft, in a relaxed one.
         """
         s0 = self.lam_slice.stop
         return x[s0:s0 + self.soft_joints.size]

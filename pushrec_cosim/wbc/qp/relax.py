@@ -83,8 +83,9 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
                      weights: QPWeights, swing: SwingTask | None = None,
                      contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0,
                      relaxation: QPRelaxation = QPRelaxation()) -> QPProblem:
-    """Build the relaxed QP of one control step (arguments as
-    :func:`~pushrec_cosim.wbc.qp.formulate.build_qp`, plus the penalties).
+    """Build the relaxed QP of one control step.
+
+    Arguments as :func:`~pushrec_cosim.wbc.qp.formulate.build_qp`, plus the penalties.
 
     Variables: ``(vdot, lambda, lambda_outer, s_joints, e+, e-, s_force)``; the rows are
     those of the normal problem with every joint-limit bound soft.

@@ -208,8 +208,9 @@ class QPSolver:
 
 
 def _relaxation_used(p: QPProblem, x: np.ndarray, tol: float = 1e-6) -> dict[str, float]:
-    """The non-zero parts of a relaxed problem's relaxation at ``x`` (see
-    :attr:`QPResult.relaxation`).
+    """The non-zero parts of a relaxed problem's relaxation at ``x``.
+
+    See :attr:`QPResult.relaxation`.
     """
     r = p.relaxed
     out = {}

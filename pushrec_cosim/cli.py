@@ -28,6 +28,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``pushrec`` parser with every available sub-command registered."""
     parser = _Parser(prog="pushrec", description="pushrec-cosim: humanoid push recovery with "
                      "multiple non-coplanar contacts (planner, whole-body controller, "
                      "PyBullet plant, FMUs, studies, reports).")
@@ -60,6 +61,7 @@ def _json_default(x: object) -> object:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``pushrec`` on ``argv``; returns the exit code (2 for a PushRecError, one line)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

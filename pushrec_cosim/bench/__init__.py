@@ -1,0 +1,1 @@
+"""Benchmarks behind ``pushrec bench``: one module per target, each with ``run(repeats)``."""

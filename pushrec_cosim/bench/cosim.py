@@ -27,6 +27,7 @@ def _stats(name: str, samples: list[float], **extra) -> dict:
 
 
 def run(repeats: int = 5, study: str | None = None) -> list[dict]:
+    """Time Table III in process and through the FMUs, ``repeats`` interleaved samples each."""
     from pushrec_cosim.cosim import run_fmu
     from pushrec_cosim.cosim.build import DEFAULT_STUDY, ensure_fmus
     from pushrec_cosim.recovery import run_recovery

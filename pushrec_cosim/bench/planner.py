@@ -18,6 +18,7 @@ PAPER_CASES = (
 
 
 def run(repeats: int = 20) -> list[dict]:
+    """Time the planner's operations on Tables III-V, ``repeats`` samples per figure."""
     from pushrec_cosim.model.environment import load_environment
     from pushrec_cosim.simple_model.api import plan
 

@@ -22,6 +22,7 @@ TARGET_SCALING = 1.8
 
 
 def bench_study(n_runs: int = N_RUNS):
+    """The benchmark's study: ``n_runs`` runs of a list design over ``method.w_omega``."""
     from pushrec_cosim.study import parse_study
 
     return parse_study({
@@ -50,6 +51,7 @@ def _quantile(xs: list[float], q: float) -> float:
 
 
 def run(repeats: int = 3, n_runs: int = N_RUNS) -> list[dict]:
+    """Runs per minute of the bench study with 1 and 2 workers, and their ratio."""
     run_fn = os.environ.get("PUSHREC_RUN_FN") or STAND_IN
     old = os.environ.get("PUSHREC_RUN_FN")
     os.environ["PUSHREC_RUN_FN"] = run_fn

@@ -18,6 +18,7 @@ TARGETS = ("planner", "wbc", "cosim", "study")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec bench`` to the sub-command parsers."""
     p = sub.add_parser("bench", help="benchmarks (medians, p90) of planner, controller, ...")
     p.add_argument("target", nargs="?", default="all", choices=(*TARGETS, "all"))
     p.add_argument("--repeats", type=int, default=None, help="samples per figure")
@@ -26,6 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``pushrec bench``: run the chosen benchmarks and print their figures."""
     targets = TARGETS if args.target == "all" else (args.target,)
     figures: list[dict] = []
     for t in targets:

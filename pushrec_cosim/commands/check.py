@@ -24,10 +24,12 @@ PAPER_DIR = Path(__file__).resolve().parents[2] / "studies" / "paper"
 
 
 def default_studies() -> list[Path]:
+    """The paper's study files checked when none is given (``studies/paper/table*.toml``)."""
     return sorted(PAPER_DIR.glob("table*.toml"))
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec check`` to the sub-command parsers."""
     p = sub.add_parser("check", help="compare the studies with their [reference] (exit 1 on "
                                      "a miss)")
     p.add_argument("studies", nargs="*", type=Path, metavar="STUDY.toml",
@@ -44,6 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``pushrec check``: run the studies, compare with their references; 1 on any miss."""
     from pushrec_cosim.errors import StudySpecError
     from pushrec_cosim.report.comparison import all_ok, compare_results, format_table
     from pushrec_cosim.report.data import read_results

@@ -19,6 +19,7 @@ DEFAULT_OUT = Path("build/fmus")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec fmu build`` to the sub-command parsers."""
     p = sub.add_parser("fmu", help="the FMI 2.0 co-simulation FMUs and their SSP system")
     fsub = p.add_subparsers(dest="fmu_command", metavar="ACTION", required=True)
     b = fsub.add_parser("build", help="write Plant.fmu, Controller.fmu, Planner.fmu and "
@@ -40,6 +41,7 @@ def host_environment() -> dict[str, str]:
 
 
 def run_build(args: argparse.Namespace) -> int:
+    """``pushrec fmu build``: write and validate the FMUs and the SSP system."""
     from pushrec_cosim.cosim.build import build_all, validate_all
 
     paths = build_all(args.out)

@@ -8,6 +8,7 @@ from pushrec_cosim.cli import print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec model info`` and ``pushrec model env`` to the sub-command parsers."""
     p = sub.add_parser("model", help="the virtual human model")
     msub = p.add_subparsers(dest="model_command", metavar="ACTION", required=True)
     info = msub.add_parser("info", help="dof, mass, stature, COM height, joints, soles")
@@ -20,6 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run_info(args: argparse.Namespace) -> int:
+    """``pushrec model info``: the virtual human's dof, mass, stature, joints and soles."""
     from pushrec_cosim.model.vh import model_info
 
     info = model_info()
@@ -38,6 +40,7 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def run_env(args: argparse.Namespace) -> int:
+    """``pushrec model env``: an environment's surfaces and contact patches."""
     from pushrec_cosim.model.environment import load_environment
 
     env = load_environment(args.environment)

@@ -27,6 +27,7 @@ _NEGATIVE_NUMBERS = re.compile(r"^-\d*\.?\d+([eE][-+]?\d+)?(,[-+]?\d*\.?\d+([eE]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec plan`` to the sub-command parsers."""
     p = sub.add_parser("plan", help="simple-model planner: fall indicator + support change")
     # ``--com -0.02,0.08,0.86``: argparse takes an argument starting with '-' for an option
     # unless it matches the parser's negative-number pattern (by default a single number);
@@ -42,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``pushrec plan``: fall indicator and support change from a COM state at t_BR."""
     from pushrec_cosim.simple_model.api import plan
 
     if args.env is None and args.study is None:

@@ -17,6 +17,7 @@ from pushrec_cosim.cli import print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec report`` to the sub-command parsers."""
     p = sub.add_parser("report", help="HTML/PDF report of one or more results folders")
     add_report_options(p, required_html=False)
     p.add_argument("dirs", nargs="+", type=Path, metavar="DIR", help="results folders")
@@ -25,6 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def add_report_options(p: argparse.ArgumentParser, required_html: bool) -> None:
+    """Add the report's options (``--html``, ``--pdf``, ``--title``, ``--no-...``) to ``p``."""
     p.add_argument("--html", type=Path, required=required_html, metavar="FILE",
                    help="write the HTML report here (e.g. reports/paper.html)")
     p.add_argument("--pdf", type=Path, metavar="FILE", help="also write the PDF here")
@@ -36,11 +38,13 @@ def add_report_options(p: argparse.ArgumentParser, required_html: bool) -> None:
 
 
 def report_options(args: argparse.Namespace) -> dict:
+    """The keyword arguments of :func:`~pushrec_cosim.report.write_report` set by the options."""
     return {"keyframes": not args.no_keyframes, "landing": not args.no_landing_region,
             "title": args.title}
 
 
 def run(args: argparse.Namespace) -> int:
+    """``pushrec report``: write the HTML and/or PDF report of the results folders."""
     from pushrec_cosim.errors import StudySpecError
     from pushrec_cosim.report import write_report
 

@@ -17,6 +17,7 @@ from pushrec_cosim.cli import print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec run`` to the sub-command parsers."""
     p = sub.add_parser("run", help="one push-recovery run of a study file")
     p.add_argument("study", help="a study TOML, e.g. studies/paper/table3.toml")
     p.add_argument("--out", type=Path, help="folder for the time series (Parquet) and summary")
@@ -30,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``pushrec run``: simulate the study's base run, print (and with ``--out`` record) it."""
     from pushrec_cosim.run import run as run_fn
     from pushrec_cosim.study import load_study
     from pushrec_cosim.study.outcome import jsonable

@@ -14,6 +14,7 @@ from pushrec_cosim.cli import print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec study run`` and ``pushrec study status`` to the sub-command parsers."""
     p = sub.add_parser("study", help="run designed experiments from a study file")
     ssub = p.add_subparsers(dest="study_command", metavar="ACTION", required=True)
     run = ssub.add_parser("run", help="run every pending run of a study (resumable)")
@@ -35,6 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run_run(args: argparse.Namespace) -> int:
+    """``pushrec study run``: run every pending run of the study into its results folder."""
     from pushrec_cosim.study.study import load_study
 
     study = load_study(args.file)  # validates everything before anything is written
@@ -57,6 +59,7 @@ def run_run(args: argparse.Namespace) -> int:
 
 
 def run_status(args: argparse.Namespace) -> int:
+    """``pushrec study status``: done, failed and pending runs of a results folder."""
     from pushrec_cosim.study.store import Store
 
     st = Store(args.dir).status()

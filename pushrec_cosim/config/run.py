@@ -27,6 +27,7 @@ __all__ = ["ControllerSettings", "Gains", "ResolvedMethod", "ResolvedPlant", "Re
 
 
 def canonical_json(obj: Any) -> str:
+    """Compact JSON with sorted keys and no NaN, the same text for equal objects (hashed)."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
                       allow_nan=False)
 
@@ -36,6 +37,8 @@ class _Resolved(BaseModel):
 
 
 class ResolvedPush(_Resolved):
+    """The push of a resolved run: link, force and its timing, every value explicit."""
+
     link: str
     force: tuple[float, float, float] = Field(description="N, world frame")
     magnitude: float = Field(description="|force|, N")
@@ -50,6 +53,8 @@ class ResolvedPush(_Resolved):
 
 
 class ResolvedScenario(_Resolved):
+    """The scenario of a resolved run: environment, initial posture, duration and push."""
+
     environment: str = Field(description="the environment's name ([environment].name)")
     environment_spec: dict[str, Any] = Field(description="the environment TOML mapping")
     initial_posture: str
@@ -60,6 +65,8 @@ class ResolvedScenario(_Resolved):
 
 
 class ResolvedMethod(_Resolved):
+    """The method of a resolved run: Table II times and weights, gains and controller settings."""
+
     reflex_time: float
     step_time: float
     post_step_time: float = Field(description="s, as given in the study")
@@ -80,6 +87,8 @@ class ResolvedMethod(_Resolved):
 
 
 class ResolvedPlant(_Resolved):
+    """The plant of a resolved run: physics step, solver iterations, steps per period."""
+
     time_step: float = Field(description="s")
     solver_iterations: int = Field(description="contact solver iterations per physics step")
     steps_per_period: int = Field(description="plant steps per controller period")
@@ -104,13 +113,16 @@ class ResolvedRun(_Resolved):
         return hashlib.sha256(canonical_json(payload).encode()).hexdigest()[:16]
 
     def to_dict(self) -> dict[str, Any]:
+        """The parameters as a JSON-compatible mapping."""
         return self.model_dump(mode="json")
 
     def to_json(self) -> str:
+        """The parameters as canonical JSON (:func:`canonical_json`)."""
         return canonical_json(self.to_dict())
 
     @classmethod
     def from_json(cls, text: str) -> ResolvedRun:
+        """The run of :meth:`to_json`'s text (validated)."""
         return cls.model_validate_json(text)
 
     def environment(self):

@@ -1,0 +1,1 @@
+"""The virtual human (anthropometry, URDF, Pinocchio model, postures) and the environments."""

@@ -60,6 +60,8 @@ class _Spec(BaseModel):
 
 
 class PlaneSpec(_Spec):
+    """A ``plane`` surface of an environment file: the half-space below the plane."""
+
     name: str
     type: Literal["plane"]
     point: Vec3 = Field(description="a point of the plane, m, world frame")
@@ -77,6 +79,8 @@ class PlaneSpec(_Spec):
 
 
 class BoxSpec(_Spec):
+    """A ``box`` surface of an environment file: a solid box (step, platform, wall)."""
+
     name: str
     type: Literal["box"]
     center: Vec3 = Field(description="box centre, m, world frame")
@@ -101,6 +105,8 @@ class _EnvHeader(_Spec):
 
 
 class EnvironmentSpec(_Spec):
+    """An environment file: its ``[environment]`` header and its ``[[surface]]`` list."""
+
     environment: _EnvHeader
     surface: list[SurfaceSpec] = Field(min_length=1)
 
@@ -175,6 +181,7 @@ class Environment:
         return min(mus)
 
     def patch(self, name: str) -> ContactPatch:
+        """The contact patch named ``name`` (StudySpecError naming the others if none)."""
         for p in self.contact_patches():
             if p.name == name:
                 return p

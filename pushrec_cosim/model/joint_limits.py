@@ -70,10 +70,12 @@ class JointLimit:
 
     @property
     def lower_rad(self) -> float:
+        """Lower bound of the range, rad."""
         return float(np.radians(self.lower_deg))
 
     @property
     def upper_rad(self) -> float:
+        """Upper bound of the range, rad."""
         return float(np.radians(self.upper_deg))
 
 

@@ -77,6 +77,7 @@ class LinkSpec:
 
     @property
     def com_world(self) -> np.ndarray:
+        """Centre of mass of the link, m, world (standing posture)."""
         return self.origin_world + self.com_local
 
 
@@ -101,6 +102,7 @@ class VHTree:
     landmarks: dict[str, np.ndarray]
 
     def link(self, name: str) -> LinkSpec:
+        """The link named ``name``."""
         return next(x for x in self.links if x.name == name)
 
 

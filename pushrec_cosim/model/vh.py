@@ -100,6 +100,7 @@ class VirtualHuman:
 
     @property
     def n_joints(self) -> int:
+        """Number of revolute joints."""
         return len(self.joint_names)
 
     @property
@@ -112,6 +113,7 @@ class VirtualHuman:
         return self.urdf_text
 
     def joint_index(self, name: str) -> int:
+        """Index of a joint in :attr:`joint_names` (ModelError if unknown)."""
         try:
             return self.joint_names.index(name)
         except ValueError:

@@ -35,6 +35,7 @@ SUMMARY_FIELDS = (("recovered", "recovered"), ("support_change", "support change
 def build_context(studies: list[StudyResults], *, keyframes: bool = True,
                   landing: bool = True, max_detailed_runs: int = MAX_DETAILED_RUNS,
                   title: str | None = None) -> dict[str, Any]:
+    """The template context of the report of ``studies`` (figures, tables, comparison)."""
     t0 = time.perf_counter()
     out = [_study(s, keyframes=keyframes, landing=landing, max_detailed=max_detailed_runs)
            for s in studies]

@@ -44,9 +44,11 @@ class ComparisonRow:
 
     @property
     def verdict(self) -> str:
+        """``"ok"`` within tolerance, else ``"MISS"``."""
         return "ok" if self.ok else "MISS"
 
     def to_json(self) -> dict[str, Any]:
+        """The row as a JSON-compatible mapping, with its verdict."""
         return {**asdict(self), "verdict": self.verdict}
 
 
@@ -124,6 +126,7 @@ def _why_missing(name: str, run) -> str:
 
 
 def all_ok(rows: list[ComparisonRow]) -> bool:
+    """True if every row is within its tolerance."""
     return all(r.ok for r in rows)
 
 

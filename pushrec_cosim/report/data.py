@@ -32,25 +32,31 @@ class StudyResults:
 
     @property
     def name(self) -> str:
+        """The study's name (the folder's name if the index has none)."""
         return str(self.index.get("name", self.root.name))
 
     @property
     def description(self) -> str:
+        """The study's description ("" if none)."""
         return str(self.index.get("description") or "")
 
     @property
     def factors(self) -> list[str]:
+        """The design's factors, dotted keys ([] without a design)."""
         return list(self.index.get("factors") or [])
 
     @property
     def reference(self) -> dict[str, dict[str, Any]]:
+        """The study's ``[reference]``: field -> ``{value, tol}``."""
         return dict(self.index.get("reference") or {})
 
     @property
     def run_fn(self) -> str:
+        """The run function that made the results (``module:function``)."""
         return str(self.index.get("run_fn", ""))
 
     def timeseries(self, key: str) -> pd.DataFrame:
+        """The time series of run ``key`` (empty if it cannot be read)."""
         from pushrec_cosim.study import load_timeseries
 
         try:

@@ -12,6 +12,7 @@ PACKAGES = ("pushrec-cosim", "numpy", "scipy", "pandas", "pyarrow", "matplotlib"
 
 
 def software_versions() -> dict[str, str]:
+    """Versions of Python and of the packages the results depend on."""
     out = {"python": sys.version.split()[0]}
     for p in PACKAGES:
         try:
@@ -22,6 +23,7 @@ def software_versions() -> dict[str, str]:
 
 
 def platform_info() -> dict[str, str]:
+    """Operating system, machine, processor and CPU count of this computer."""
     import os
 
     return {"system": f"{platform.system()} {platform.release()}",

@@ -17,6 +17,7 @@ STYLE = {"font.size": 8, "axes.titlesize": 9, "axes.labelsize": 8, "legend.fonts
 
 
 def new_figure(width_in: float = 5.0, height_in: float = 3.0, **kw):
+    """A matplotlib ``(figure, axes)`` of this size (inches) in the report's style."""
     with plt.rc_context(STYLE):
         return plt.subplots(figsize=(width_in, height_in), **kw)
 

@@ -116,6 +116,7 @@ def _t(ts: pd.DataFrame) -> np.ndarray | None:
 
 
 def com_velocity(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
+    """COM velocity components over time (PNG data URI), None without the columns."""
     t = _t(ts)
     cols = [c for c in ("com_vx", "com_vy", "com_vz") if c in ts]
     if t is None or not cols or len(ts) < 2:
@@ -131,6 +132,7 @@ def com_velocity(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
 
 
 def energies(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
+    """E_KCOM and E_KINT over time (PNG data URI), None without the columns."""
     t = _t(ts)
     if t is None or "e_kcom" not in ts or len(ts) < 2:
         return None
@@ -146,6 +148,7 @@ def energies(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
 
 
 def normal_forces(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
+    """Normal contact force of each limb over time (PNG data URI), None without them."""
     t = _t(ts)
     cols = [c for c in ts.columns if c.endswith("_fz")]
     if t is None or not cols or len(ts) < 2:

@@ -63,6 +63,7 @@ def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
 
 
 def response_curves(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
+    """Per factor, the share of recovered runs against its levels: (factor, PNG data URI)."""
     out = []
     d = df.assign(_ok=_ok(df).astype(float))
     for f in factors:

@@ -26,6 +26,8 @@ from pushrec_cosim.report.data import first_plan, is_missing
 
 @dataclass
 class RunGeometry:
+    """Top-view geometry of one run (x-y, m, world); what cannot be computed is left None."""
+
     soles_before: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N, 2)
     sole_after: np.ndarray | None = None
     region_before: np.ndarray | None = None
@@ -54,6 +56,7 @@ def _vh_model():
 
 
 def vh_mass_kg() -> float:
+    """Mass of the VH model, kg (the paper's mass if the model cannot be built here)."""
     try:
         return float(_vh_model()[0].mass_kg)
     except Exception:  # noqa: BLE001 (the model cannot be built here: the paper's mass)
@@ -61,6 +64,7 @@ def vh_mass_kg() -> float:
 
 
 def sole_poses(q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """World position (m) and rotation of each sole frame at configuration ``q``."""
     import pinocchio as pin
 
     vh, model, data = _vh_model()

@@ -22,6 +22,7 @@ def _num(x: Any, signed: bool = False, digits: int = 3) -> str:
 
 
 def render_html(context: dict[str, Any]) -> str:
+    """The self-contained HTML report of a context from :func:`.assemble.build_context`."""
     env = jinja2.Environment(loader=jinja2.PackageLoader("pushrec_cosim.report", "templates"),
                              autoescape=jinja2.select_autoescape(["html", "j2"]),
                              undefined=jinja2.StrictUndefined, trim_blocks=False)

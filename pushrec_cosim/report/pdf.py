@@ -13,6 +13,7 @@ from pushrec_cosim.errors import StudySpecError
 
 
 def write_pdf(html: str, path: str | Path) -> Path:
+    """Render the HTML to a PDF at ``path`` with WeasyPrint (StudySpecError if unusable)."""
     try:
         import weasyprint
     except (ImportError, OSError) as exc:  # OSError: the system libraries are missing

@@ -65,6 +65,7 @@ class LandingRegion:
     outlines_world: dict[str, list[np.ndarray]] = field(default_factory=dict)
 
     def feasible_points(self) -> dict[str, np.ndarray]:
+        """The feasible samples per patch, ``{patch: (M, 3)}``, m, world."""
         return {k: v[self.feasible[k]] for k, v in self.points_world.items()}
 
 

@@ -139,6 +139,12 @@ def _traj(w, X0, V0, T, m, nc, h, g):
 
 def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, gu, hu, ank,
                      hip, reach, nom, reg, disk):
+    """Solve the NLP on one candidate patch region (SQP, then IPOPT).
+
+    Returns ``(cost, P, wrenches, trajectory, u)`` (cost: squared distance to the nominal
+    P, m^2; P world, m; u in the patch frame), or None when no solver reaches a point that
+    passes the re-check of the constraints and of the moment balance.
+    """
     allc = list(stance) + [contact]
     cons = [c.constraints_world() for c in allc]
     rows = tuple(len(a) for a, _ in cons)

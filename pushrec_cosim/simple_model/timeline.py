@@ -109,6 +109,7 @@ class Plan:
     n_support_changes: int = 0
 
     def to_json(self) -> dict:
+        """The plan as a JSON-compatible mapping (``pushrec plan --json``)."""
         return {"status": self.status, "support_change": self.support_change,
                 "limb": self.limb, "P": None if self.P is None else self.P.tolist(),
                 "surface": self.surface, "t_I": self.t_I, "t_BR": self.t_BR, "t_E": self.t_E,

@@ -42,11 +42,16 @@ _PRELOAD = ["pushrec_cosim.study.worker", "pandas", "pyarrow.parquet"]
 
 
 class Executor(Protocol):
-    def start(self) -> None: ...  # connect / check resources (before anything is written)
+    """What the study runner needs of an executor: :class:`LocalExecutor`, :class:`DaskExecutor`."""
 
-    def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]: ...
+    def start(self) -> None:
+        """Connect / check resources (before anything is written)."""
 
-    def close(self) -> None: ...
+    def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
+        """Run ``runs`` with ``run_fn`` (``module:function``); yield records as they finish."""
+
+    def close(self) -> None:
+        """Release what :meth:`start` acquired."""
 
 
 def _context() -> mp.context.BaseContext:
@@ -71,12 +76,15 @@ class LocalExecutor:
         self.ctx = _context()
 
     def start(self) -> None:
+        """Nothing to set up: the pool starts in :meth:`run`."""
         pass
 
     def close(self) -> None:
+        """Nothing to release: :meth:`run` shuts its pools down."""
         pass
 
     def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
+        """Run ``runs`` in pools of worker processes; yields each record as it finishes."""
         queue = deque(runs)
         while queue:
             suspects: list[ResolvedRun] = []
@@ -220,10 +228,12 @@ class DaskExecutor:
         self._session: tuple | None = None
 
     def start(self) -> None:
+        """Connect to the scheduler (or start a local cluster) once."""
         if self._session is None:
             self._session = self._client()
 
     def close(self) -> None:
+        """Close the client and the local cluster, if any."""
         if self._session is not None:
             client, cluster = self._session
             self._session = None
@@ -255,6 +265,7 @@ class DaskExecutor:
                                      "or leave it out for a local cluster") from None
 
     def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
+        """Submit ``runs`` to the Dask cluster; yields each record as it finishes."""
         from distributed import KilledWorker, as_completed
 
         self.start()
@@ -290,6 +301,7 @@ class DaskExecutor:
 
 def make_executor(kind: str, *, workers: int = 1, scheduler: str | None = None,
                   max_runs_per_worker: int = 20) -> Executor:
+    """The executor of ``--executor kind`` (``local`` or ``dask``)."""
     if kind == "local":
         if scheduler is not None:
             raise StudySpecError("--scheduler is for --executor dask", key="--scheduler")

@@ -37,6 +37,7 @@ class StudyProgress:
         return self
 
     def advance(self, record: Record) -> None:
+        """Count one finished run (and whether it failed)."""
         if record.status == "failed":
             self.failed += 1
         self._progress.update(self._task, advance=1, failed=self.failed)

@@ -43,6 +43,7 @@ class EnvironmentCache:
         self._cache: dict[str, tuple[str, dict[str, Any]]] = {}
 
     def get(self, name_or_path: str, file: str | None) -> tuple[str, dict[str, Any]]:
+        """The environment's name and TOML mapping, loaded on first use."""
         if name_or_path not in self._cache:
             self._cache[name_or_path] = self._load(name_or_path, file)
         return self._cache[name_or_path]

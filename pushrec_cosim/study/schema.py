@@ -84,6 +84,8 @@ _Spec = StrictSpec
 
 
 class StudyHeader(_Spec):
+    """The ``[study]`` table: name, description and run function."""
+
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$", max_length=100)
     description: str = ""
     run_fn: str | None = Field(default=None, pattern=r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$",
@@ -115,6 +117,7 @@ class PushFile(_Spec):
         return self
 
     def force_world(self) -> tuple[float, float, float]:
+        """The push force, N, world frame (from ``force`` or magnitude and direction)."""
         if self.force is not None:
             return tuple(float(x) for x in self.force)  # type: ignore[return-value]
         a = math.radians(self.direction_deg)  # type: ignore[arg-type]
@@ -128,6 +131,8 @@ def _clean(x: float) -> float:
 
 
 class ScenarioFile(_Spec):
+    """The ``[scenario]`` table: environment, initial posture, duration and push."""
+
     environment: str = Field(default=D.ENVIRONMENT, min_length=1)
     initial_posture: Literal[POSTURES] = D.INITIAL_POSTURE  # type: ignore[valid-type]
     initial_com_ahead_m: float = Field(default=QUIET_STANCE_COM_AHEAD_M, ge=-SOLE_HEEL_M,
@@ -137,6 +142,8 @@ class ScenarioFile(_Spec):
 
 
 class MethodFile(_Spec):
+    """The ``[method]`` table: Table II times and weights, gains, controller settings."""
+
     reflex_time: PositiveS = D.REFLEX_TIME_S
     step_time: PositiveS = D.STEP_TIME_S
     post_step_time: PositiveS = D.POST_STEP_TIME_S
@@ -156,6 +163,8 @@ PlantFile = PlantSettings
 
 
 class FactorRange(_Spec):
+    """A factor's range ``low < high`` (``levels`` evenly spaced values in a grid design)."""
+
     low: float
     high: float
     levels: int | None = Field(default=None, ge=2, le=10_000)
@@ -180,6 +189,8 @@ FactorValues = Annotated[
 
 
 class DesignFile(_Spec):
+    """The ``[design]`` table: design type, factors, sample count and seed."""
+
     type: Literal[DESIGN_TYPES]  # type: ignore[valid-type]
     factors: dict[str, FactorValues] = Field(min_length=1)
     n: int | None = Field(default=None, ge=1, le=100_000)
@@ -187,6 +198,8 @@ class DesignFile(_Spec):
 
 
 class ReferenceValue(_Spec):
+    """A published value and its absolute tolerance (``[reference]``)."""
+
     value: bool | float | list[float]
     tol: float = Field(ge=0.0, description="absolute, in the field's unit")
 
@@ -200,6 +213,8 @@ class RunFile(_Spec):
 
 
 class StudyFile(RunFile):
+    """A whole study file: the run tables plus study header, design and reference."""
+
     study: StudyHeader
     design: DesignFile | None = None
     reference: dict[str, ReferenceValue] = {}
@@ -214,6 +229,7 @@ def numeric_keys() -> dict[str, type]:
 
 
 def non_numeric_keys() -> set[str]:
+    """Dotted keys of a run that a design factor may not vary (not numbers)."""
     out: set[str] = set()
     _collect(RunFile, "", {}, out)
     return out

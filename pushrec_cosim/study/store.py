@@ -72,6 +72,7 @@ class Store:
             yield
 
     def write_index(self, index: dict[str, Any], study_toml: str) -> None:
+        """Write ``study.json`` and ``study.toml`` (refused over another run function's results)."""
         old = self.read_index(missing_ok=True)
         if old is not None and old.get("run_fn") != index["run_fn"]:
             raise StudySpecError(
@@ -90,6 +91,7 @@ class Store:
 
     # -- reading --------------------------------------------------------------------
     def read_index(self, *, missing_ok: bool = False) -> dict[str, Any] | None:
+        """The folder's ``study.json`` (None if missing and ``missing_ok``)."""
         p = self.root / INDEX
         if not p.is_file():
             if missing_ok:
@@ -100,16 +102,20 @@ class Store:
         return json.loads(p.read_text())
 
     def path(self, key: str) -> Path:
+        """The result file of run ``key``."""
         return self.runs_dir / f"{key}.parquet"
 
     def finished(self) -> set[str]:
+        """Keys of the runs with a result file."""
         return {p.stem for p in self.runs_dir.glob("*.parquet")} if self.runs_dir.is_dir() \
             else set()
 
     def meta(self, key: str) -> dict[str, Any]:
+        """The ``pushrec.run`` metadata of run ``key``'s result file."""
         return read_meta(self.path(key))
 
     def measured(self, key: str) -> dict[str, Any]:
+        """The measured times of run ``key`` (None each if not recorded)."""
         p = self.runs_dir / f"{key}.timing.json"
         try:
             return json.loads(p.read_text())

@@ -54,14 +54,17 @@ class Study:
 
     @property
     def name(self) -> str:
+        """The study's name (``[study] name``)."""
         return self.spec.study.name
 
     @property
     def factors(self) -> list[str]:
+        """The design's factors, dotted keys ([] without a design)."""
         return list(self.spec.design.factors) if self.spec.design else []
 
     @property
     def reference(self) -> dict[str, dict[str, Any]]:
+        """The ``[reference]`` as plain mappings: field -> ``{value, tol}``."""
         return {k: v.model_dump() for k, v in self.spec.reference.items()}
 
     def base_run(self) -> ResolvedRun:

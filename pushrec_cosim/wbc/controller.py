@@ -240,6 +240,7 @@ class ControllerParams:
                            velocity_horizon_s=self.joint_speed_horizon_s)
 
     def weights(self) -> QPWeights:
+        """The QP's cost weights of these parameters."""
         return QPWeights(w_v=self.w_v, w_omega=self.w_omega, w_t=self.w_t,
                          rotation_weight=self.rotation_weight, reg_vdot=self.reg_vdot,
                          reg_force=self.reg_force, energy_horizon_s=self.energy_horizon_s)

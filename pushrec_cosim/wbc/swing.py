@@ -88,9 +88,11 @@ class SwingTrajectory:
 
     @property
     def end_s(self) -> float:
+        """Touch-down time (t_E), s."""
         return self.lift_off_s + self.duration_s
 
     def sample(self, time_s: float) -> SwingSample:
+        """The desired sole pose, twist and acceleration at ``time_s`` (held after t_E)."""
         T = self.duration_s
         s = min(max((time_s - self.lift_off_s) / T, 0.0), 1.0)
         sig, dsig, ddsig = _min_jerk(s)

@@ -164,14 +164,17 @@ class QPProblem:
 
     @property
     def n(self) -> int:
+        """Number of QP variables."""
         return self.H.shape[0]
 
     @property
     def lam_slice(self) -> slice:
+        """Where the ray intensities lambda (N) are in ``x``."""
         nl = self.JG_a.shape[1] if self.n_rays is None else self.n_rays
         return slice(self.nv, self.nv + nl)
 
     def tau(self, x: np.ndarray) -> np.ndarray:
+        """Actuated joint torques (nv - 6,), N m, of a solution ``x``."""
         return self.M_a @ x[:self.nv] + self.h_a - self.JG_a @ x[self.lam_slice]
 
     def slack(self, x: np.ndarray) -> np.ndarray:
@@ -183,6 +186,7 @@ class QPProblem:
         return x[s0:s0 + self.soft_joints.size]
 
     def wrenches(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        """Contact wrench per limb (force N, torque N m about the sole origin, world) of ``x``."""
         nv = self.nv
         out = {limb: G @ x[nv + N_RAYS * i: nv + N_RAYS * (i + 1)]
                for i, (limb, G) in enumerate(zip(self.contacts, self.G, strict=True))}
@@ -193,6 +197,7 @@ class QPProblem:
         return out
 
     def objective(self, x: np.ndarray) -> float:
+        """The cost ``1/2 x'Hx + g'x + c`` of ``x``, J."""
         return 0.5 * float(x @ self.H @ x) + float(self.g @ x) + self.c
 
 

@@ -13,6 +13,7 @@ import importlib
 import json
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from pushrec_cosim import __version__
 from pushrec_cosim.errors import PushRecError
@@ -22,7 +23,7 @@ COMMANDS = ("model", "plan", "run", "fmu", "study", "report", "check", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's usage errors: one line, exit 2
+    def error(self, message: str) -> NoReturn:  # argparse's usage errors: one line, exit 2
         sys.stderr.write(f"pushrec: {message} (see `{self.prog} --help`)\n")
         raise SystemExit(2)
 

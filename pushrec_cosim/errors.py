@@ -42,10 +42,13 @@ class PlannerInfeasible(PushRecError):
 
     Attributes:
         reason: a short machine-readable reason (``"no_feasible_P"``, ``"unreachable"``...).
+        n_regions: candidate regions tried by the support change, if it got that far.
     """
 
-    def __init__(self, message: str, *, reason: str = "infeasible") -> None:
+    def __init__(self, message: str, *, reason: str = "infeasible",
+                 n_regions: int | None = None) -> None:
         self.reason = reason
+        self.n_regions = n_regions
         super().__init__(message)
 
 

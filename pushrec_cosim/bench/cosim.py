@@ -16,8 +16,12 @@ fall or a failed QP as the result says).
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def _stats(name: str, samples: list[float], **extra) -> dict:
@@ -37,7 +41,8 @@ def run(repeats: int = 5, study: str | None = None) -> list[dict]:
     fmu_dir = ensure_fmus()
     ref = run_recovery(resolved)  # warm-ups (imports, caches, FMU extraction)
     run_fmu(resolved, fmu_dir=fmu_dir)
-    sim_s = float(ref.timeseries["t"].iloc[-1]) if len(ref.timeseries) else 0.0
+    ts: pd.DataFrame = ref.timeseries
+    sim_s = float(ts["t"].iloc[-1]) if len(ts) else 0.0
     inproc, fmu = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()

@@ -26,7 +26,8 @@ def run(repeats: int = 20) -> list[dict]:
     for name, env_name, com, vel, published in PAPER_CASES:
         env = load_environment(env_name)
         first = plan(env, com, vel)  # warm-up (solver build)
-        samples = {"fall_indicator_s": [], "support_change_s": [], "total_s": []}
+        samples: dict[str, list[float]] = {"fall_indicator_s": [], "support_change_s": [],
+                                           "total_s": []}
         for _ in range(repeats):
             p = plan(env, com, vel)
             for k in samples:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from pushrec_cosim.cli import print_json
 from pushrec_cosim.commands.report import add_report_options, report_options
@@ -62,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
             raise StudySpecError("the study has no [reference] section", file=str(f),
                                  key="reference", fix="add published values and tolerances "
                                  "or leave this study out of `pushrec check`")
-    dirs, results = [], []
+    dirs: list[Path] = []
+    results: list[dict[str, Any]] = []
     for s in studies:
         out = args.results / s.name
         if args.rerun:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import re
+from typing import Any
 
 from pushrec_cosim.cli import print_json
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
@@ -49,7 +50,8 @@ def run(args: argparse.Namespace) -> int:
     if args.env is None and args.study is None:
         raise StudySpecError("no environment given", key="--env",
                              fix="use --env env1|env2|PATH or --study FILE")
-    env, kwargs = args.env, {}
+    env = args.env
+    kwargs: dict[str, Any] = {}
     if args.study is not None:
         from pushrec_cosim.simple_model.timeline import TimelineConfig
         from pushrec_cosim.study import load_study
@@ -75,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     t = result.timings
     if result.support_change:
+        assert result.P is not None  # a support change has its P
         P = ", ".join(f"{x:+.3f}" for x in result.P)
         print(f"support change: {result.limb} to P = ({P}) m on {result.surface!r}, "
               f"t_BR = {result.t_BR:.3f} s, t_E = {result.t_E:.3f} s")

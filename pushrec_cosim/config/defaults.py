@@ -7,6 +7,10 @@ resolved run and the numerics' own parameter classes all take their defaults fro
 
 from __future__ import annotations
 
+from typing import Final
+
+# The string choices are Final so that the schema's Literal fields accept them as defaults.
+
 # --- [scenario] ---------------------------------------------------------------------------
 ENVIRONMENT = "env1"
 INITIAL_POSTURE = "standing"
@@ -26,9 +30,9 @@ W_V = 1.0  # weight of E_KCOM
 W_OMEGA = 1.0  # weight of E_KINT
 W_T = 1.0  # swing tracking weight, J/(m/s^2)^2 (Table II gives none)
 CONTROLLER_PERIOD_S = 0.01
-REACTION = "contact_change"
+REACTION: Final = "contact_change"
 LIMB = "left_foot"
-HORIZON_ROUNDING = "nearest"
+HORIZON_ROUNDING: Final = "nearest"
 
 # --- [method.gains]: swing tracking PD of eq. (6) -----------------------------------------
 KP_LIN_1_S2 = 2500.0
@@ -47,7 +51,7 @@ SWING_CLEARANCE_M = 0.05  # mid-swing raise of the swing sole
 TOUCHDOWN_MIN_PHASE = 0.8  # a contact before this fraction of the step is not a touch-down
 TOUCHDOWN_DEPTH_M = 0.005  # the swing target is this far below P along the normal
 MIDPOINT_TRACKING = True  # PD law evaluated at the middle of the control period
-QP_SOLVER = "daqp"
+QP_SOLVER: Final = "daqp"
 REG_VDOT = 1e-6  # fraction of dt^2
 REG_FORCE_J_N2 = 1e-8
 QP_SOLVER_EPS_ABS = 1e-7

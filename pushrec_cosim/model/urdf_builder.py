@@ -215,7 +215,10 @@ def _aux_owner(body: _Body) -> str:
     """The segment whose mass pays for a body's auxiliary links."""
     if body.segment is not None:
         return body.name
-    return body.parent if body.name.endswith("sole") else "thorax"
+    if not body.name.endswith("sole"):
+        return "thorax"
+    assert body.parent is not None, f"{body.name} has no parent"  # a sole hangs from a foot
+    return body.parent
 
 
 def build_tree() -> VHTree:

@@ -32,7 +32,7 @@ import numpy as np
 from pushrec_cosim.errors import ModelError
 from pushrec_cosim.model import anthropometry as anth
 from pushrec_cosim.model import body_geometry as geo
-from pushrec_cosim.model.joint_limits import JOINT_LIMITS_SOURCES
+from pushrec_cosim.model.joint_limits import JOINT_LIMITS_SOURCES, JointLimit
 from pushrec_cosim.model.urdf_builder import AUX_MASS_KG, VHTree, build_tree
 from pushrec_cosim.model.urdf_writer import urdf_text
 
@@ -125,9 +125,14 @@ def _from_tree(tree: VHTree) -> VirtualHuman:
     text = urdf_text(tree)
     revolute = [j for j in tree.joints if j.kind == "revolute"]
     names = tuple(j.name for j in revolute)
+    limits: list[JointLimit] = []
+    for j in revolute:
+        if j.limit is None:
+            raise ModelError(f"revolute joint {j.name} has no limit")
+        limits.append(j.limit)
     masses = {x.name: x.mass_kg for x in tree.links}
     total = float(sum(masses.values()))
-    com = sum(x.mass_kg * x.com_world for x in tree.links) / total
+    com = np.asarray(sum(x.mass_kg * x.com_world for x in tree.links) / total)
     lm = tree.landmarks
     hip_height = float(lm["hip"][2])
     leg_length = float(np.linalg.norm(lm["hip"] - lm["sole"]))
@@ -148,9 +153,9 @@ def _from_tree(tree: VHTree) -> VirtualHuman:
         urdf_text=text, joint_names=names, link_names=tuple(x.name for x in tree.links),
         mass_kg=total, stature_m=float(lm["vertex"][2]), com_position_world_m=com,
         com_height_m=float(com[2]), hip_height_m=hip_height, leg_length_m=leg_length,
-        lower_rad=np.array([j.limit.lower_rad for j in revolute]),
-        upper_rad=np.array([j.limit.upper_rad for j in revolute]),
-        effort_Nm=np.array([j.limit.effort_Nm for j in revolute]),
+        lower_rad=np.array([lim.lower_rad for lim in limits]),
+        upper_rad=np.array([lim.upper_rad for lim in limits]),
+        effort_Nm=np.array([lim.effort_Nm for lim in limits]),
         link_masses_kg=masses, sole_frames=soles, sole_positions_world_m=sole_pos,
         limbs=limbs, standing_base_position_m=tree.link("pelvis").origin_world.copy(),
         standing_base_quaternion_xyzw=np.array([0.0, 0.0, 0.0, 1.0]),

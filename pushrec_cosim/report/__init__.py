@@ -13,11 +13,12 @@ impulse polar plot), environment / software / parameters / timings. The comparis
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 
-def write_report(dirs: list[str | Path], html: str | Path | None = None,
+def write_report(dirs: Sequence[str | Path], html: str | Path | None = None,
                  pdf: str | Path | None = None, **options: Any) -> dict[str, Any]:
     """Write the report of ``dirs``; return ``{"html", "pdf", "studies", "timings"}``.
 

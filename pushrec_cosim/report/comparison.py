@@ -82,8 +82,8 @@ def compare_run(study: str, run: pd.Series | dict, reference: dict[str, dict[str
             note = _why_missing(name, run)
             ours_v = [None] * len(paper_v)
         else:
-            ours_v = list(ours) if hasattr(ours, "__len__") and not isinstance(ours, str) \
-                else [ours]
+            ours_v = list(ours) if ours is not None and hasattr(ours, "__len__") \
+                and not isinstance(ours, str) else [ours]
             note = ""
             if len(ours_v) != len(paper_v):
                 note = f"has {len(ours_v)} components, the reference {len(paper_v)}"

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -22,6 +23,9 @@ import pandas as pd
 from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
 from pushrec_cosim.errors import PushRecError
 from pushrec_cosim.report.data import first_plan, is_missing
+
+if TYPE_CHECKING:
+    from pushrec_cosim.simple_model.landing_region import LandingRegion
 
 
 @dataclass
@@ -40,7 +44,7 @@ class RunGeometry:
     touchdown: np.ndarray | None = None
     paper_P: np.ndarray | None = None
     slopes: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N, 2) outline
-    landing: object | None = None  # LandingRegion
+    landing: LandingRegion | None = None
     landing_source: str = ""
     notes: list[str] = field(default_factory=list)
 

@@ -18,8 +18,8 @@ WIDTH, HEIGHT = 320, 240
 def keyframe_times(events: dict[str, float], ts: pd.DataFrame) -> list[tuple[str, float]]:
     """The events within the time series (t_I, t_BR, t_E) and its end, s."""
     t = ts["t"].to_numpy(dtype=float)
-    out = [(name, events[name]) for name in ("t_I", "t_BR", "t_E") if name in events
-           and events[name] <= t[-1] + 1e-9]
+    out: list[tuple[str, float]] = [(name, events[name]) for name in ("t_I", "t_BR", "t_E")
+                                    if name in events and events[name] <= t[-1] + 1e-9]
     out.append(("end", float(t[-1])))
     return out
 

@@ -49,12 +49,18 @@ def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
              b_eq: np.ndarray | None, A_ub: np.ndarray | None,
              b_ub: np.ndarray | None) -> DenseQPSolution:
     n = len(q)
-    blocks, rhs, cones = [], [], []
+    blocks: list[np.ndarray] = []
+    rhs: list[np.ndarray] = []
+    cones = []
     if A_eq is not None and len(A_eq):
+        if b_eq is None:
+            raise ValueError("solve_qp: A_eq given without b_eq")
         blocks.append(A_eq)
         rhs.append(b_eq)
         cones.append(clarabel.ZeroConeT(len(A_eq)))
     if A_ub is not None and len(A_ub):
+        if b_ub is None:
+            raise ValueError("solve_qp: A_ub given without b_ub")
         blocks.append(A_ub)
         rhs.append(b_ub)
         cones.append(clarabel.NonnegativeConeT(len(A_ub)))

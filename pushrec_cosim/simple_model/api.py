@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import VH_MASS_KG
@@ -24,7 +25,7 @@ from pushrec_cosim.simple_model.timeline import Plan, TimelineConfig, plan_recov
 _MIN_COM_HEIGHT_M = 0.2
 
 
-def _vec3(x, name: str) -> np.ndarray:
+def _vec3(x: npt.ArrayLike, name: str) -> np.ndarray:
     v = np.asarray(x, dtype=float).reshape(-1)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         got = [float(a) for a in np.ravel(x)]
@@ -33,7 +34,7 @@ def _vec3(x, name: str) -> np.ndarray:
     return v
 
 
-def plan(env: str | Path | Environment | None, com: np.ndarray, com_vel: np.ndarray,
+def plan(env: str | Path | Environment | None, com: npt.ArrayLike, com_vel: npt.ArrayLike,
          config: TimelineConfig | None = None, limb: str | LimbSpec = D.LIMB,
          mass_kg: float = VH_MASS_KG) -> Plan:
     """Plan the recovery from the COM state at t_BR (m, m/s, world frame).

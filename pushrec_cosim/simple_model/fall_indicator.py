@@ -140,7 +140,7 @@ def solve_fall_indicator(contacts: Sequence[ContactSurface], mass_kg: float,
         cost, a_eq, b_eq, a_ub, b_ub, F = build_period_lp(contacts, mass_kg, x, v, d, T,
                                                           config.hold_height)
         res = solve_lp(cost, a_eq, b_eq, a_ub, b_ub)
-        if not res.ok:
+        if not res.ok or res.x is None:
             reason = "lp_infeasible"
             break
         acc = F @ res.x / mass_kg + GRAVITY_WORLD

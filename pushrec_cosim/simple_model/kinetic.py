@@ -65,7 +65,7 @@ def solve_kinetic_steps(contacts: Sequence[ContactSurface], mass_kg: float,
         P = T**2 * F.T @ F + _REG * np.eye(6 * n)
         q = T * F.T @ r0
         res = solve_qp(P, q, maps.moment * mg, np.zeros(3), a_ub, b_ub)
-        if not res.ok:
+        if not res.ok or res.x is None:
             raise PlannerInfeasible(
                 f"kinetic-energy QP infeasible at period {k} ({res.status}): the remaining "
                 "contacts cannot hold the COM (try a contact addition instead of a change)",

@@ -74,7 +74,7 @@ def _support(system, direction: np.ndarray) -> np.ndarray | None:
     q = np.zeros(a_eq.shape[1])
     q[-2:] = -np.asarray(direction, float)
     res = solve_qp(None, q, a_eq, b_eq, a_ub, b_ub)
-    return None if not res.ok else res.x[-2:]
+    return None if not res.ok or res.x is None else res.x[-2:]
 
 
 def static_feasible(contacts: Sequence[ContactSurface], mass_kg: float,
@@ -104,7 +104,7 @@ def ray_extent(contacts: Sequence[ContactSurface], mass_kg: float, start_xy: np.
         q = np.zeros(nz - 1)
         q[-1] = sign
         res = solve_lp(q, a_eq2, b_eq2, a_ub2, b_ub2)
-        if not res.ok:
+        if not res.ok or res.x is None:
             return None
         out.append(float(res.x[-1]))
     return out[0], out[1]

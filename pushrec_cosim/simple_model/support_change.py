@@ -118,7 +118,8 @@ def default_limb(name: str = "left_foot", mass_kg: float = VH_MASS_KG) -> LimbSp
         raise StudySpecError(f"unknown limb {name!r}", key="method.limb",
                              fix=f"use one of: {', '.join(sorted(limbs))}")
     limb = limbs[name]
-    hip = tuple(float(x) for x in limb.hip_offset_from_com_m)
+    hx, hy, hz = (float(x) for x in limb.hip_offset_from_com_m)
+    hip = (hx, hy, hz)
     return LimbSpec(name, hip, float(limb.reach_m), bg.sole_rectangle_local(),
                     bg.ANKLE_HEIGHT_M, mass_kg * GRAVITY_MPS2, source="vh")
 
@@ -255,8 +256,8 @@ def _raise_infeasible(limb: LimbSpec, cands: list) -> None:
         f"no reachable stabilising position for the {limb.name} on any surface "
         f"({len(cands)} candidate regions tried): the push is too strong for one "
         "support change with these times; try a longer post_step_time, a larger h_pst, "
-        "a contact addition, or a successive support change", reason="no_feasible_P")
-    exc.n_regions = len(cands)
+        "a contact addition, or a successive support change", reason="no_feasible_P",
+        n_regions=len(cands))
     raise exc
 
 

@@ -10,6 +10,7 @@ module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -59,8 +60,8 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     eqs, ineqs = [], []
     X, V = X0, V0
     for k in range(h_w):
-        fsum = 0
-        mom = 0
+        fsum: ca.SX | int = 0
+        mom: ca.SX | int = 0
         for i in range(nc):
             wi = w[6 * i:6 * i + 6, k]
             fsum = fsum + wi[:3]
@@ -85,7 +86,7 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     names = list(ps)
     pvec = ca.vertcat(*[ca.vec(ps[n]) for n in names])
     nlp = {"x": x, "p": pvec, "f": cost, "g": ca.vertcat(ge, gi)}
-    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+    opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 200,
             "ipopt.mu_strategy": "adaptive"}
     solver = ca.nlpsol("support_change", "ipopt", nlp, opts)
@@ -100,7 +101,7 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
 
 #: SQP (exact Hessian, dense active-set QPs by DAQP): ~0.5 ms per candidate here against
 #: ~7-10 ms for IPOPT, which stays as the fallback when the SQP stops early.
-_SQP_OPTS = {"print_time": False, "print_header": False, "print_iteration": False,
+_SQP_OPTS: dict[str, Any] = {"print_time": False, "print_header": False, "print_iteration": False,
              "print_status": False, "max_iter": 50, "tol_pr": 1e-9, "tol_du": 1e-9,
              "qpsol": "daqp",
              "qpsol_options": {"error_on_fail": False, "daqp": {"primal_tol": 1e-10}}}
@@ -111,7 +112,7 @@ _SQP_OPTS = {"print_time": False, "print_header": False, "print_iteration": Fals
 _SQP_RESTARTS = 3
 #: An SQP end point closer than this to feasibility (scaled units) warm-starts IPOPT.
 _WARM_VIOL = 0.1
-_WARM_OPTS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
+_WARM_OPTS: dict[str, Any] = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
               "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6}
 
 

@@ -32,11 +32,15 @@ from collections import deque
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study.worker import Record, execute, failed
+
+if TYPE_CHECKING:
+    #: The start methods used (never ``fork``); unlike BaseContext, they have ``Process``.
+    _Context = mp.context.ForkServerContext | mp.context.SpawnContext
 
 _PRELOAD = ["pushrec_cosim.study.worker", "pandas", "pyarrow.parquet"]
 
@@ -54,7 +58,7 @@ class Executor(Protocol):
         """Release what :meth:`start` acquired."""
 
 
-def _context() -> mp.context.BaseContext:
+def _context() -> _Context:
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
         ctx.set_forkserver_preload(_PRELOAD)
@@ -176,7 +180,7 @@ def _isolated_main(conn, run_fn: str, run_json: str, env: dict[str, str],
     conn.close()
 
 
-def run_isolated(ctx: mp.context.BaseContext, run_fn: str, run: ResolvedRun) -> Record:
+def run_isolated(ctx: _Context, run_fn: str, run: ResolvedRun) -> Record:
     """Run one run in a fresh process; a dead process gives a ``worker crashed`` record."""
     parent, child = ctx.Pipe(duplex=False)
     args = (child, run_fn, run.to_json(), _forwarded_env(), os.getpid())

@@ -67,6 +67,7 @@ class EnvironmentCache:
                                      key="scenario.environment",
                                      fix=f"use one of: {shipped}, or a TOML path") from None
             raise
+        assert env.file is not None  # load_environment records the file it read
         return env.name, tomllib.loads(Path(env.file).read_text())
 
 

@@ -50,7 +50,7 @@ Cross-field rules are in :mod:`pushrec_cosim.study.resolve`.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -239,7 +239,7 @@ def _collect(model: type[BaseModel], prefix: str, out: dict[str, type],
              other: set[str] | None = None) -> None:
     for name, field in model.model_fields.items():
         key = f"{prefix}{name}"
-        ann = field.annotation
+        ann: Any = field.annotation  # a class or a typing form (Literal, a union...)
         args = [a for a in getattr(ann, "__args__", ()) if a is not type(None)]
         base = args[0] if len(args) == 1 else ann
         if isinstance(base, type) and issubclass(base, BaseModel):

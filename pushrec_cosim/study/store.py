@@ -27,7 +27,7 @@ import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study.outcome import MEASURED_FIELDS, RUN_FIELDS
@@ -90,6 +90,12 @@ class Store:
         write_atomic(self.runs_dir / f"{record.key}.parquet", record.parquet)
 
     # -- reading --------------------------------------------------------------------
+    @overload
+    def read_index(self, *, missing_ok: Literal[False] = ...) -> dict[str, Any]: ...
+
+    @overload
+    def read_index(self, *, missing_ok: bool) -> dict[str, Any] | None: ...
+
     def read_index(self, *, missing_ok: bool = False) -> dict[str, Any] | None:
         """The folder's ``study.json`` (None if missing and ``missing_ok``)."""
         p = self.root / INDEX

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import numpy.typing as npt
 
 from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model.body_geometry import SOLE_HALF_WIDTH_M, sole_rectangle_local
@@ -89,7 +90,7 @@ def _edges_cached(normal: tuple[float, float, float], mu: float) -> np.ndarray:
     return edges
 
 
-def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
+def pyramid_edges(normal: npt.ArrayLike, mu: float) -> np.ndarray:
     """(3, 4) unit edge directions of the inscribed friction pyramid (read-only)."""
     if type(normal) is tuple and type(mu) is float:   # fast path: a SupportSurface's fields
         try:

@@ -371,7 +371,8 @@ class WholeBodyController:
             if contact_now and (phase >= self.params.touchdown_min_phase - 1e-9) and (
                     self._airborne_seen or phase >= 1.0 - 1e-9):
                 self._landed = True
-                self.surfaces[limb] = SupportSurface(tuple(cmd.target_normal_world),
+                nx, ny, nz = cmd.target_normal_world
+                self.surfaces[limb] = SupportSurface((nx, ny, nz),
                                                      self.params.friction_fraction * cmd.mu,
                                                      self.params.cop_margin_m)
             else:

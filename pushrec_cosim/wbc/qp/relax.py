@@ -104,6 +104,7 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
     nf = nc if min_normal_force_N > 0.0 else 0
     outer = [s.cop_margin_m > 0.0 for s in hard.surfaces]
     nlo = nl if any(outer) else 0
+    assert hard.stacked is not None  # build_qp always stacks its rows
     AC0, low0, upp0 = hard.stacked
     n0 = hard.n
     rows = AC0.shape[0]

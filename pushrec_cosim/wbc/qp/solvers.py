@@ -213,6 +213,8 @@ def _relaxation_used(p: QPProblem, x: np.ndarray, tol: float = 1e-6) -> dict[str
     See :attr:`QPResult.relaxation`.
     """
     r = p.relaxed
+    if r is None:  # a hard problem has no relaxation
+        return {}
     out = {}
     e = x[r.accel_pos] - x[r.accel_neg]
     if e.size and np.max(np.abs(e)) > tol:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from pushrec_cosim.config.run import (
     ResolvedMethod,
@@ -33,6 +33,13 @@ from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study.schema import FEET, RunFile
 
 _EPS = 1e-9
+
+
+class EnvironmentSource(Protocol):
+    """What :func:`resolve_run` needs to look environments up (:class:`EnvironmentCache`)."""
+
+    def get(self, name_or_path: str, file: str | None) -> tuple[str, dict[str, Any]]:
+        """The environment's name and TOML mapping (``file``: the study, for messages)."""
 
 
 class EnvironmentCache:
@@ -71,7 +78,7 @@ class EnvironmentCache:
         return env.name, tomllib.loads(Path(env.file).read_text())
 
 
-def resolve_run(spec: RunFile, envs: EnvironmentCache, *, file: str | None) -> ResolvedRun:
+def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> ResolvedRun:
     """Check the cross-field rules of ``spec`` and resolve it (see the module docstring)."""
     sc, m, pl = spec.scenario, spec.method, spec.plant
     n_steps = _steps_per_period(m.controller_period, pl.time_step, file)

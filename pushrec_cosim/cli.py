@@ -13,6 +13,7 @@ import importlib
 import json
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from pushrec_cosim import __version__
 from pushrec_cosim.errors import PushRecError
@@ -22,12 +23,13 @@ COMMANDS = ("model", "plan", "run", "fmu", "study", "report", "check", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's usage errors: one line, exit 2
+    def error(self, message: str) -> NoReturn:  # argparse's usage errors: one line, exit 2
         sys.stderr.write(f"pushrec: {message} (see `{self.prog} --help`)\n")
         raise SystemExit(2)
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``pushrec`` parser with every available sub-command registered."""
     parser = _Parser(prog="pushrec", description="pushrec-cosim: humanoid push recovery with "
                      "multiple non-coplanar contacts (planner, whole-body controller, "
                      "PyBullet plant, FMUs, studies, reports).")
@@ -60,6 +62,7 @@ def _json_default(x: object) -> object:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``pushrec`` on ``argv``; returns the exit code (2 for a PushRecError, one line)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

@@ -16,8 +16,12 @@ fall or a failed QP as the result says).
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def _stats(name: str, samples: list[float], **extra) -> dict:
@@ -27,6 +31,7 @@ def _stats(name: str, samples: list[float], **extra) -> dict:
 
 
 def run(repeats: int = 5, study: str | None = None) -> list[dict]:
+    """Time Table III in process and through the FMUs, ``repeats`` interleaved samples each."""
     from pushrec_cosim.cosim import run_fmu
     from pushrec_cosim.cosim.build import DEFAULT_STUDY, ensure_fmus
     from pushrec_cosim.recovery import run_recovery
@@ -36,7 +41,8 @@ def run(repeats: int = 5, study: str | None = None) -> list[dict]:
     fmu_dir = ensure_fmus()
     ref = run_recovery(resolved)  # warm-ups (imports, caches, FMU extraction)
     run_fmu(resolved, fmu_dir=fmu_dir)
-    sim_s = float(ref.timeseries["t"].iloc[-1]) if len(ref.timeseries) else 0.0
+    ts: pd.DataFrame = ref.timeseries
+    sim_s = float(ts["t"].iloc[-1]) if len(ts) else 0.0
     inproc, fmu = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()

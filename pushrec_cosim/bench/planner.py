@@ -31,6 +31,7 @@ def paper_cases() -> list[tuple]:
 
 
 def run(repeats: int = 20) -> list[dict]:
+    """Time the planner's operations on Tables III-V, ``repeats`` samples per figure."""
     from pushrec_cosim.model.environment import load_environment
     from pushrec_cosim.simple_model.api import plan
 
@@ -38,7 +39,8 @@ def run(repeats: int = 20) -> list[dict]:
     for name, env_name, com, vel, published in paper_cases():
         env = load_environment(env_name)
         first = plan(env, com, vel)  # warm-up (solver build)
-        samples = {"fall_indicator_s": [], "support_change_s": [], "total_s": []}
+        samples: dict[str, list[float]] = {"fall_indicator_s": [], "support_change_s": [],
+                                           "total_s": []}
         for _ in range(repeats):
             p = plan(env, com, vel)
             for k in samples:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from pushrec_cosim.cli import print_json
 from pushrec_cosim.commands.report import add_report_options, report_options
@@ -24,10 +25,12 @@ PAPER_DIR = Path(__file__).resolve().parents[2] / "studies" / "paper"
 
 
 def default_studies() -> list[Path]:
+    """The paper's study files checked when none is given (``studies/paper/table*.toml``)."""
     return sorted(PAPER_DIR.glob("table*.toml"))
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec check`` to the sub-command parsers."""
     p = sub.add_parser("check", help="compare the studies with their [reference] (exit 1 on "
                                      "a miss)")
     p.add_argument("studies", nargs="*", type=Path, metavar="STUDY.toml",
@@ -44,6 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``pushrec check``: run the studies, compare with their references; 1 on any miss."""
     from pushrec_cosim.errors import StudySpecError
     from pushrec_cosim.report.comparison import all_ok, compare_results, format_table
     from pushrec_cosim.report.data import read_results
@@ -59,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
             raise StudySpecError("the study has no [reference] section", file=str(f),
                                  key="reference", fix="add published values and tolerances "
                                  "or leave this study out of `pushrec check`")
-    dirs, results = [], []
+    dirs: list[Path] = []
+    results: list[dict[str, Any]] = []
     for s in studies:
         out = args.results / s.name
         if args.rerun:

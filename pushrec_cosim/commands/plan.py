@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import re
+from typing import Any
 
 from pushrec_cosim.cli import print_json
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
@@ -27,6 +28,7 @@ _NEGATIVE_NUMBERS = re.compile(r"^-\d*\.?\d+([eE][-+]?\d+)?(,[-+]?\d*\.?\d+([eE]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec plan`` to the sub-command parsers."""
     p = sub.add_parser("plan", help="simple-model planner: fall indicator + support change")
     # ``--com -0.02,0.08,0.86``: argparse takes an argument starting with '-' for an option
     # unless it matches the parser's negative-number pattern (by default a single number);
@@ -42,12 +44,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``pushrec plan``: fall indicator and support change from a COM state at t_BR."""
     from pushrec_cosim.simple_model.api import plan
 
     if args.env is None and args.study is None:
         raise StudySpecError("no environment given", key="--env",
                              fix="use --env env1|env2|PATH or --study FILE")
-    env, kwargs = args.env, {}
+    env = args.env
+    kwargs: dict[str, Any] = {}
     if args.study is not None:
         from pushrec_cosim.simple_model.timeline import TimelineConfig
         from pushrec_cosim.study import load_study
@@ -73,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     t = result.timings
     if result.support_change:
+        assert result.P is not None  # a support change has its P
         P = ", ".join(f"{x:+.3f}" for x in result.P)
         print(f"support change: {result.limb} to P = ({P}) m on {result.surface!r}, "
               f"t_BR = {result.t_BR:.3f} s, t_E = {result.t_E:.3f} s")

@@ -35,9 +35,12 @@ from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
 
 def environments_dir(package_file: str | Path = __file__, prefix: str | Path = sys.prefix
                      ) -> Path:
-    """``studies/environments`` of the checkout (an editable install, the FMUs' bundle),
-    else the copy a wheel installs under ``<prefix>/share/pushrec-cosim/environments``
-    (``[tool.setuptools.data-files]`` of pyproject.toml)."""
+    """Folder of the shipped environments.
+
+    ``studies/environments`` of the checkout (an editable install, the FMUs' bundle), else
+    the copy a wheel installs under ``<prefix>/share/pushrec-cosim/environments``
+    (``[tool.setuptools.data-files]`` of pyproject.toml).
+    """
     checkout = Path(package_file).resolve().parents[2] / "studies" / "environments"
     if checkout.is_dir():
         return checkout
@@ -57,6 +60,8 @@ class _Spec(BaseModel):
 
 
 class PlaneSpec(_Spec):
+    """A ``plane`` surface of an environment file: the half-space below the plane."""
+
     name: str
     type: Literal["plane"]
     point: Vec3 = Field(description="a point of the plane, m, world frame")
@@ -74,6 +79,8 @@ class PlaneSpec(_Spec):
 
 
 class BoxSpec(_Spec):
+    """A ``box`` surface of an environment file: a solid box (step, platform, wall)."""
+
     name: str
     type: Literal["box"]
     center: Vec3 = Field(description="box centre, m, world frame")
@@ -98,6 +105,8 @@ class _EnvHeader(_Spec):
 
 
 class EnvironmentSpec(_Spec):
+    """An environment file: its ``[environment]`` header and its ``[[surface]]`` list."""
+
     environment: _EnvHeader
     surface: list[SurfaceSpec] = Field(min_length=1)
 
@@ -157,9 +166,11 @@ class Environment:
         return patches
 
     def start_surface_mu(self, points_world=((-0.1, 0.0, 0.0), (0.1, 0.0, 0.0))) -> float:
-        """Friction coefficient of the surface the VH starts on: the least of the patches
-        holding the ankles' ground points (m, world; Table I), so that the initial
-        contacts use the environment's own friction."""
+        """Friction coefficient of the surface the VH starts on.
+
+        The least of the patches holding the ankles' ground points (m, world; Table I), so
+        that the initial contacts use the environment's own friction.
+        """
         mus = [p.mu for p in self.contact_patches()
                if any(p.contains(np.asarray(x, dtype=float)) for x in points_world)]
         if not mus:
@@ -170,6 +181,7 @@ class Environment:
         return min(mus)
 
     def patch(self, name: str) -> ContactPatch:
+        """The contact patch named ``name`` (StudySpecError naming the others if none)."""
         for p in self.contact_patches():
             if p.name == name:
                 return p

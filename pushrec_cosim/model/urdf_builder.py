@@ -53,8 +53,11 @@ HEAD_RADIUS_M = 0.095
 
 @dataclass(frozen=True)
 class Shape:
-    """A collision (and visual) shape in its link frame: ``box`` size = full edges,
-    ``cylinder`` size = (radius, length) along z, ``sphere`` size = (radius,); m."""
+    """A collision (and visual) shape in its link frame.
+
+    ``box`` size = full edges, ``cylinder`` size = (radius, length) along z, ``sphere``
+    size = (radius,); m.
+    """
 
     kind: str
     size: tuple[float, ...]
@@ -74,6 +77,7 @@ class LinkSpec:
 
     @property
     def com_world(self) -> np.ndarray:
+        """Centre of mass of the link, m, world (standing posture)."""
         return self.origin_world + self.com_local
 
 
@@ -98,6 +102,7 @@ class VHTree:
     landmarks: dict[str, np.ndarray]
 
     def link(self, name: str) -> LinkSpec:
+        """The link named ``name``."""
         return next(x for x in self.links if x.name == name)
 
 
@@ -210,7 +215,10 @@ def _aux_owner(body: _Body) -> str:
     """The segment whose mass pays for a body's auxiliary links."""
     if body.segment is not None:
         return body.name
-    return body.parent if body.name.endswith("sole") else "thorax"
+    if not body.name.endswith("sole"):
+        return "thorax"
+    assert body.parent is not None, f"{body.name} has no parent"  # a sole hangs from a foot
+    return body.parent
 
 
 def build_tree() -> VHTree:

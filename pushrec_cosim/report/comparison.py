@@ -44,9 +44,11 @@ class ComparisonRow:
 
     @property
     def verdict(self) -> str:
+        """``"ok"`` within tolerance, else ``"MISS"``."""
         return "ok" if self.ok else "MISS"
 
     def to_json(self) -> dict[str, Any]:
+        """The row as a JSON-compatible mapping, with its verdict."""
         return {**asdict(self), "verdict": self.verdict}
 
 
@@ -80,8 +82,8 @@ def compare_run(study: str, run: pd.Series | dict, reference: dict[str, dict[str
             note = _why_missing(name, run)
             ours_v = [None] * len(paper_v)
         else:
-            ours_v = list(ours) if hasattr(ours, "__len__") and not isinstance(ours, str) \
-                else [ours]
+            ours_v = list(ours) if ours is not None and hasattr(ours, "__len__") \
+                and not isinstance(ours, str) else [ours]
             note = ""
             if len(ours_v) != len(paper_v):
                 note = f"has {len(ours_v)} components, the reference {len(paper_v)}"
@@ -124,6 +126,7 @@ def _why_missing(name: str, run) -> str:
 
 
 def all_ok(rows: list[ComparisonRow]) -> bool:
+    """True if every row is within its tolerance."""
     return all(r.ok for r in rows)
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -23,9 +24,14 @@ from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
 from pushrec_cosim.errors import PushRecError
 from pushrec_cosim.report.data import first_plan, is_missing
 
+if TYPE_CHECKING:
+    from pushrec_cosim.simple_model.landing_region import LandingRegion
+
 
 @dataclass
 class RunGeometry:
+    """Top-view geometry of one run (x-y, m, world); what cannot be computed is left None."""
+
     soles_before: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N, 2)
     sole_after: np.ndarray | None = None
     region_before: np.ndarray | None = None
@@ -38,7 +44,7 @@ class RunGeometry:
     touchdown: np.ndarray | None = None
     paper_P: np.ndarray | None = None
     slopes: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N, 2) outline
-    landing: object | None = None  # LandingRegion
+    landing: LandingRegion | None = None
     landing_source: str = ""
     notes: list[str] = field(default_factory=list)
 
@@ -54,6 +60,7 @@ def _vh_model():
 
 
 def vh_mass_kg() -> float:
+    """Mass of the VH model, kg (the paper's mass if the model cannot be built here)."""
     try:
         return float(_vh_model()[0].mass_kg)
     except Exception:  # noqa: BLE001 (the model cannot be built here: the paper's mass)
@@ -61,6 +68,7 @@ def vh_mass_kg() -> float:
 
 
 def sole_poses(q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """World position (m) and rotation of each sole frame at configuration ``q``."""
     import pinocchio as pin
 
     vh, model, data = _vh_model()

@@ -17,9 +17,11 @@ NEEDS = "PDF reports need WeasyPrint"
 
 
 def write_pdf(html: str, path: str | Path) -> Path:
-    """Render ``html`` to the PDF ``path``. Raises :class:`~pushrec_cosim.errors.MissingExtra`
-    without WeasyPrint (``pip install 'pushrec-cosim[pdf]'``), :class:`StudySpecError`
-    without its system libraries."""
+    """Render ``html`` to the PDF ``path`` with WeasyPrint.
+
+    Raises :class:`~pushrec_cosim.errors.MissingExtra` without WeasyPrint (``pip install
+    'pushrec-cosim[pdf]'``) and :class:`StudySpecError` without its system libraries.
+    """
     try:
         weasyprint = require_extra("weasyprint", NEEDS, "pdf")
     except OSError as exc:  # installed, but the system libraries are missing

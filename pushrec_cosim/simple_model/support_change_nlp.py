@@ -1,5 +1,7 @@
-"""The support change's nonlinear program (CasADi): build once per structure, solve by SQP
-with an IPOPT fallback. The problem itself is described in :mod:`.support_change`.
+"""The support change's nonlinear program (CasADi).
+
+Built once per structure, solved by SQP with an IPOPT fallback. The problem itself is
+described in :mod:`.support_change`.
 
 Split from :mod:`.support_change` (the candidate search and the public API) so that each
 module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
@@ -8,6 +10,7 @@ module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -57,8 +60,8 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     eqs, ineqs = [], []
     X, V = X0, V0
     for k in range(h_w):
-        fsum = 0
-        mom = 0
+        fsum: ca.SX | int = 0
+        mom: ca.SX | int = 0
         for i in range(nc):
             wi = w[6 * i:6 * i + 6, k]
             fsum = fsum + wi[:3]
@@ -83,7 +86,7 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     names = list(ps)
     pvec = ca.vertcat(*[ca.vec(ps[n]) for n in names])
     nlp = {"x": x, "p": pvec, "f": cost, "g": ca.vertcat(ge, gi)}
-    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+    opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 200,
             "ipopt.mu_strategy": "adaptive"}
     solver = ca.nlpsol("support_change", "ipopt", nlp, opts)
@@ -98,7 +101,7 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
 
 #: SQP (exact Hessian, dense active-set QPs by DAQP): ~0.5 ms per candidate here against
 #: ~7-10 ms for IPOPT, which stays as the fallback when the SQP stops early.
-_SQP_OPTS = {"print_time": False, "print_header": False, "print_iteration": False,
+_SQP_OPTS: dict[str, Any] = {"print_time": False, "print_header": False, "print_iteration": False,
              "print_status": False, "max_iter": 50, "tol_pr": 1e-9, "tol_du": 1e-9,
              "qpsol": "daqp",
              "qpsol_options": {"error_on_fail": False, "daqp": {"primal_tol": 1e-10}}}
@@ -109,7 +112,7 @@ _SQP_OPTS = {"print_time": False, "print_header": False, "print_iteration": Fals
 _SQP_RESTARTS = 3
 #: An SQP end point closer than this to feasibility (scaled units) warm-starts IPOPT.
 _WARM_VIOL = 0.1
-_WARM_OPTS = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
+_WARM_OPTS: dict[str, Any] = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
               "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6}
 
 
@@ -137,6 +140,12 @@ def _traj(w, X0, V0, T, m, nc, h, g):
 
 def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, gu, hu, ank,
                      hip, reach, nom, reg, disk):
+    """Solve the NLP on one candidate patch region (SQP, then IPOPT).
+
+    Returns ``(cost, P, wrenches, trajectory, u)`` (cost: squared distance to the nominal
+    P, m^2; P world, m; u in the patch frame), or None when no solver reaches a point that
+    passes the re-check of the constraints and of the moment balance.
+    """
     allc = list(stance) + [contact]
     cons = [c.constraints_world() for c in allc]
     rows = tuple(len(a) for a, _ in cons)

@@ -65,8 +65,11 @@ class TimelineConfig:
 
     @classmethod
     def from_run(cls, run: ResolvedRun, reaction: str | None = None) -> TimelineConfig:
-        """The times of a resolved run (the post-step time on the controller clock,
-        ``method.effective_post_step_time``) and its reaction, or ``reaction``."""
+        """The times of a resolved run and its reaction, or ``reaction``.
+
+        The post-step time is the one on the controller clock,
+        ``method.effective_post_step_time``.
+        """
         m = run.method
         return cls(reflex_time_s=m.reflex_time, step_time_s=m.step_time,
                    post_step_time_s=m.effective_post_step_time, h_pst=m.h_pst,
@@ -106,6 +109,7 @@ class Plan:
     n_support_changes: int = 0
 
     def to_json(self) -> dict:
+        """The plan as a JSON-compatible mapping (``pushrec plan --json``)."""
         return {"status": self.status, "support_change": self.support_change,
                 "limb": self.limb, "P": None if self.P is None else self.P.tolist(),
                 "surface": self.surface, "t_I": self.t_I, "t_BR": self.t_BR, "t_E": self.t_E,

@@ -34,24 +34,33 @@ from collections import deque
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study.worker import Record, execute, failed
 
+if TYPE_CHECKING:
+    #: The start methods used (never ``fork``); unlike BaseContext, they have ``Process``.
+    _Context = mp.context.ForkServerContext | mp.context.SpawnContext
+
 _PRELOAD = ["pushrec_cosim.study.worker", "pandas", "pyarrow.parquet"]
 
 
 class Executor(Protocol):
-    def start(self) -> None: ...  # connect / check resources (before anything is written)
+    """What the study runner needs of an executor: :class:`LocalExecutor`, :class:`DaskExecutor`."""
 
-    def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]: ...
+    def start(self) -> None:
+        """Connect / check resources (before anything is written)."""
 
-    def close(self) -> None: ...
+    def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
+        """Run ``runs`` with ``run_fn`` (``module:function``); yield records as they finish."""
+
+    def close(self) -> None:
+        """Release what :meth:`start` acquired."""
 
 
-def _context() -> mp.context.BaseContext:
+def _context() -> _Context:
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
         ctx.set_forkserver_preload(_PRELOAD)
@@ -73,12 +82,15 @@ class LocalExecutor:
         self.ctx = _context()
 
     def start(self) -> None:
+        """Nothing to set up: the pool starts in :meth:`run`."""
         pass
 
     def close(self) -> None:
+        """Nothing to release: :meth:`run` shuts its pools down."""
         pass
 
     def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
+        """Run ``runs`` in pools of worker processes; yields each record as it finishes."""
         queue = deque(runs)
         while queue:
             suspects: list[ResolvedRun] = []
@@ -127,16 +139,20 @@ def _forwarded_env() -> dict[str, str]:
 
 
 def worker_init(parent_pid: int) -> None:
-    """Set up a local worker: its stdout goes to stderr (the study's ``--json`` stdout stays
-    one JSON object whatever a simulator prints), and it dies with the study process."""
+    """Set up a local worker: stdout to stderr, and it dies with the study process.
+
+    The study's ``--json`` stdout stays one JSON object whatever a simulator prints.
+    """
     sys.stdout.flush()
     os.dup2(2, 1)
     watch_parent(parent_pid)
 
 
 def watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
-    """Exit this worker when the study process is gone (killed with SIGKILL, say): a
-    forkserver's children are not the study's children and would be left running."""
+    """Exit this worker when the study process is gone (killed with SIGKILL, say).
+
+    A forkserver's children are not the study's children and would be left running.
+    """
     import threading
 
     import psutil
@@ -166,7 +182,7 @@ def _isolated_main(conn, run_fn: str, run_json: str, env: dict[str, str],
     conn.close()
 
 
-def run_isolated(ctx: mp.context.BaseContext, run_fn: str, run: ResolvedRun) -> Record:
+def run_isolated(ctx: _Context, run_fn: str, run: ResolvedRun) -> Record:
     """Run one run in a fresh process; a dead process gives a ``worker crashed`` record."""
     parent, child = ctx.Pipe(duplex=False)
     args = (child, run_fn, run.to_json(), _forwarded_env(), os.getpid())
@@ -228,10 +244,12 @@ class DaskExecutor:
         self._session: tuple | None = None
 
     def start(self) -> None:
+        """Connect to the scheduler (or start a local cluster) once."""
         if self._session is None:
             self._session = self._client()
 
     def close(self) -> None:
+        """Close the client and the local cluster, if any."""
         if self._session is not None:
             client, cluster = self._session
             self._session = None
@@ -263,6 +281,7 @@ class DaskExecutor:
                                      "or leave it out for a local cluster") from None
 
     def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
+        """Submit ``runs`` to the Dask cluster; yields each record as it finishes."""
         from distributed import KilledWorker, as_completed
 
         self.start()
@@ -298,6 +317,7 @@ class DaskExecutor:
 
 def make_executor(kind: str, *, workers: int = 1, scheduler: str | None = None,
                   max_runs_per_worker: int = 20) -> Executor:
+    """The executor of ``--executor kind`` (``local`` or ``dask``)."""
     if kind == "local":
         if scheduler is not None:
             raise StudySpecError("--scheduler is for --executor dask", key="--scheduler")

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from pushrec_cosim.config.run import (
     ResolvedMethod,
@@ -35,6 +35,13 @@ from pushrec_cosim.study.schema import FEET, RunFile
 _EPS = 1e-9
 
 
+class EnvironmentSource(Protocol):
+    """What :func:`resolve_run` needs to look environments up (:class:`EnvironmentCache`)."""
+
+    def get(self, name_or_path: str, file: str | None) -> tuple[str, dict[str, Any]]:
+        """The environment's name and TOML mapping (``file``: the study, for messages)."""
+
+
 class EnvironmentCache:
     """Loads each environment once per study (name or path -> (name, TOML mapping))."""
 
@@ -43,6 +50,7 @@ class EnvironmentCache:
         self._cache: dict[str, tuple[str, dict[str, Any]]] = {}
 
     def get(self, name_or_path: str, file: str | None) -> tuple[str, dict[str, Any]]:
+        """The environment's name and TOML mapping, loaded on first use."""
         if name_or_path not in self._cache:
             self._cache[name_or_path] = self._load(name_or_path, file)
         return self._cache[name_or_path]
@@ -66,10 +74,11 @@ class EnvironmentCache:
                                      key="scenario.environment",
                                      fix=f"use one of: {shipped}, or a TOML path") from None
             raise
+        assert env.file is not None  # load_environment records the file it read
         return env.name, tomllib.loads(Path(env.file).read_text())
 
 
-def resolve_run(spec: RunFile, envs: EnvironmentCache, *, file: str | None) -> ResolvedRun:
+def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> ResolvedRun:
     """Check the cross-field rules of ``spec`` and resolve it (see the module docstring)."""
     sc, m, pl = spec.scenario, spec.method, spec.plant
     n_steps = _steps_per_period(m.controller_period, pl.time_step, file)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import numpy.typing as npt
 
 from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model.body_geometry import SOLE_HALF_WIDTH_M, sole_rectangle_local
@@ -89,7 +90,7 @@ def _edges_cached(normal: tuple[float, float, float], mu: float) -> np.ndarray:
     return edges
 
 
-def pyramid_edges(normal: np.ndarray, mu: float) -> np.ndarray:
+def pyramid_edges(normal: npt.ArrayLike, mu: float) -> np.ndarray:
     """(3, 4) unit edge directions of the inscribed friction pyramid (read-only)."""
     if type(normal) is tuple and type(mu) is float:   # fast path: a SupportSurface's fields
         try:
@@ -108,8 +109,10 @@ def _corners_cached(margin_m: float) -> np.ndarray:
 
 
 def sole_corners_local(margin_m: float = 0.0) -> np.ndarray:
-    """(4, 3) sole corners in the sole frame (z = 0 on the sole plane), m, moved
-    ``margin_m`` inwards (read-only)."""
+    """(4, 3) sole corners (m) in the sole frame, moved ``margin_m`` inwards (read-only).
+
+    z = 0 on the sole plane.
+    """
     return _corners_cached(float(margin_m))
 
 

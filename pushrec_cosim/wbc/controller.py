@@ -196,8 +196,10 @@ class ControllerParams:
 
     @classmethod
     def from_run(cls, run: ResolvedRun) -> ControllerParams:
-        """The parameters of a resolved run: ``[method]`` weights, period and gains, and
-        every ``[method.controller]`` setting."""
+        """The parameters of a resolved run.
+
+        ``[method]`` weights, period and gains, and every ``[method.controller]`` setting.
+        """
         m, c = run.method, run.method.controller
         return cls(
             mu=run.environment().start_surface_mu(), period_s=m.controller_period,
@@ -222,8 +224,11 @@ class ControllerParams:
 
     def joint_limits(self, q_min: np.ndarray, q_max: np.ndarray, tau_max: np.ndarray
                      ) -> JointLimits:
-        """The QP's joint limits: position and torque bounds (rad, N m) with these
-        parameters' acceleration cap, horizon, slacks, barrier and velocity damper."""
+        """The QP's joint limits: position and torque bounds (rad, N m).
+
+        With these parameters' acceleration cap, horizon, slacks, barrier and velocity
+        damper.
+        """
         return JointLimits(q_min=np.asarray(q_min, dtype=float),
                            q_max=np.asarray(q_max, dtype=float),
                            tau_max=np.asarray(tau_max, dtype=float), accel_cap=self.accel_cap,
@@ -235,6 +240,7 @@ class ControllerParams:
                            velocity_horizon_s=self.joint_speed_horizon_s)
 
     def weights(self) -> QPWeights:
+        """The QP's cost weights of these parameters."""
         return QPWeights(w_v=self.w_v, w_omega=self.w_omega, w_t=self.w_t,
                          rotation_weight=self.rotation_weight, reg_vdot=self.reg_vdot,
                          reg_force=self.reg_force, energy_horizon_s=self.energy_horizon_s)
@@ -262,8 +268,11 @@ class SupportChangeCommand:
 
 @dataclass(frozen=True)
 class ControlOutput:
-    """Output of one control step: torques (nv - 6,) N m, the QP result, the dynamics,
-    the established contacts and whether the swing task was active, timing (s)."""
+    """Output of one control step.
+
+    Torques (nv - 6,) N m, the QP result, the dynamics, the established contacts and
+    whether the swing task was active, timing (s).
+    """
 
     tau: np.ndarray
     result: QPResult
@@ -362,7 +371,8 @@ class WholeBodyController:
             if contact_now and (phase >= self.params.touchdown_min_phase - 1e-9) and (
                     self._airborne_seen or phase >= 1.0 - 1e-9):
                 self._landed = True
-                self.surfaces[limb] = SupportSurface(tuple(cmd.target_normal_world),
+                nx, ny, nz = cmd.target_normal_world
+                self.surfaces[limb] = SupportSurface((nx, ny, nz),
                                                      self.params.friction_fraction * cmd.mu,
                                                      self.params.cop_margin_m)
             else:

@@ -28,7 +28,7 @@ def _min_jerk(s: float) -> tuple[float, float, float]:
 
 
 def _raise(s: float) -> tuple[float, float, float]:
-    """b = 64 s^3 (1-s)^3 and its first two derivatives in s."""
+    """Mid-swing raise profile b(s) = 64 s^3 (1-s)^3 and its first two derivatives in s."""
     u = 1.0 - s
     return (64 * s**3 * u**3,
             64 * (3 * s**2 * u**3 - 3 * s**3 * u**2),
@@ -88,9 +88,11 @@ class SwingTrajectory:
 
     @property
     def end_s(self) -> float:
+        """Touch-down time (t_E), s."""
         return self.lift_off_s + self.duration_s
 
     def sample(self, time_s: float) -> SwingSample:
+        """The desired sole pose, twist and acceleration at ``time_s`` (held after t_E)."""
         T = self.duration_s
         s = min(max((time_s - self.lift_off_s) / T, 0.0), 1.0)
         sig, dsig, ddsig = _min_jerk(s)
@@ -125,9 +127,11 @@ class PDGains:
 def desired_acceleration(sample: SwingSample, position: np.ndarray, rotation: np.ndarray,
                          twist: np.ndarray, gains: PDGains, feedforward: bool = True
                          ) -> np.ndarray:
-    """``a_c^des = a_ff + Kp dP + Kd (V_des - V)`` (eq. (6) plus the trajectory's
-    acceleration as feed-forward), (6,) world axes; the rotation error is
-    ``log3(R_des R^T)`` (world axes)."""
+    """Desired swing acceleration ``a_c^des = a_ff + Kp dP + Kd (V_des - V)``, (6,) world.
+
+    Eq. (6) plus the trajectory's acceleration as feed-forward; the rotation error is
+    ``log3(R_des R^T)`` (world axes).
+    """
     e_p = sample.position - position
     e_r = pin.log3(sample.rotation @ rotation.T)
     e_v = sample.velocity - twist

@@ -8,35 +8,20 @@ sign convention is anatomical: a positive angle is the motion named by the joint
 protraction, pronation, radial deviation), the same on both sides. The axes below are
 the left side's; the right side mirrors them through the sagittal plane x = 0, which
 maps an axis (ax, ay, az) to (ax, -ay, -az). Trunk and neck: lateral bending positive to
-the right, axial rotation positive to the left (about +z).
+the right, axial rotation positive to the left (about +z). Zero angles = the standing
+posture: upright, legs vertical, arms hanging, forearms neutral (palms facing the thighs).
 
-Zero angles = the standing posture: upright, legs vertical, arms hanging with the
-forearms in the neutral position (palms facing the thighs).
-
-Ranges of motion (degrees): American Academy of Orthopaedic Surgeons (1965), "Joint
-Motion: Method of Measuring and Recording" (AAOS; also Greene & Heckman 1994, "The
-Clinical Measurement of Joint Motion"). The thoracolumbar totals of the AAOS (flexion
-80, extension 25, lateral bending 35, rotation 45) are split between the lumbar and
-thoracic joints following the segmental ranges of White & Panjabi (1990), "Clinical
-Biomechanics of the Spine". The knee and elbow get 5 deg of hyperextension so that the
-standing posture (0 deg) is not on a bound.
-
-Torque limits (N m, symmetric bound on |tau|, the larger of the two directions, rounded):
-lower limb after the peak isometric torques of young men in Anderson, Madigan & Nussbaum
-(2007), "Maximum voluntary joint torque as a function of joint angle and angular
-velocity: model development and application to the lower limb", J. Biomech. 40(14):
-3105-3113; upper limb of the order of the maximum isometric moments of the Holzbaur,
-Murray & Delp (2005) upper-limb model, Ann. Biomed. Eng. 33(6):829-840. Trunk, neck and
-shoulder-girdle values are engineering choices of the same order as published maximum
-voluntary moments; they are not from a single table.
+Ranges of motion (degrees): AAOS (1965), the thoracolumbar totals split after White &
+Panjabi (1990); knee and elbow get 5 deg of hyperextension so that 0 deg is not on a
+bound. Torque limits (N m, symmetric, the larger direction, rounded): lower limb after
+Anderson, Madigan & Nussbaum (2007), upper limb of the order of Holzbaur, Murray & Delp
+(2005); trunk, neck and shoulder girdle are engineering choices of the same order. Full
+references: :data:`JOINT_LIMITS_SOURCES` and ``docs/model.md``.
 
 Joint speed bound (``VELOCITY_LIMIT_RAD_S``, 15 rad/s, every joint): written in the URDF
 and enforced by the whole-body controller as a soft velocity damper (the simulator does
-not enforce it). It is of the order of the peak joint speeds of fast voluntary
-whole-body movements (about 10-25 rad/s) and an engineering choice, not one table's
-value: without it the kinetic-energy minimiser swings the light arm and wrist joints at
-50-300 rad/s as momentum sinks once a stance foot rolls, and the plant then diverges
-(measured on the thorax-push runs of issue 5, see the README).
+not), of the order of peak joint speeds of fast voluntary movements (about 10-25 rad/s).
+Being soft, it does not cap the speed; what it changes: ``docs/deviations.md``.
 """
 
 from __future__ import annotations

@@ -41,8 +41,8 @@ from pushrec_cosim.model.urdf_writer import urdf_text
 #: the swing side of the pelvis drops and rotates forward (pelvic obliquity and rotation of
 #: about 5-10 deg; Perry & Burnfield, "Gait Analysis", 2nd ed., 2010, ch. 7) and the COM
 #: lowers as the legs spread; together they lengthen the swing foot's reach by several cm.
-#: 0.08 m is a modelling choice (not a measured value); README gives the planner's
-#: sensitivity to it.
+#: 0.08 m is a modelling choice (not a measured value); docs/planner.md gives the
+#: planner's sensitivity to it.
 REACH_PELVIS_ALLOWANCE_M = 0.08
 
 

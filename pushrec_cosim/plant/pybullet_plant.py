@@ -14,14 +14,8 @@ Choices that matter for fidelity (each one is a PyBullet default we override):
 * PyBullet reports the base pose and velocity at the base link's centre of mass; the
   conversion to the pelvis link frame (Pinocchio's free-flyer) is done here;
 * contact solver iterations: 20 per step (``plant.solver_iterations``; PyBullet's
-  default is 50). Measured on this machine, one physics step with both soles on the
-  ground: 350 us with 100 iterations, 254 with 50, 204 with 30, 180 with 20 and 56 with no
-  contact. From 100 to 20 iterations, standing under the controller: the normal forces
-  still sum to m g (mean 1.0000, std 0.0004), the deepest penetration goes from 0.07 to
-  0.12 mm, Table III's touch-down moves 1 mm, and the robustness studies recover 15 of 15
-  either way; the Table III run gets 23 % faster (RTF 2.5 -> 3.2 in process). The cost:
-  a less converged split of the weight between the soles. A plain joint PD with a
-  minimum-norm feed-forward (a test helper) drifts 35 mm in 2 s instead of 3.3 mm.
+  default is 50): faster, at the cost of a less converged split of the weight between
+  the soles (what it costs and changes: ``docs/performance.md``).
 
 Determinism: one private DIRECT client per plant, a fixed step, no sub-stepping and
 ``deterministicOverlappingPairs``: the same inputs give the same outputs bit for bit.

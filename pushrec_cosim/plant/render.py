@@ -4,7 +4,7 @@
 (Pinocchio order, as logged in a run's ``q_0..q_45`` columns) and takes one
 ``getCameraImage`` with ``ER_TINY_RENDERER``. PyBullet draws its planes with a checker
 texture; inclined contact patches are added as thin coloured visual boxes on top, so that
-a slope shows where it is a contact surface. About 20 ms per 320 x 240 picture.
+a slope shows where it is a contact surface.
 """
 
 from __future__ import annotations

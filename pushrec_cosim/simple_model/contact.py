@@ -5,39 +5,26 @@ plane, e.g. the ankle projected on the sole), rotation ``R = (t1 t2 n)`` (tangen
 the unit normal pointing out of the environment, into the body), the polygon ``V`` in the
 (t1, t2) coordinates about ``O`` (counter-clockwise seen from the normal side), a friction
 coefficient ``mu``, a maximal normal force ``f_max`` (N) and a torsion coefficient
-``alpha`` (m).
+``alpha`` (m). The wrench ``W_i = (f_i, tau_i)`` is in the world frame, ``tau_i`` about
+``O_i`` (N, N m); in the contact frame the centre of pressure is
+``COP = (-tau_y / f_z, tau_x / f_z)``.
 
-The wrench of contact i is ``W_i = (f_i, tau_i)`` in the world frame, ``tau_i`` taken
-about ``O_i`` (N, N m). In the contact frame, ``f = R^t f_i = (f_x, f_y, f_z)`` and
-``tau = R^t tau_i``; for a pressure field on the polygon, ``tau = sum p x f`` with
-``p = (x, y, 0)`` gives ``tau_x = y f_z``... so the centre of pressure is
+Linear constraints ``A W <= b`` (rows in this order, in the contact frame, then mapped to
+the world by ``A_world = A_local blockdiag(R^t, R^t)``):
 
-    COP = (-tau_y / f_z, tau_x / f_z),   and the torsion about the COP is
-    tau_n,COP = tau_z - (x f_y - y f_x)  at the COP (x, y).
-
-Linear constraints ``A W <= b`` (rows in this order, all in the contact frame, then mapped
-to the world by ``A_world = A_local blockdiag(R^t, R^t)``):
-
-1. Friction pyramid, ``k`` facets (``n_facets``), inner approximation of the cone
-   ``||f_t|| <= mu f_z``: the regular k-gon inscribed in the circle of radius ``mu f_z``,
-   facet normals ``u_j = (cos 2 pi j/k, sin 2 pi j/k)``:
-   ``u_j . f_t <= mu cos(pi/k) f_z``. With k = 4 this is ``|f_x|, |f_y| <= mu/sqrt2 f_z``.
-2. COP in the polygon (edge half-planes ``a_e . p <= b_e``), multiplied by ``f_z >= 0``:
-   ``a_e,x (-tau_y) + a_e,y tau_x - b_e f_z <= 0``. This also implies ``f_z >= 0`` when
-   the origin is inside the polygon; an explicit row ``-f_z <= 0`` is added anyway.
-3. ``f_z <= f_max`` (feet: ``f_max = m g``); omitted when ``f_max`` is infinite.
-4. Torsion (paper: ``|tau_COP| <= alpha mu f_z``). The exact torsion at the COP is
-   bilinear; with ``p`` the COP, ``|x f_y - y f_x| <= ||p|| ||f_t|| <= ||p|| mu f_z
-   = mu ||tau_t||`` where ``tau_t = (tau_x, tau_y)`` (because ``||p|| f_z = ||tau_t||``), so
-   ``|tau_z| + mu ||tau_t|| <= alpha mu f_z`` is a sufficient condition (the brief's form).
-   It is linearised conservatively with ``||v|| <= max_j (c_j . v) / cos(pi/k)`` over the
-   k directions ``c_j = (cos(2 pi j/k + pi/k), sin(...))`` (circumscribed k-gon):
-   ``+-tau_z + (mu / cos(pi/k)) c_j . tau_t <= alpha mu f_z`` (2k rows).
-   ``alpha = None`` disables the torsion rows (used to compare with Caron et al. 2015).
-   Note ``alpha`` multiplies a force to bound a moment: it is a length (m); the default
-   0.6 is the brief's value.
+1. friction pyramid, ``k`` facets (``n_facets``), inscribed in the cone
+   ``||f_t|| <= mu f_z``: ``u_j . f_t <= mu cos(pi/k) f_z``, ``u_j`` at angles 2 pi j/k;
+2. COP in the polygon (edge half-planes ``a_e . p <= b_e`` times ``f_z``):
+   ``a_e,x (-tau_y) + a_e,y tau_x - b_e f_z <= 0``, plus an explicit ``-f_z <= 0``;
+3. ``f_z <= f_max`` (feet: ``f_max = m g``); omitted when ``f_max`` is infinite;
+4. torsion (paper: ``|tau_COP| <= alpha mu f_z``): the exact torsion at the COP is
+   bilinear; since ``|x f_y - y f_x| <= mu ||tau_t||``, the sufficient condition
+   ``|tau_z| + mu ||tau_t|| <= alpha mu f_z`` is used, linearised conservatively over k
+   directions (circumscribed k-gon, 2k rows). ``alpha = None`` disables it (to compare
+   with Caron et al. 2015); ``alpha`` is a length (m), default 0.6 (the brief's value).
 
 Every row is homogeneous except the ``f_max`` row, so without ``f_max`` the set is a cone.
+The derivation: ``docs/planner.md``.
 """
 
 from __future__ import annotations

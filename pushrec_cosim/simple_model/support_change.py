@@ -6,46 +6,27 @@ environment patches and the limb, find wrenches ``W_h = (W_1 .. W_h)`` over
 patch such that, with the closed forms of :mod:`.dynamics`:
 
 * every period satisfies the contact constraints of every contact (stance + new) and the
-  exact bilinear moment equation ``sum_i (O_i - X_k) x f_ik + tau_ik = 0`` with
-  ``O_new = P`` and ``X_k`` the COM at the start of period k (a function of the earlier
-  wrenches);
-* ``Xd_F = 0`` and ``Xdd_F = 0`` at ``t_F = t_E + post_step_time``. ``Xdd_F`` is the
-  acceleration of the last period (``final="last_period"``, the paper writes it in terms of
-  W_h), or of an extra static period after t_F (``final="static_after"``);
-* P is on the patch with the whole new sole inside the patch polygon; the sole lies flat,
-  its frame is the patch's (t1, t2, n), so on the ground and the slope "forward stays
-  forward";
-* reachable: ``||P + ankle_height n - hip(t_E)|| <= reach`` with
-  ``hip(t_E) = X_E + hip_offset`` (the limb's hip, its reach measured to the ankle);
-* no overlap with the stance sole: the new sole lies entirely beyond one edge of the
-  nearest stance sole (separating-axis test on the horizontal projections, with a
-  ``clearance``). This is a disjunction over the stance sole's edges: each edge is one
-  candidate problem.
+  exact bilinear moment equation ``sum_i (O_i - X_k) x f_ik + tau_ik = 0`` (``O_new = P``,
+  ``X_k`` the COM at the start of period k, a function of the earlier wrenches);
+* ``Xd_F = 0`` and ``Xdd_F = 0`` at ``t_F = t_E + post_step_time`` (``final``: the last
+  period's acceleration, the paper's, or that of an extra static period after t_F);
+* P is on the patch with the whole sole inside it, flat on it, its frame the patch's
+  (t1, t2, n): on the ground and the slope "forward stays forward";
+* reachable: ``||P + ankle_height n - hip(t_E)|| <= reach``, ``hip(t_E) = X_E + hip_offset``;
+* no overlap with the stance sole: the new sole lies beyond one edge of the nearest stance
+  sole (separating axis on the horizontal projections, with a ``clearance``): one
+  candidate problem per edge.
 
-Choice of P (``SupportChangeConfig.nominal``, default ``"mid_range"``): the feasible set
-of P is a region, and the rule picks the centre of its feasible range along the push
-direction. Two searches find the feasible P nearest the linear-inverted-pendulum capture
-point at t_E (``X_E,xy + Xd_E,xy / omega``, ``omega = sqrt(g / (z_E - z_stance))``: the
-nearest useful step) and the feasible P farthest along the push (nearest a point 3 m ahead);
-P is then the feasible point closest to their midpoint. It has the largest margin to both
-ends of the range, hence is the most robust to the gap between this simple model and the
-whole-body model. This rule was chosen among three candidate rules by comparing with the
-paper's published P (Tables III, IV, V): capture point alone (``"capture_point"``:
-0.25 / 0.21 / 0.18 m from the published P), centre of the feasible region
-(``"feasible_centre"``: 0.10 / 0.21 / 0.17 m) and the chosen rule (0.07 / 0.10 /
-0.07 m; ``tests/simple_model/test_paper_cases.py`` prints the current distances).
+Choice of P (``SupportChangeConfig.nominal``, default ``"mid_range"``): the feasible P form
+a region; the rule takes the centre of the feasible range along the push direction (the
+feasible P nearest the midpoint of the feasible P nearest the capture point at t_E and the
+one farthest along the push): the largest margin to both ends, hence the most robust to
+the gap between this simple model and the whole body. The other rules and their distances
+to the paper's P: ``docs/planner.md``.
 
-Solving. Each (patch, edge) candidate is one NLP (CasADi), built once per problem
-structure and cached at module level, with parameters for everything numeric. It is solved
-by an SQP (``sqpmethod``, exact Hessian, DAQP QPs: ~0.5 ms; restarted up to 3 times from
-its end point when it stalls) and, when the SQP still stops early
-or its point fails the re-check, by IPOPT (warm-started from the SQP end point when that is
-nearly feasible, else cold). Candidates are visited in the order of a lower bound of their
-cost (distance from the nominal to the candidate's region clipped by a polygon around the
-reach disk, ignoring dynamics); the search stops when no remaining bound beats the best,
-and a candidate is not solved again when a solution already found (same patch, its own
-edge inactive) lies strictly inside its half-plane, since that is a KKT point of it too.
-A solution is accepted only if a numpy re-check of all constraints passes.
+Solving: one cached CasADi NLP per (patch, edge) candidate, by SQP (DAQP QPs, restarted
+when it stalls), IPOPT as fallback; candidates visited in the order of a lower bound of
+their cost and pruned by it; a solution must pass a numpy re-check of all constraints.
 """
 
 from __future__ import annotations

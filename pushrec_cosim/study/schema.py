@@ -2,49 +2,29 @@
 
 Every table rejects unknown keys; numbers must be finite (``nan``/``inf`` are refused);
 types are strict (a string is not a number, ``true`` is not 1). Defaults are the paper's
-Table II. Times are in seconds, forces in newtons, angles in degrees, gains in SI.
+Table II. Times in s, forces in N, angles in deg, gains in SI. The full table with every
+default: ``docs/studies.md``.
 
-``[study]``
-    ``name`` (required; letters, digits, ``._-``), ``description`` (""),
-    ``run_fn`` (optional ``"module:function"``; overridden by ``PUSHREC_RUN_FN``).
-``[scenario]``
-    ``environment`` ("env1": a name in ``studies/environments`` or a TOML path relative to
-    the study file), ``initial_posture`` ("standing": quiet stance, the COM above the
-    middle of the soles; "upright": zero joint angles), ``initial_com_ahead_m`` (0.06 m:
-    how far the standing posture's COM is in front of the ankle axis, inside the sole; a
-    design factor for robustness studies; "upright" ignores it), ``duration`` (3.0 s
-    simulated).
-``[scenario.push]`` (required)
-    either ``force = [fx, fy, fz]`` (N, world frame) or ``magnitude`` (N, >= 0) with
-    ``direction_deg`` (azimuth in the horizontal plane, counter-clockwise seen from above,
-    from the forward +y axis: 0 forward, 90 left (-x), 180 backward, 270 right (+x));
-    ``link`` ("pelvis"), ``onset`` (0.0 s, t_I), ``duration`` (0.1 s, t_B - t_I, > 0).
-``[method]``
-    ``reflex_time`` (0.1 s, t_BR - t_I), ``step_time`` (0.2 s, t_E - t_BR),
-    ``post_step_time`` (0.55 s), ``h_pst`` (4, planner horizon steps), ``w_v`` (1.0),
-    ``w_omega`` (1.0), ``w_t`` (1.0; Table II gives none: a guess), ``controller_period``
-    (0.01 s), ``reaction`` ("contact_change" | "contact_addition"), ``limb`` ("left_foot" |
-    "right_foot" | "left_hand" | "right_hand"), ``horizon_rounding`` ("nearest" | "floor" |
-    "ceil" | "exact": how the planner step post_step_time / h_pst is put on the controller
-    clock; Table II's 0.55 / 4 = 0.1375 s becomes 0.14 s with "nearest"; "exact" refuses a
-    step that is not a whole number of periods).
-``[method.gains]``
-    swing-tracking PD gains of eq. (6): ``kp_lin`` (2500 1/s^2), ``kd_lin`` (100 1/s),
-    ``kp_rot`` (2500 1/s^2), ``kd_rot`` (100 1/s) (the values of ``wbc.swing.PDGains``;
-    a test keeps the two equal).
-``[plant]``
-    ``time_step`` (0.001 s; the controller period must be a whole multiple of it),
-    ``solver_iterations`` (20: PyBullet's contact solver iterations per step; see
-    :mod:`pushrec_cosim.plant.pybullet_plant` for what they cost and change).
-``[design]`` (optional; without it the study is one run)
-    ``type`` = "list" | "full_factorial" | "latin_hypercube" | "one_at_a_time";
-    ``factors`` = { "dotted.key" = [values] or {low, high, levels} }; ``n`` and ``seed``
-    (latin_hypercube only, both required). See :mod:`pushrec_cosim.study.designs`.
-``[reference]`` (optional)
-    ``<run field> = { value = number or [numbers], tol = absolute tolerance }``; a boolean
-    field (``recovered``) takes ``value = true`` or ``false`` and must be equal (``tol``
-    is not used, give 0).
-Cross-field rules are in :mod:`pushrec_cosim.study.resolve`.
+* ``[study]``: ``name`` (required; letters, digits, ``._-``), ``description``, ``run_fn``
+  (``"module:function"``; ``PUSHREC_RUN_FN`` overrides it).
+* ``[scenario]``: ``environment`` (a name in ``studies/environments`` or a TOML path
+  relative to the study file), ``initial_posture`` ("standing": quiet stance; "upright":
+  zero angles), ``initial_com_ahead_m`` (m, the standing COM ahead of the ankle axis),
+  ``duration`` (s simulated).
+* ``[scenario.push]`` (required): ``force = [fx, fy, fz]`` (N, world) or ``magnitude`` (N)
+  with ``direction_deg`` (counter-clockwise from forward +y: 90 = left, -x); ``link``,
+  ``onset`` (s, t_I), ``duration`` (s, t_B - t_I, > 0).
+* ``[method]``: ``reflex_time``, ``step_time``, ``post_step_time`` (s), ``h_pst``,
+  ``w_v``, ``w_omega``, ``w_t`` (Table II gives none: a guess), ``controller_period`` (s),
+  ``reaction``, ``limb``, ``horizon_rounding`` ("nearest" | "floor" | "ceil" | "exact":
+  how post_step_time / h_pst is put on the controller clock; "exact" refuses a step that
+  is not a whole number of periods). ``[method.gains]``: PD gains of eq. (6), ``kp_lin``,
+  ``kp_rot`` (1/s^2), ``kd_lin``, ``kd_rot`` (1/s), the values of ``wbc.swing.PDGains``.
+* ``[plant]``: ``time_step`` (s; divides the controller period), ``solver_iterations``.
+* ``[design]`` (optional): ``type``, ``factors`` (dotted key -> values or {low, high,
+  levels}), ``n`` and ``seed`` (latin_hypercube); :mod:`pushrec_cosim.study.designs`.
+* ``[reference]`` (optional): ``<run field> = { value, tol }`` (absolute tolerance; a
+  boolean field must be equal). Cross-field rules: :mod:`pushrec_cosim.study.resolve`.
 """
 
 from __future__ import annotations

@@ -2,93 +2,25 @@
 
 One call of :meth:`WholeBodyController.step` per control period: dynamics from Pinocchio,
 the QP of :mod:`pushrec_cosim.wbc.qp` built and solved, the joint torques returned (to be
-zero-order held by the plant over the period).
+zero-order held by the plant over the period). There is no COM or posture reference:
+minimising the kinetic energy alone brings the VH to a stop (the paper's point).
 
-Contact switch. An established contact is a sole reported in contact by the plant, with
-the surface it lies on (the ground by default, the command's target surface after a
-touch-down). For the limb of a :class:`SupportChangeCommand`:
+Contact switch. An established contact is a sole reported in contact by the plant, on its
+surface (the ground, or the command's target surface after a touch-down). For the limb of
+a :class:`SupportChangeCommand`: at lift-off (``time >= lift_off_s``) its contact is
+released and the swing tracking task is on (``s = 1``) for ``step_time_s``, from the sole
+pose at that instant to the target; the first contact reported after
+``touchdown_min_phase`` of the step time (once the sole has been seen out of contact) is
+the touch-down: the new contact is added and tracking stops (``s = 0``). If the step time
+ends first, the task keeps tracking the target until the plant reports the contact.
 
-* at lift-off (``time >= lift_off_s``) its contact is released (no force, no
-  zero-acceleration constraint) and the swing tracking task is on (``s = 1``), from the
-  sole pose at that instant to the target, for ``step_time_s``;
-* once the sole has been seen out of contact (or the step time is over), the first
-  contact reported by the plant after ``touchdown_min_phase`` of the step time is the
-  touch-down: the new contact is added on the target
-  surface and tracking stops (``s = 0``). If the step time ends before touch-down the task
-  keeps tracking the target pose until the plant reports the contact.
-
-There is no COM or posture reference: minimising the kinetic energy alone brings the VH
-to a stop (the paper's point).
-
-Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`, each
-a standard measure for a torque-controlled robot on a rigid-contact simulator; without
-them the closed loop on the PyBullet plant fails on the paper's cases (measured: QP
-infeasible at joint limits during the swing, soles rolling on their edges, a hop at
-lift-off, slow drifts off the support after the step):
-
-* **COP margin** (``cop_margin_m`` = 2 cm): the centre of pressure of an established sole
-  stays 2 cm inside its edges. The plant's sole is a box on a plane: a COP on the edge (the
-  KE minimiser's favourite, it is where the braking moment is largest) lets the foot roll
-  at the least model error, and then the "established" contact rotates while the QP
-  believes it fixed. The planner is given the same reduced soles
-  (:func:`pushrec_cosim.recovery.offline.effective_sole_local`), so that the static region
-  it plans the final state in is the one the controller can hold.
-* **Minimum normal force** (``min_normal_force_N`` = 50 N, about 6 % of the weight, per
-  established contact): a COP error of the plant is an ankle-torque error divided by the
-  normal force; a nearly unloaded but established sole (the KE minimiser readily puts all
-  the load on one foot) is tipped or spun by errors of a few N m over a held period, then
-  lifts although the QP counts on it (Table V: the right sole lifted before t_BR). Soft
-  in the relaxed QP (below).
-* **Friction margin** (``friction_fraction`` = 0.55): the QP's friction pyramids use 55 %
-  of each surface's friction coefficient (0.44 on the paper's mu = 0.8 surfaces). With the
-  full coefficient the minimiser puts the force of a lightly loaded sole exactly on the
-  cone's edge (measured: 40 N tangential on 50 N normal on the rear sole of the
-  pelvis-pushed Table III, which then slid 14 cm, and the VH fell); the plant's contact
-  has the same coefficient, so any model error slips. People likewise use a fraction of
-  the available friction (the required friction coefficient of walking is about
-  0.2-0.3). The closed loop's planner plans with the same fraction (as with the COP
-  margin, so that its fall indicator and static regions are the controller's; measured:
-  with the full coefficient it found the pelvis-pushed Table III stable at 0.91 s while
-  the COM, its COPs pinned in the sole corners, drifted off the support). Measured over 5
-  initial postures (COM 58-62 mm ahead of the ankles) on the thorax-pushed Tables III-V,
-  runs recovered of 15: 15 with 0.4, 11 with 0.45, 15 with 0.5 and 0.55, 12 with 0.6,
-  13 with 0.65, 10 with 0.7, 7 with 0.8 and 6 with 1.0 (not monotonic: Table III is the
-  sensitive case). 0.55 rather than 0.5 because Table III pushed at the abdomen then
-  recovers too (5 of 5 against 0 of 5); too little friction fails the sole on the 30 deg
-  slope, which alone needs a tangential-to-normal ratio of tan 30 deg = 0.58.
-* **Contact velocity gain** (``contact_velocity_gain`` = 10 1/s): an established contact
-  obeys ``J_c vdot + Jdot_c v = -k_c J_c v`` instead of ``= 0``: identical for a contact
-  at rest (the paper's case), and a contact that the plant let slip or roll is brought
-  back to rest instead of keeping its velocity (zero acceleration preserves it).
-* **Energy horizon** (``energy_horizon_s`` = 0.02 s = 2 periods): E_KCOM and E_KINT are
-  evaluated at ``T+ = v + h_E vdot`` instead of ``v + dt vdot``. With ``h_E = dt`` the
-  step-by-step minimiser is nearly linear in ``vdot`` (the quadratic part is ``dt^2`` small)
-  and exploits that: at lift-off it pressed the stance sole with 1.3-1.8 kN (the vertical
-  KE it creates has zero first-order cost at ``v_z = 0``) to get more friction for braking,
-  threw the VH up and then had to unload the sole, which slipped. Two periods make the QP
-  pay for the velocity its accelerations leave; the weights ``w_v``, ``w_omega`` and the
-  cost's form are the paper's. Measured on Tables III-V (first version, upright
-  and pelvis-pushed): ``h_E`` = 0.015-0.03 s recover, ``h_E = dt`` falls in Table IV; the
-  shipped configuration's windows are in the README.
-* **Soft joint limits** (:class:`JointLimits`, ``slack_weight``): near joint-limit bounds
-  get a penalised slack. The use of slack is counted in :attr:`WholeBodyController.stats`.
-* **Joint-limit velocity barrier** (``JointLimits.braking_accel``, off by default; ``None``
-  uses ``accel_cap``): the speed towards a limit is kept below what can be braked to rest
-  before the limit (measured on the impulse sweep: with the position horizon alone, light
-  joints reached their limits at tens of rad/s and the slacks reached 1e5 rad/s^2; the
-  barrier turned a late fall into a recovery (300 N, 180 deg) and raised the recovered
-  runs from 36 to 40 of 120; Tables III-V still recover, III with another P). It is off
-  by default because Table IV under libcosim (Jacobi master, 1 ms delay) then fails at
-  1.02 s. It bounds speed only near a limit and is no posture reference.
-* **Relaxed QP** (``relaxation``): when the QP is still infeasible (measured with pushes
-  on the thorax: a limb beyond its joint limit at tens of rad/s, whose braking bound, the
-  zero-acceleration condition of a rolling sole and the torque bounds cannot all hold),
-  the step is solved by :func:`~pushrec_cosim.wbc.qp.relax.build_relaxed_qp`: the
-  floating-base dynamics, the torque bounds and the friction cones stay hard, and the
-  joint limits, the COP margin, the minimum normal force and the contact-acceleration
-  condition become soft, in that order, with exact penalties. That problem always has a
-  solution, so that ``ControllerQPFailed`` is left for a broken state or a solver
-  failure.
+Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`: a COP
+margin, a minimum normal force, a friction margin, a contact velocity gain, an energy
+horizon of two periods, soft joint limits with a joint-speed damper, an optional
+joint-limit velocity barrier and a relaxed QP when the QP is infeasible. Each is a
+standard measure for a torque-controlled robot on a rigid-contact simulator; why, and what
+the closed loop does without each, is measured in ``docs/deviations.md`` and
+``docs/controller.md``.
 """
 
 from __future__ import annotations
@@ -123,7 +55,7 @@ __all__ = ["ControllerInputError", "ControllerParams", "ControlOutput", "Support
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Parameters of the whole-body controller (study ``[method]`` keys in brackets).
+    """Whole-body controller parameters ([method] keys in brackets; why: docs/controller.md).
 
     Attributes:
         period_s: control period, s [controller_period].
@@ -133,35 +65,25 @@ class ControllerParams:
         gains: PD gains of eq. (6).
         clearance_m: mid-swing raise of the swing sole, m.
         mu: friction coefficient of the initial contacts.
-        friction_fraction: the QP's friction pyramids use this fraction of a surface's
-            friction coefficient (``mu`` and the command's ``mu``), see the module
-            docstring.
-        solver: ``"daqp"`` (the default where installed, else ``"proxsuite"``),
-            ``"proxsuite"`` or ``"clarabel"``.
-        reg_vdot, reg_force: QP regularisation (see :class:`QPWeights`).
+        friction_fraction: fraction of a surface's friction coefficient (``mu``, the
+            command's ``mu``) the QP's pyramids use; the closed loop's planner uses it too.
+        solver: ``"daqp"``, ``"proxsuite"`` or ``"clarabel"`` (default: daqp if installed).
+        reg_vdot, reg_force: QP regularisation (:class:`QPWeights`; ``reg_force`` 1e-8
+            J/N^2, not 1e-10: DAQP cycled on the degenerate ray variables).
         accel_cap: cap of joint-limit acceleration bounds, rad/s^2.
-        touchdown_min_phase: a contact of the swing sole reported before this fraction of
-            the step time (a toe or heel strike while swinging) is not a touch-down yet.
-        midpoint_tracking: evaluate the PD law (6) at the middle of the control period
-            (desired state at t + period/2, current state extrapolated), which compensates
-            half of the zero-order-hold delay.
-        touchdown_depth_m: the swing target is this far below P along the surface normal,
-            so that the sole presses on the surface at the end of the step time (a target
-            exactly on the surface leaves the sole hovering a fraction of a millimetre).
-        cop_margin_m: the COP of an established sole stays this far inside its edges, m
-            (see :class:`ContactSurface`).
-        contact_velocity_gain: ``k_c`` (1/s): an established contact's condition is
-            ``J_c vdot + Jdot_c v = -k_c J_c v`` (the paper's zero acceleration for a
-            contact at rest; a contact that the plant lets slip or roll is brought back to
-            rest instead of keeping its velocity).
-        energy_horizon_s: ``h_E``, s: the energies are minimised at ``v + h_E vdot``
-            (``None``: the control period, the next step).
-        min_normal_force_N: lower bound of the normal force of every established
-            contact, N.
+        touchdown_min_phase: a swing-sole contact before this fraction of the step time
+            (a toe or heel strike) is not a touch-down yet.
+        midpoint_tracking: evaluate the PD law (6) at mid-period (desired state at
+            t + period/2, current state extrapolated): half the zero-order-hold delay.
+        touchdown_depth_m: the swing target is this far below P along the normal, m, so the
+            sole presses on the surface at the end of the step (else it hovers).
+        cop_margin_m: the COP of an established sole stays this far inside its edges, m.
+        contact_velocity_gain: ``k_c``, 1/s: ``J_c vdot + Jdot_c v = -k_c J_c v`` for an
+            established contact (the paper's zero acceleration at rest; a slipping contact
+            is brought back to rest).
+        energy_horizon_s: ``h_E``, s: energies minimised at ``v + h_E vdot`` (None: period).
+        min_normal_force_N: lower bound of every established contact's normal force, N.
         relaxation: penalties of the relaxed QP solved when the QP is infeasible.
-
-    The reasons for the last four (and ``reg_force``, raised from 1e-10 to 1e-8 J/N^2:
-    DAQP cycled on the degenerate ray variables) are in the module docstring.
     """
 
     period_s: float = 0.01

@@ -57,9 +57,8 @@ class JointLimits:
             speed towards a limit after the step stays below ``sqrt(2 braking_accel d)``,
             ``d`` the distance left to the limit, so that the joint can still stop in time;
             ``None``: ``accel_cap`` (the largest braking the bounds ask for); 0 (default):
-            no barrier (the position horizon only). Off by default: on the impulse sweep
-            ``None`` recovers 40 runs of 120 instead of 36, but under libcosim's Jacobi
-            master (a 1 ms delay) Table IV then fails at t = 1.02 s; not yet understood.
+            no barrier (the position horizon only). Off by default; what it changes:
+            ``docs/controller.md``.
         velocity_max: joint speed bound, rad/s (``inf``: none). The bound is a velocity
             damper: ``vdot`` is kept in ``[(-v_max - v) / T_v, (v_max - v) / T_v]`` with
             ``T_v = velocity_horizon_s``, so a joint approaches ``v_max`` smoothly and one

@@ -1,36 +1,28 @@
 """The relaxed QP: the same step with the constraints that can become impossible made soft.
 
-When the QP of :func:`~pushrec_cosim.wbc.qp.build.build_qp` is infeasible (measured: a
-sole rolling or a limb at its joint limit at high speed, where the joint-limit braking,
-the contact condition of a moving sole and the torque bounds cannot all hold), the
-controller solves this problem instead. It always has a solution (``lambda = 0``, any
-torque within its bounds and the accelerations of the free-floating dynamics satisfy
-every hard row), and it is the best *physically consistent* answer: the hard rows are
+When the QP of :func:`~pushrec_cosim.wbc.qp.build.build_qp` is infeasible (a sole rolling,
+or a limb at its joint limit at high speed, where the joint-limit braking, the contact
+condition of a moving sole and the torque bounds cannot all hold), the controller solves
+this problem instead. It always has a solution (``lambda = 0``, any torque within its
+bounds and the free-floating accelerations satisfy every hard row), and it is the best
+*physically consistent* answer. Hard: the 6 floating-base rows of the dynamics (1), the
+torque bounds, the friction pyramids at the corners of the real, unshrunk soles (the COP
+stays in the sole). Soft, from the first given up to the last (each level costs far more,
+per unit, than the levels before it):
 
-* the 6 floating-base rows of the dynamics (1) (no wrench from nowhere),
-* the torque bounds,
-* the friction pyramids (``lambda >= 0`` along the pyramid edges, at the corners of the
-  real, unshrunk soles: the COP stays inside the sole);
+1. **joint limits**: every bound soft on both sides, ``a_lo <= vdot_j + s_j <= a_hi``,
+   penalty ``joint_limit_weight / 2 s_j^2`` (the plant has its own joint stops);
+2. **COP margin**: rays at the unshrunk sole corners (``G_outer``) besides those at the
+   corners moved ``cop_margin_m`` inwards, at ``cop_weight`` J per N of ray intensity;
+3. **minimum normal force**: ``n . f_i + s_i >= f_min``, ``s_i >= 0``, ``min_force_weight``
+   J per N;
+4. **contact acceleration**: ``J_c vdot + Jdot_c v + k_c J_c v = e+ - e-``, ``e+- >= 0`` at
+   ``accel_weight`` J per m/s^2 (rotation rows: per rad/s^2 times ``rotation_length_m``): a
+   contact being lost is let go by as little as possible.
 
-and the soft ones, from the first given up to the last (a hierarchy by penalty size:
-each level costs far more, per unit, than the levels before it):
-
-1. **joint limits**: every joint-limit bound soft on both sides (a free slack ``s_j``,
-   ``a_lo <= vdot_j + s_j <= a_hi``, penalty ``joint_limit_weight / 2 s_j^2``; the plant
-   has its own joint stops);
-2. **COP margin**: rays at the unshrunk sole corners (``G_outer``) in addition to those at
-   the corners moved ``cop_margin_m`` inwards, at ``cop_weight`` J per N of ray intensity;
-3. **minimum normal force**: ``n . f_i + s_i >= f_min``, ``s_i >= 0`` at
-   ``min_force_weight`` J per N;
-4. **contact acceleration** of the established contacts:
-   ``J_c vdot + Jdot_c v + k_c J_c v = e+ - e-``, ``e+-  >= 0`` at ``accel_weight`` J per
-   m/s^2 (rotation rows: per rad/s^2 times ``rotation_length_m``): a contact that cannot
-   be held (it is being lost) is let go, by as little as possible, instead of making the
-   step infeasible.
-
-Levels 2-4 are exact (L1) penalties, plus a small quadratic term (``quad_weight``) that
-keeps the Hessian positive definite: a level is only given up when the levels above
-cannot be held otherwise. What was given up is in
+Levels 2-4 are exact (L1) penalties plus a small quadratic term (``quad_weight``) that keeps
+the Hessian positive definite: a level is given up only when the levels above cannot be
+held otherwise. What was given up is in
 :attr:`~pushrec_cosim.wbc.qp.problem.QPResult.relaxation`.
 """
 

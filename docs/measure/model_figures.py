@@ -34,3 +34,22 @@ print(f"trunk factor {f:.3f}")
 print(f"standing COM height, de Leva fractions: {com_height(1.0):.3f} m; shipped: {com_height(f):.3f} m")
 print(f"trunk mass {trunk_kg(1.0):.1f} -> {trunk_kg(f):.1f} kg "
       f"({100 * trunk_kg(1.0) / anth.VH_MASS_KG:.1f} % -> {100 * trunk_kg(f) / anth.VH_MASS_KG:.1f} %)")
+
+# the quiet stance: lean angle and COM (Pinocchio) at the default COM offset
+import math  # noqa: E402
+
+import pinocchio as pin  # noqa: E402
+
+from pushrec_cosim.model.pinocchio_model import load_pinocchio  # noqa: E402
+from pushrec_cosim.model.posture import (  # noqa: E402
+    QUIET_STANCE_COM_AHEAD_M,
+    initial_configuration,
+    quiet_stance_lean_rad,
+)
+
+model, data = load_pinocchio(vh)
+print(f"quiet stance: lean {math.degrees(quiet_stance_lean_rad(vh)):.2f} deg for the COM "
+      f"{QUIET_STANCE_COM_AHEAD_M:.3f} m ahead of the ankles")
+for posture in ("upright", "standing"):
+    com = pin.centerOfMass(model, data, initial_configuration(vh, posture))
+    print(f"{posture}: COM (x, y, z) = ({com[0]:.4f}, {com[1]:.4f}, {com[2]:.4f}) m")

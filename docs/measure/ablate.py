@@ -1,3 +1,4 @@
+# ruff: noqa  (a measurement script for docs/: import order matters on this tree)
 """docs/controller.md, docs/deviations.md: one-at-a-time variants of the shipped controller
 configuration on the paper studies or their robustness designs, in process (the in-process
 loop gives the same time series as the FMUs).

@@ -1,3 +1,4 @@
+# ruff: noqa  (a measurement script for docs/: import order matters on this tree)
 """Figures of docs/model.md: the standing COM height with de Leva's own mass fractions
 (trunk factor 1) and with the shipped trunk factor, and the trunk mass moved.
 Run: PYTHONPATH=. python docs/measure/model_figures.py  (reads model/ internals: a

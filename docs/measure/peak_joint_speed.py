@@ -1,3 +1,4 @@
+# ruff: noqa  (a measurement script for docs/: import order matters on this tree)
 """docs/controller.md: the largest joint speed |v_6..v_44| (rad/s) of every stored run under
 DIR/*/runs/ (a results folder of `pushrec check` or `pushrec study run`).
 Run: PYTHONPATH=. python docs/measure/peak_joint_speed.py [DIR]  (default results/)."""

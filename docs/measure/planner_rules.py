@@ -1,3 +1,4 @@
+# ruff: noqa  (a measurement script for docs/: import order matters on this tree)
 """Measurement (docs/): the planner's P on the published COM states (Table I contacts)
 for the three rules of choosing P, and without the 0.08 m pelvis allowance of the reach."""
 import dataclasses, functools, json

@@ -1,3 +1,4 @@
+# ruff: noqa  (a measurement script for docs/: import order matters on this tree)
 """docs/deviations.md (energy horizon): the stance (right) sole's largest normal force
 between t_BR and t_BR + 0.4 s in Table III, shipped or with the energy horizon at the
 control period. Run: PYTHONPATH=. python docs/measure/stance_force.py [hE_period]"""

@@ -111,8 +111,8 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     return _SOLVERS[key]
 
 
-#: SQP (exact Hessian, dense active-set QPs by DAQP): ~0.5 ms per candidate here against
-#: ~7-10 ms for IPOPT, which stays as the fallback when the SQP stops early.
+#: SQP (exact Hessian, dense active-set QPs by DAQP): much faster per candidate than
+#: IPOPT, which stays as the fallback when the SQP stops early.
 _SQP_OPTS = {"print_time": False, "print_header": False, "print_iteration": False,
              "print_status": False, "max_iter": 50, "tol_pr": 1e-9, "tol_du": 1e-9,
              "qpsol": "daqp",
@@ -120,7 +120,7 @@ _SQP_OPTS = {"print_time": False, "print_header": False, "print_iteration": Fals
 #: SQP restarts from the end point (zero multipliers) before the IPOPT fallback. In Tables
 #: IV and V the first SQP run stalls (line search fails at iteration 2 with a QP point off
 #: a linear constraint by ~5e-4: DAQP's default primal tolerance, hence ``primal_tol``
-#: 1e-10); a restart converges in 1-3 iterations (~0.5 ms) where warm IPOPT took 4-5 ms.
+#: 1e-10); a restart converges in 1-3 iterations, faster than a warm IPOPT.
 _SQP_RESTARTS = 3
 #: An SQP end point closer than this to feasibility (scaled units) warm-starts IPOPT.
 _WARM_VIOL = 0.1

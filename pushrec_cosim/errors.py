@@ -81,8 +81,9 @@ class FMUCallError(PushRecError):
 
 
 class MissingExtra(PushRecError, ImportError):
-    """An optional feature's packages are not installed; the message names the extra that
-    installs them (``pip install 'pushrec-cosim[EXTRA]'``).
+    """An optional feature's packages are not installed.
+
+    The message names the extra that installs them (``pip install 'pushrec-cosim[EXTRA]'``).
 
     Attributes:
         extra: the name of the optional-dependency group (``pdf``, ``dask``, ``dev``).
@@ -94,9 +95,11 @@ class MissingExtra(PushRecError, ImportError):
 
 
 def require_extra(module: str, feature: str, extra: str):
-    """Import and return ``module``, or raise :class:`MissingExtra` (``feature`` says what
-    needs it, e.g. ``"PDF reports need WeasyPrint"``) when it or one of its own
-    dependencies is not installed."""
+    """Import and return ``module``, or raise :class:`MissingExtra`.
+
+    ``feature`` says what needs it (e.g. ``"PDF reports need WeasyPrint"``); the error is
+    raised when the module or one of its own dependencies is not installed.
+    """
     import importlib
 
     try:

@@ -14,9 +14,11 @@ PAPER_TABLES = ("table3", "table4", "table5")
 
 
 def paper_cases() -> list[tuple]:
-    """``(name, environment, COM at t_BR (m), COM velocity (m/s), published P (m))`` per
-    table, read from ``studies/paper/<name>.toml`` (the published values live only in its
-    ``[reference]``)."""
+    """The paper cases, one tuple per table, read from ``studies/paper/<name>.toml``.
+
+    Each is ``(name, environment, COM at t_BR (m), COM velocity (m/s), published P (m))``;
+    the published values live only in the study's ``[reference]``.
+    """
     from pushrec_cosim.commands.check import PAPER_DIR
     from pushrec_cosim.study import load_study
 

@@ -35,7 +35,7 @@ class Controller(Adapter):
 
     def initialize(self, run):
         from pushrec_cosim.model.vh import build_vh
-        from pushrec_cosim.recovery.units import ControllerUnit
+        from pushrec_cosim.recovery.roles import ControllerUnit
 
         self.unit = ControllerUnit(run, build_vh())
         self.period_s = run.method.controller_period

@@ -30,7 +30,7 @@ class Planner(Adapter):
 
     def initialize(self, run):
         from pushrec_cosim.model.vh import build_vh
-        from pushrec_cosim.recovery.units import PlannerUnit
+        from pushrec_cosim.recovery.roles import PlannerUnit
 
         self.unit = PlannerUnit(run, build_vh())
 

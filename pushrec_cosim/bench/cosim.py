@@ -28,7 +28,7 @@ def _stats(name: str, samples: list[float], **extra) -> dict:
 
 def run(repeats: int = 5, study: str | None = None) -> list[dict]:
     from pushrec_cosim.cosim import run_fmu
-    from pushrec_cosim.cosim.build import DEFAULT_STUDY, ensure_fmus
+    from pushrec_cosim.cosim.fmu_build import DEFAULT_STUDY, ensure_fmus
     from pushrec_cosim.recovery import run_recovery
     from pushrec_cosim.study import load_study
 

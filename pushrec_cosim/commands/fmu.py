@@ -40,7 +40,7 @@ def host_environment() -> dict[str, str]:
 
 
 def run_build(args: argparse.Namespace) -> int:
-    from pushrec_cosim.cosim.build import build_all, validate_all
+    from pushrec_cosim.cosim.fmu_build import build_all, validate_all
 
     paths = build_all(args.out)
     validate_all(paths)

@@ -62,7 +62,7 @@ def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None,
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    from pushrec_cosim.cosim.master import _PlannerView
+    from pushrec_cosim.cosim.codec import decode_planner_output
     from pushrec_cosim.cosim.ssp import read_ssd
     from pushrec_cosim.recovery.monitor import RunMonitor
 

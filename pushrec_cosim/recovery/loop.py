@@ -15,76 +15,54 @@ period, the planner (simple model) at t_BR:
   ground is added (contact addition), else the foot with the smaller normal force changes
   its contact (the paper's "body applying minimum contact force").
 
-The sequence at each communication point and the units are in :mod:`.units`; fall and
-full-stop definitions in :mod:`.monitor`. A failed QP, an infeasible plan or a diverged
-plant ends the run with that reason as its result.
+The sequence at each communication point is the step protocol (:mod:`.protocol`), the
+planner and the controller are in :mod:`.roles`; fall and full-stop definitions in
+:mod:`.monitor`. A failed QP, an infeasible plan or a diverged plant ends the run with that
+reason as its result.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from pushrec_cosim.errors import ControllerQPFailed, PlantDiverged
 from pushrec_cosim.model.vh import build_vh
-from pushrec_cosim.plant import PushSpec, PyBulletPlant, steps_per_period
-from pushrec_cosim.recovery.log import RunLog
-from pushrec_cosim.recovery.monitor import RunMonitor
-from pushrec_cosim.recovery.units import ControllerUnit, PlannerUnit
-from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.plant import Plant, PushSpec, PyBulletPlant
+from pushrec_cosim.recovery.protocol import (
+    RecoveryResult,
+    UnitController,
+    UnitPlanner,
+    run_steps,
+)
+from pushrec_cosim.recovery.roles import ControllerUnit, PlannerUnit
+
+if TYPE_CHECKING:
+    from pushrec_cosim.config.run import ResolvedRun
+
+__all__ = ["RecoveryResult", "run_recovery"]
 
 
-@dataclass
-class RecoveryResult:
-    """A run's summary (DESIGN.md ``run`` fields), time series and planner decisions."""
+def run_recovery(run: ResolvedRun, *, stop_early: bool = False,
+                 plant: Plant | None = None) -> RecoveryResult:
+    """Simulate one run in process. ``stop_early`` ends it at the full stop.
 
-    summary: dict
-    timeseries: object  # pandas.DataFrame
-    plans: list[dict] = field(default_factory=list)
-
-
-def run_recovery(run: ResolvedRun, *, stop_early: bool = False) -> RecoveryResult:
-    """Simulate one run in process. ``stop_early`` ends it at the full stop."""
+    ``plant``: the plant to run on, set up for ``run`` (e.g. a
+    :class:`~pushrec_cosim.plant.fake.FakePlant`); default: the run's PyBullet plant,
+    closed at the end (a given plant is left open).
+    """
     wall0 = time.perf_counter()
     vh = build_vh()
-    n_sub = steps_per_period(run.method.controller_period, run.plant.time_step)
-    planner, controller = PlannerUnit(run, vh), ControllerUnit(run, vh)
-    monitor = RunMonitor(run)
-    log = RunLog(tuple(vh.sole_frames))
+    planner = UnitPlanner(PlannerUnit(run, vh))
+    controller = UnitController(ControllerUnit(run, vh))
+    soles = tuple(vh.sole_frames)
+    if plant is not None:
+        return run_steps(run, plant, planner, controller, soles, stop_early=stop_early,
+                         wall0=wall0)
     push = run.scenario.push
-    established: frozenset[str] = frozenset(vh.sole_frames)
     with PyBulletPlant(run.environment(), vh, time_step_s=run.plant.time_step,
                        solver_iterations=run.plant.solver_iterations,
                        initial_posture=run.scenario.initial_posture,
-                       initial_com_ahead_m=run.scenario.initial_com_ahead_m) as plant:
-        plant.set_push(PushSpec(push.link, tuple(push.force), push.onset, push.duration))
-        obs = plant.observe()
-        try:
-            while True:
-                t = obs.time_s
-                if obs.fallen:
-                    monitor.end(f"fall at t={t:.2f} s: {obs.fall_reason}")
-                    break
-                sole_fz = {lb: float(w[2]) for lb, w in obs.sole_wrench_world.items()}
-                plan = planner.step(t, obs.q, obs.com_world, obs.com_velocity_world,
-                                    obs.sole_in_contact, sole_fz, established,
-                                    monitor.stopped)
-                monitor.observe(t, obs.com_world, obs.com_velocity_world, plan)
-                if plan.infeasible_reason is not None:
-                    monitor.end(plan.infeasible_reason)
-                    break
-                out = controller.step(t, obs.q, obs.v, obs.sole_in_contact, plan.command,
-                                      plan.command_id)
-                established = out.established
-                log.append(obs, out.e_kcom_J, out.e_kint_J, out.tau)
-                if (stop_early and monitor.stopped) or t >= run.scenario.duration - 1e-9:
-                    break
-                plant.step(out.tau, n_sub)
-                obs = plant.observe()
-        except ControllerQPFailed as exc:
-            monitor.end(f"controller QP failed: {exc}")
-        except PlantDiverged as exc:
-            monitor.end(f"plant diverged: {exc}")
-    summary = monitor.finish(obs.time_s, obs.com_world, obs.com_velocity_world,
-                             time.perf_counter() - wall0)
-    return RecoveryResult(summary, log.frame(), planner.plans)
+                       initial_com_ahead_m=run.scenario.initial_com_ahead_m) as pb_plant:
+        pb_plant.set_push(PushSpec(push.link, tuple(push.force), push.onset, push.duration))
+        return run_steps(run, pb_plant, planner, controller, soles, stop_early=stop_early,
+                         wall0=wall0)

@@ -9,9 +9,12 @@ window minus t_I.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from pushrec_cosim.config.run import ResolvedRun
+if TYPE_CHECKING:
+    from pushrec_cosim.config.run import ResolvedRun
 
 STOP_SPEED_M_S = 0.05
 STOP_HOLD_S = 0.5

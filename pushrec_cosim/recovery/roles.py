@@ -17,6 +17,7 @@ order, so that both give the same trajectories. Nothing here imports pybullet or
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -31,7 +32,6 @@ from pushrec_cosim.recovery.offline import (
     plan_at_t_br,
 )
 from pushrec_cosim.simple_model.timeline import TimelineConfig
-from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.wbc import (
     ControllerParams,
     JointLimits,
@@ -40,6 +40,9 @@ from pushrec_cosim.wbc import (
     WholeBodyController,
     kinetic_energies,
 )
+
+if TYPE_CHECKING:
+    from pushrec_cosim.config.run import ResolvedRun
 
 #: Support changes planned in one run at most (the first and one successive).
 MAX_SUPPORT_CHANGES = 2

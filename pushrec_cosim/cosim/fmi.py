@@ -1,0 +1,147 @@
+"""The FMI 2.0 call layer of the FMPy master: unzip cache, one checked FMU instance.
+
+:class:`FMUInstance` wraps an FMPy ``FMU2Slave``: value references by name, a log
+collector per instance, and two checked call paths (FMPy's high layer, :meth:`call`, and
+the binary's C functions, :meth:`c_call`, for the per-step path). Any call that does not
+return OK (or Warning), or that logged an Error, raises
+:class:`~pushrec_cosim.errors.FMUCallError`; :func:`failure_reason` turns one into the
+run's failure reason, in the in-process loop's words when the unit logged them.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+
+from pushrec_cosim.cosim.interface import UNITS
+from pushrec_cosim.errors import FMUCallError, StudySpecError
+
+#: Failure reasons the units log in the in-process loop's words.
+KNOWN_REASONS = ("controller QP failed:", "plant diverged:", "planner infeasible")
+STATUS_NAMES = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error",
+                4: "fmi2Fatal", 5: "fmi2Pending"}
+_EXTRACTED: dict[tuple[str, float, int], tuple[str, object]] = {}
+
+
+def _extract(path: Path) -> tuple[str, object]:
+    """Unzip an FMU once per process (keyed by path, mtime, size); (dir, modelDescription)."""
+    import tempfile
+
+    from fmpy import extract, read_model_description
+
+    if not path.is_file():
+        raise StudySpecError(f"FMU {path} not found", file=str(path),
+                             fix="build the FMUs with `pushrec fmu build --out DIR`")
+    st = path.stat()
+    key = (str(path.resolve()), st.st_mtime, st.st_size)
+    if key not in _EXTRACTED:
+        try:
+            md = read_model_description(str(path), validate=False)
+            unzip = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=f"fmu_{path.stem}_"))
+        except (zipfile.BadZipFile, OSError, KeyError, ValueError, Exception) as exc:
+            raise StudySpecError(f"not a valid FMU ({type(exc).__name__}: "
+                                 f"{' '.join(str(exc).split())})", file=str(path),
+                                 fix="rebuild it with `pushrec fmu build`") from None
+        _EXTRACTED[key] = (unzip, md)
+    return _EXTRACTED[key]
+
+
+class FMUInstance:
+    """One FMU2Slave with its value references, a log collector and checked calls."""
+
+    def __init__(self, name: str, path: Path) -> None:
+        from fmpy.fmi2 import FMU2Slave
+
+        unzip, md = _extract(path)
+        self.name = name
+        self.messages: list[str] = []
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        missing = [n for v in UNITS[name] for n in v.names if n not in self.vr]
+        if missing:
+            raise StudySpecError(f"{name}.fmu lacks variables {missing[:3]}", file=str(path),
+                                 fix="rebuild it with `pushrec fmu build`")
+        self.t = 0.0
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, instanceName=name,
+                             modelIdentifier=md.coSimulation.modelIdentifier)
+        self._callbacks = self._make_callbacks()
+        self.call("instantiate", callbacks=self._callbacks, loggingOn=True)
+
+    def _make_callbacks(self):
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
+
+        def logger(component, instance, status, category, message):
+            if status > 0:  # warnings and worse: kept for the failure reason
+                self.messages.append((int(status), message.decode("utf-8", "replace")))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        # No fmpy.logging.addLoggerProxy: its one global slot would send every FMU's
+        # messages to the last instance. pythonfmu passes ready-made messages.
+        self._logger = logger  # keep the callback alive
+        return cb
+
+    def call(self, function: str, *args, **kwargs):
+        """``fmu.<function>(...)`` (FMPy's high layer, ``setReal``, or its C layer,
+        ``fmi2SetReal``); FMUCallError if it fails or logs an Error."""
+        from fmpy.fmi1 import FMICallException
+
+        n = len(self.messages)
+        fname = function if function.startswith("fmi2") else \
+            f"fmi2{function[0].upper()}{function[1:]}"
+        try:
+            result = getattr(self.fmu, function)(*args, **kwargs)
+        except FMICallException as exc:
+            fname, status = exc.function, STATUS_NAMES.get(exc.status, exc.status)
+        except Exception as exc:  # noqa: BLE001 - e.g. instantiate returned NULL
+            status = f"{type(exc).__name__}: {exc}"
+        else:
+            if not any(s >= 3 for s, _ in self.messages[n:]):
+                return result
+            status = "fmi2OK but logged an fmi2Error"
+        raise FMUCallError(self.name, fname, status, self.t,
+                           log=[m for s, m in self.messages[n:] if s >= 3])
+
+    def c_call(self, fname: str, *args) -> None:
+        """The C function ``fname`` of the binary (``fmi2DoStep``, ``fmi2GetReal``, ...)
+        on this instance, ``args`` after the component: the per-step path, without FMPy's
+        Python wrapper (same argument types), checked as :meth:`call`."""
+        n = len(self.messages)
+        status = getattr(self.fmu.dll, fname)(self.fmu.component, *args)
+        if status > 1:
+            status = STATUS_NAMES.get(status, status)
+        elif len(self.messages) == n or not any(s >= 3 for s, _ in self.messages[n:]):
+            return
+        else:
+            status = "fmi2OK but logged an fmi2Error"
+        raise FMUCallError(self.name, fname, status, self.t,
+                           log=[m for s, m in self.messages[n:] if s >= 3])
+
+    def close(self) -> None:
+        for f in ("terminate", "freeInstance"):
+            try:
+                getattr(self.fmu, f)()
+            except Exception:  # noqa: BLE001, S110 - best effort after a failure
+                pass
+
+    def get_string(self, name: str) -> str:
+        """The String variable ``name`` (checked as :meth:`call`)."""
+        text = self.call("getString", [self.vr[name]])[0]
+        return text.decode() if isinstance(text, bytes) else text
+
+
+def failure_reason(exc: FMUCallError) -> str:
+    """The failure reason of a run: the unit's own words if it logged them."""
+    log = getattr(exc, "log", [])
+    for msg in reversed(log):
+        if msg.startswith(KNOWN_REASONS):
+            return msg
+    detail = f": {log[-1]}" if log else ""
+    return f"FMU call failed: {exc}{detail}"

@@ -12,15 +12,11 @@ A failed QP is logged (status Error) as ``controller QP failed: ...`` and the ca
 fmi2Discard (pythonfmu cannot return fmi2Error; see ``pushrec_cosim.cosim.adapter``).
 """
 
-import sys
-from pathlib import Path
+import pushrec_fmu_bootstrap  # noqa: F401, I001 - first: the bundled pushrec_cosim
 
-_RESOURCES = str(Path(__file__).resolve().parent)
-if _RESOURCES not in sys.path:  # the bundled pushrec_cosim first
-    sys.path.insert(0, _RESOURCES)
-
-from pushrec_cosim.cosim.adapter import Adapter  # noqa: E402
-from pushrec_cosim.cosim.interface import CONTROLLER, SOLES, limb_name  # noqa: E402
+from pushrec_cosim.cosim.adapter import Adapter, store
+from pushrec_cosim.cosim.codec import decode_command, encode_controller_output
+from pushrec_cosim.cosim.interface import CONTROLLER
 
 
 class Controller(Adapter):
@@ -61,23 +57,10 @@ class Controller(Adapter):
             return self.fail(f"controller: {type(exc).__name__}: {exc}")
 
     def _step(self, current_time, v):
-        from pushrec_cosim.wbc import SupportChangeCommand
-
-        command = None
-        # the unit takes a command only when its id changes: build it only then
-        if v["command_id"] != self._command_id and v["command_id"] > 0 \
-                and v["command_limb"] > 0:
-            command = SupportChangeCommand(
-                limb=limb_name(v["command_limb"]),
-                target_position_world=tuple(float(x) for x in v["command_P"]),
-                target_normal_world=tuple(float(x) for x in v["command_normal"]),
-                lift_off_s=v["command_lift_off"], step_time_s=v["command_step_time"],
-                mu=v["command_mu"])
+        # the unit takes a command only when its id changes: decode it only then
+        command = decode_command(v) if v["command_id"] != self._command_id else None
         out = self.unit.step(current_time, v["q"].copy(), v["v"].copy(),
                              self.flag("contact"), command, v["command_id"])
         self._command_id = v["command_id"]
-        v["tau"][:] = out.tau
-        for s in SOLES:
-            v[f"{s}_established"] = s in out.established
-        v["e_kcom"], v["e_kint"] = float(out.e_kcom_J), float(out.e_kint_J)
+        store(v, encode_controller_output(out))
         return True

@@ -6,16 +6,13 @@ the plant's state at t; the command (new ``command_id``) is an output right afte
 It plans at t_BR and, for successive support changes, one post-step time after touch-down.
 """
 
+import pushrec_fmu_bootstrap  # noqa: F401, I001 - first: the bundled pushrec_cosim
+
 import json
-import sys
-from pathlib import Path
 
-_RESOURCES = str(Path(__file__).resolve().parent)
-if _RESOURCES not in sys.path:  # the bundled pushrec_cosim first
-    sys.path.insert(0, _RESOURCES)
-
-from pushrec_cosim.cosim.adapter import Adapter  # noqa: E402
-from pushrec_cosim.cosim.interface import PLANNER, SOLES, limb_index  # noqa: E402
+from pushrec_cosim.cosim.adapter import Adapter, store
+from pushrec_cosim.cosim.codec import encode_planner_output
+from pushrec_cosim.cosim.interface import PLANNER, SOLES
 
 
 class Planner(Adapter):
@@ -48,21 +45,7 @@ class Planner(Adapter):
                                bool(v["stopped"]))
         except Exception as exc:  # noqa: BLE001 - pythonfmu makes exceptions fatal
             return self.fail(f"planner: {type(exc).__name__}: {exc}")
-        c = o.command
-        v["command_id"] = o.command_id
-        if c is not None:
-            v["command_limb"] = limb_index(c.limb)
-            v["command_P"][:] = c.target_position_world
-            v["command_normal"][:] = c.target_normal_world
-            v["command_lift_off"], v["command_step_time"] = c.lift_off_s, c.step_time_s
-            v["command_mu"] = c.mu
-        v["infeasible"] = o.infeasible_reason is not None
-        v["infeasible_reason"] = o.infeasible_reason or ""
-        v["swing_limb"], v["landed"] = limb_index(o.swing_limb), bool(o.landed)
-        v["has_touchdown"] = o.touchdown_position is not None
-        if o.touchdown_position is not None:
-            v["touchdown_position"][:] = o.touchdown_position
-        v["offline_time"] = float(o.offline_time_s)
+        store(v, encode_planner_output(o))
         if len(self.unit.plans) != self._n_plans:
             self._n_plans = len(self.unit.plans)
             v["plans_json"] = json.dumps(jsonable(self.unit.plans), allow_nan=False)

@@ -43,6 +43,15 @@ _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String
 _CAST = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
 
 
+def store(values: dict[str, Any], encoded: dict[str, Any]) -> None:
+    """Write :mod:`.codec` values into an adapter's ``values`` (vectors in place)."""
+    for name, value in encoded.items():
+        if isinstance(values[name], np.ndarray):
+            values[name][:] = value
+        else:
+            values[name] = value
+
+
 class Adapter(Fmi2Slave):
     """Variables of :attr:`VARS` on a pythonfmu slave; see the module docstring."""
 
@@ -56,6 +65,7 @@ class Adapter(Fmi2Slave):
         self.overrides: dict[str, Any] = {}
         self.bad_input: str | None = None  # why the next do_step must fail
         self.values: dict[str, Any] = {}
+        self.settings: dict[str, Any] = {}  # parameters without a run key
         for var in self.VARS:
             if var.causality == "parameter":
                 self._register_parameter(var)
@@ -70,6 +80,12 @@ class Adapter(Fmi2Slave):
         if var.name == "run_json":
             self.register_variable(String("run_json", getter=lambda: self.run_json,
                                           setter=self._set_run_json, **kw))
+            return
+        if var.key is None:  # a setting of the FMU, not of the run (e.g. plant_engine)
+            self.settings[var.name] = var.default
+            self.register_variable(cls(
+                var.name, getter=lambda n=var.name: self.settings[n],
+                setter=lambda x, n=var.name: self.settings.__setitem__(n, cast(x)), **kw))
             return
         for i, name in enumerate(var.names):
             idx = i if var.size else None

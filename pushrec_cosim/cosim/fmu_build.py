@@ -1,10 +1,11 @@
 """Build Plant.fmu, Controller.fmu and Planner.fmu (pythonfmu) and PushRecovery.ssp.
 
 Each FMU bundles, in its ``resources/`` folder: its adapter script (``fmus/<unit>/``, a
-module name unique among the three), the whole ``pushrec_cosim`` package, the shipped
-environments (``studies/environments``, for the ``environment`` parameter) and
-``default_run.json`` (the start value of ``run_json``: the Table III run unless another is
-given). The importing Python needs only the third-party packages (numpy, scipy,
+module name unique among the three), the adapters' one bootstrap
+(``fmus/pushrec_fmu_bootstrap.py``: the bundled package first on ``sys.path``), the whole
+``pushrec_cosim`` package, the shipped environments (``studies/environments``, for the
+``environment`` parameter) and ``default_run.json`` (the start value of ``run_json``: the
+Table III run unless another is given). The importing Python needs only the third-party packages (numpy, scipy,
 pinocchio, pybullet, ...).
 
 pythonfmu's modelDescription is post-processed (the zip is rewritten):
@@ -42,6 +43,7 @@ BASE_UNITS: dict[str, dict[str, int]] = {
     "J": {"kg": 1, "m": 2, "s": -2}, "s": {"s": 1}, "1": {}, "1/s": {"s": -1},
     "1/s2": {"s": -2},
 }
+BOOTSTRAP = FMUS_SRC / "pushrec_fmu_bootstrap.py"
 SCRIPTS = {"Plant": "plant/pushrec_plant_fmu.py",
            "Controller": "controller/pushrec_controller_fmu.py",
            "Planner": "planner/pushrec_planner_fmu.py"}
@@ -79,6 +81,7 @@ def build_fmu(unit: str, out_dir: Path, run_json: str) -> Path:
     with tempfile.TemporaryDirectory(prefix=f"pushrec_fmu_{unit}_") as tmp:
         stage = Path(tmp)
         shutil.copy2(script, stage / script.name)
+        shutil.copy2(BOOTSTRAP, stage / BOOTSTRAP.name)
         (stage / "default_run.json").write_text(run_json)
         shutil.copytree(ENVIRONMENTS_SRC, stage / "studies" / "environments")
         pkg = stage / "pushrec_cosim"
@@ -86,13 +89,16 @@ def build_fmu(unit: str, out_dir: Path, run_json: str) -> Path:
         dest = out_dir / f"{unit}.fmu"
         try:
             built = FmuBuilder.build_FMU(stage / script.name, dest=dest,
-                                         project_files=[pkg, stage / "default_run.json",
+                                         project_files=[pkg, stage / BOOTSTRAP.name,
+                                                        stage / "default_run.json",
                                                         stage / "studies"],
                                          canHandleVariableCommunicationStepSize=True)
         finally:  # pythonfmu imported the staged script: forget it
             sys.modules.pop(script.stem, None)
-            while str(stage) in sys.path:
-                sys.path.remove(str(stage))
+            boot = sys.modules.pop(BOOTSTRAP.stem, None)
+            for folder in {str(stage), getattr(boot, "RESOURCES", str(stage))}:
+                while folder in sys.path:
+                    sys.path.remove(folder)
     _postprocess(Path(built), unit, run_json)
     if not fmu_complete(Path(built), unit):
         raise StudySpecError(f"{built} has no binaries/linux64/{unit}.so", key=unit,

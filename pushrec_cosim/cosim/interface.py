@@ -29,7 +29,8 @@ class Var:
 
     ``unit`` is the FMI unit of a Real (one per element for a vector, or one for all);
     Integer, Boolean and String variables carry their meaning in ``description``.
-    ``key`` (parameters only): the dotted key of :class:`ResolvedRun` it overrides.
+    ``key`` (parameters only): the dotted key of :class:`ResolvedRun` it overrides; a
+    parameter without one is a setting of the FMU itself, starting at ``default``.
     """
 
     name: str
@@ -39,6 +40,7 @@ class Var:
     unit: str | tuple[str, ...] = ""
     size: int = 0
     key: str | None = None
+    default: str = ""
 
     @property
     def names(self) -> list[str]:
@@ -99,6 +101,9 @@ PLANT: tuple[Var, ...] = (
     ONSET, PUSH_DURATION,
     Var("time_step", "Real", "parameter", "physics step (the communication step must be a "
         "whole multiple)", "s", key="plant.time_step"),
+    Var("plant_engine", "String", "parameter", "the simulator behind the FMU: pybullet, or "
+        "fake (a scripted kinematic plant for tests; JSON options, see "
+        "pushrec_cosim.plant.factory)", default="pybullet"),
     Var("tau", "Real", "input", "joint torques held over the step, Pinocchio joint order",
         "N.m", NTAU),
     _q("output"), _v("output"),

@@ -27,7 +27,8 @@ import time
 from typing import TYPE_CHECKING
 
 from pushrec_cosim.model.vh import build_vh
-from pushrec_cosim.plant import Plant, PushSpec, PyBulletPlant
+from pushrec_cosim.plant.base import Plant
+from pushrec_cosim.plant.factory import plant_for_run
 from pushrec_cosim.recovery.protocol import (
     RecoveryResult,
     UnitController,
@@ -46,23 +47,21 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False,
                  plant: Plant | None = None) -> RecoveryResult:
     """Simulate one run in process. ``stop_early`` ends it at the full stop.
 
-    ``plant``: the plant to run on, set up for ``run`` (e.g. a
-    :class:`~pushrec_cosim.plant.fake.FakePlant`); default: the run's PyBullet plant,
-    closed at the end (a given plant is left open).
+    ``plant``: the plant to run on, set up for ``run`` and left open (e.g. a
+    :class:`~pushrec_cosim.plant.fake.FakePlant`, or
+    :func:`~pushrec_cosim.plant.factory.plant_for_run` with another engine); default: the
+    run's PyBullet plant, closed at the end.
     """
     wall0 = time.perf_counter()
     vh = build_vh()
     planner = UnitPlanner(PlannerUnit(run, vh))
     controller = UnitController(ControllerUnit(run, vh))
     soles = tuple(vh.sole_frames)
-    if plant is not None:
+    own = plant is None
+    plant = plant_for_run(run, vh) if own else plant
+    try:
         return run_steps(run, plant, planner, controller, soles, stop_early=stop_early,
                          wall0=wall0)
-    push = run.scenario.push
-    with PyBulletPlant(run.environment(), vh, time_step_s=run.plant.time_step,
-                       solver_iterations=run.plant.solver_iterations,
-                       initial_posture=run.scenario.initial_posture,
-                       initial_com_ahead_m=run.scenario.initial_com_ahead_m) as pb_plant:
-        pb_plant.set_push(PushSpec(push.link, tuple(push.force), push.onset, push.duration))
-        return run_steps(run, pb_plant, planner, controller, soles, stop_early=stop_early,
-                         wall0=wall0)
+    finally:
+        if own:
+            plant.close()

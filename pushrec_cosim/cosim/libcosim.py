@@ -15,34 +15,36 @@ Table IV).
 The Planner's ``stopped`` input, the one input no connection feeds, is set from the run
 monitor through an override manipulator, as the FMPy master does.
 
-The summary uses the same :class:`~pushrec_cosim.recovery.monitor.RunMonitor` as the
-other masters, fed after each step from a last-value observer; ``trajectory`` holds the
-COM state at the controller's sampling points (to compare with the FMPy run's time
-series). Call :func:`run_ssp` in a subprocess (``python -m pushrec_cosim.cosim.libcosim
-SSP_DIR [RUN_JSON_FILE [STEP_S]]``): libcosim 0.x may abort while freeing the Python FMUs
-at process exit.
+The step protocol's decision half (:class:`~pushrec_cosim.recovery.protocol.RunSession`:
+fall, the monitor's observation, infeasible plan, summary) is the other masters', fed
+after each step of h from a last-value observer through the one codec (:mod:`.codec`);
+``trajectory`` holds the COM state at the controller's sampling points (to compare with
+the FMPy run's time series). ``plant_engine`` sets the Plant FMU's parameter of that name
+(e.g. the fake plant of the tests). Call :func:`run_ssp` in a subprocess (``python -m
+pushrec_cosim.cosim.libcosim SSP_DIR [RUN_JSON_FILE [STEP_S [PLANT_ENGINE]]]``): libcosim
+0.x may abort while freeing the Python FMUs at process exit.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import sys
 import time
 import zipfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from pushrec_cosim.cosim.interface import SOLES
-from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.cosim.codec import decode_observation, decode_planner_output
+from pushrec_cosim.cosim.interface import SOLES, UNITS
+from pushrec_cosim.recovery.protocol import RunSession
+from pushrec_cosim.recovery.roles import PlannerOutput
 
-_NAMES_R = ("command_P[1]", "command_P[2]", "command_P[3]", "command_normal[1]",
-            "command_normal[2]", "command_normal[3]", "command_lift_off",
-            "command_step_time", "command_mu", "touchdown_position[1]",
-            "touchdown_position[2]", "touchdown_position[3]", "offline_time")
-_NAMES_I = ("command_id", "command_limb", "swing_limb")
-_NAMES_B = ("landed", "has_touchdown", "infeasible")
+if TYPE_CHECKING:
+    from pushrec_cosim.config.run import ResolvedRun
 
 
 def unpack(ssp: Path, folder: Path) -> Path:
@@ -51,20 +53,48 @@ def unpack(ssp: Path, folder: Path) -> Path:
     return folder
 
 
+def _outputs(unit: str, fmi_type: str) -> list[str]:
+    return [n for v in UNITS[unit] if v.causality == "output" and v.type == fmi_type
+            for n in v.names]
+
+
+class _Reader:
+    """One unit's non-String outputs from the last-value observer, by FMI name."""
+
+    _GET = {"Real": "last_real_values", "Integer": "last_integer_values",
+            "Boolean": "last_boolean_values"}
+
+    def __init__(self, observer, index: int, vr: dict[str, int], unit: str) -> None:
+        self.observer, self.index, self.vr = observer, index, vr
+        self.names = {t: _outputs(unit, t) for t in self._GET}
+        self.refs = {t: [vr[n] for n in names] for t, names in self.names.items()}
+
+    def read(self) -> dict[str, object]:
+        out: dict[str, object] = {}
+        for t, get in self._GET.items():
+            if self.names[t]:
+                values = getattr(self.observer, get)(self.index, self.refs[t])
+                out.update(zip(self.names[t], values, strict=True))
+        return out
+
+    def string(self, name: str) -> str:
+        text = self.observer.last_string_values(self.index, [self.vr[name]])[0]
+        return text.decode() if isinstance(text, bytes) else text
+
+
 def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None,
-            step_s: float | None = None) -> dict:
+            step_s: float | None = None, plant_engine: str | None = None) -> dict:
     """Simulate the unpacked SSP: its bound run (or ``run``, overriding ``run_json``) at
     its communication step (or ``step_s``, s); the run summary plus ``libcosim_ok``,
     ``step_s``, ``contacts`` (final) and ``trajectory`` (``t``, ``com``, ``com_vel`` at the
-    multiples of the controller period)."""
+    multiples of the controller period). ``plant_engine``: the Plant FMU's parameter."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    from pushrec_cosim.cosim.codec import decode_planner_output
+    from pushrec_cosim.config.run import ResolvedRun
     from pushrec_cosim.cosim.ssp import read_ssd
-    from pushrec_cosim.recovery.monitor import RunMonitor
 
     log_output_level(CosimLogLevel.ERROR)
     bound_json, ssp_step = read_ssd(ssp_dir)
@@ -84,64 +114,61 @@ def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None,
     ex.add_manipulator(manip)
     for u, i in idx.items():  # the run of this call, whatever the SSP binds
         ex.string_initial_value(i, vr[u]["run_json"], run.to_json())
+    if plant_engine is not None:
+        ex.string_initial_value(idx["Plant"], vr["Plant"]["plant_engine"], plant_engine)
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
-    monitor, view = RunMonitor(run), _PlannerView()
+    plant = _Reader(obs, idx["Plant"], vr["Plant"], "Plant")
+    planner = _Reader(obs, idx["Planner"], vr["Planner"], "Planner")
+    session, plan = RunSession(run, SOLES, time_decimals=3), PlannerOutput()
+    monitor = session.monitor
     wall0 = time.perf_counter()
     n_steps = round(run.scenario.duration / h)
     t, com, com_vel, ok = 0.0, np.zeros(3), np.zeros(3), True
-    pi, pl = idx["Plant"], idx["Planner"]
-    p_real = [vr["Plant"][f"{n}[{k}]"] for n in ("com", "com_vel") for k in (1, 2, 3)]
-    pl_r = [vr["Planner"][n] for n in _NAMES_R]
-    pl_i = [vr["Planner"][n] for n in _NAMES_I]
-    pl_b = [vr["Planner"][n] for n in _NAMES_B]
     traj: dict[str, list] = {"t": [], "com": [], "com_vel": []}
     stopped_set = False
     for k in range(1, n_steps + 1):
         if monitor.stopped and not stopped_set:
-            manip.slave_boolean_values(pl, [vr["Planner"]["stopped"]], [True])
+            manip.slave_boolean_values(idx["Planner"], [vr["Planner"]["stopped"]], [True])
             stopped_set = True
         if not ex.step(1):
             monitor.end(f"libcosim step failed at t={t:.3f} s: {ex.status()}")
             ok = False
             break
         t = k * h_ns * 1e-9
-        pr = obs.last_real_values(pi, p_real)
-        com, com_vel = np.array(pr[:3]), np.array(pr[3:])
+        state = decode_observation(plant.read(), t)
+        com, com_vel = state.com_world, state.com_velocity_world
         if k % per_period == 0:
             traj["t"].append(t)
             traj["com"].append(com.tolist())
             traj["com_vel"].append(com_vel.tolist())
-        if obs.last_boolean_values(pi, [vr["Plant"]["fallen"]])[0]:
-            reason = obs.last_string_values(pi, [vr["Plant"]["fall_reason"]])[0]
-            reason = reason.decode() if isinstance(reason, bytes) else reason
-            monitor.end(f"fall at t={t:.3f} s: {reason}")
+        if state.fallen:
+            session.fell(dataclasses.replace(state, fall_reason=plant.string("fall_reason")))
             break
-        vals = dict(zip(_NAMES_R, obs.last_real_values(pl, pl_r), strict=True))
-        vals |= dict(zip(_NAMES_I, obs.last_integer_values(pl, pl_i), strict=True))
-        vals |= dict(zip(_NAMES_B, obs.last_boolean_values(pl, pl_b), strict=True))
-        plan = view.update(vals)
-        monitor.observe(t, com, com_vel, plan)
-        if vals["infeasible"]:
-            monitor.end("planner infeasible")
+        values = planner.read()
+        if values["infeasible"]:
+            values["infeasible_reason"] = planner.string("infeasible_reason")
+        if not session.planned(state, decode_planner_output(values, plan)):
             break
-    summary = monitor.finish(t, com, com_vel, time.perf_counter() - wall0)
+    summary = session.finish(t, com, com_vel, time.perf_counter() - wall0)
     summary["libcosim_ok"] = ok
     summary["step_s"] = h
     summary["contacts"] = {s: bool(obs.last_boolean_values(
-        pi, [vr["Plant"][f"{s}_contact"]])[0]) for s in SOLES}
+        idx["Plant"], [vr["Plant"][f"{s}_contact"]])[0]) for s in SOLES}
     summary["trajectory"] = traj
     return summary
 
 
 def main(argv: list[str]) -> None:
-    """``python -m pushrec_cosim.cosim.libcosim SSP_DIR [RUN_JSON_FILE [STEP_S]]``: prints
-    ``LIBCOSIM <summary JSON>``."""
+    """``python -m pushrec_cosim.cosim.libcosim SSP_DIR [RUN_JSON_FILE [STEP_S
+    [PLANT_ENGINE]]]``: prints ``LIBCOSIM <summary JSON>``."""
+    from pushrec_cosim.config.run import ResolvedRun
     from pushrec_cosim.study.outcome import jsonable
 
     run = ResolvedRun.from_json(Path(argv[1]).read_text()) if len(argv) > 1 else None
-    step_s = float(argv[2]) if len(argv) > 2 else None
-    summary = run_ssp(Path(argv[0]), run, step_s)
+    step_s = float(argv[2]) if len(argv) > 2 and argv[2] else None
+    engine = argv[3] if len(argv) > 3 else None
+    summary = run_ssp(Path(argv[0]), run, step_s, engine)
     sys.stdout.write("LIBCOSIM " + json.dumps(jsonable(summary)) + "\n")
     sys.stdout.flush()
     os._exit(0)  # skip libcosim's teardown of the Python FMUs (see the module docstring)

@@ -13,7 +13,8 @@ give the same trajectories, with FMU-backed roles:
   inputs <- Controller (tau, through the wiring); ``Plant.doStep(t, h)`` integrates to
   t + h. Or, given ``plant=``, an in-process plant in place of Plant.fmu
   (:class:`PublishedPlant`: its observations are written to the Plant's outputs that
-  feed the two other FMUs), e.g. the fake plant of the tests.
+  feed the two other FMUs), e.g. the fake plant of the tests; or, given
+  ``plant_engine=``, Plant.fmu's parameter of that name (the simulator inside the FMU).
 
 Values cross through the ctypes batches of :mod:`.exchange` and are decoded by
 :mod:`.codec`. Any FMI call that does not return OK (or Warning) raises
@@ -135,14 +136,16 @@ class FMUController:
 
 
 def run_fmu(run: ResolvedRun, *, fmu_dir: Path | str | None = None,
-            stop_early: bool = False, plant: Plant | None = None) -> RecoveryResult:
+            stop_early: bool = False, plant: Plant | None = None,
+            plant_engine: str | None = None) -> RecoveryResult:
     """Simulate one run through the FMUs (see the module docstring).
 
     ``fmu_dir`` holds Plant.fmu, Controller.fmu, Planner.fmu (default: built once into a
     cache, see :func:`pushrec_cosim.cosim.fmu_build.ensure_fmus`). ``plant``: an
-    in-process plant set up for ``run`` in place of Plant.fmu (left open). Bad FMU files
-    raise :class:`~pushrec_cosim.errors.StudySpecError` before the run; a failing FMU call
-    during the run is a result (``fall_reason``), not an exception.
+    in-process plant set up for ``run`` in place of Plant.fmu (left open);
+    ``plant_engine``: Plant.fmu's parameter (:mod:`pushrec_cosim.plant.factory`). Bad FMU
+    files raise :class:`~pushrec_cosim.errors.StudySpecError` before the run; a failing FMU
+    call during the run is a result (``fall_reason``), not an exception.
     """
     from pushrec_cosim.cosim.fmu_build import ensure_fmus
 
@@ -159,6 +162,8 @@ def run_fmu(run: ResolvedRun, *, fmu_dir: Path | str | None = None,
             u.call("setupExperiment", startTime=0.0)
             u.call("enterInitializationMode")
             u.call("setString", [u.vr["run_json"]], [run_json])
+            if u.name == "Plant" and plant_engine is not None:
+                u.call("setString", [u.vr["plant_engine"]], [plant_engine])
             u.call("exitInitializationMode")
         ex.values["Controller"].update({f"{s}_established": True for s in SOLES})
         plant_role = PublishedPlant(plant, ex) if plant else FMUPlant(units["Plant"], ex, run)

@@ -135,10 +135,13 @@ class RunSession:
         return not ((self.stop_early and self.monitor.stopped)
                     or obs.time_s >= self.run.scenario.duration - 1e-9)
 
+    def finish(self, t: float, com, com_vel, wall_s: float) -> dict:
+        """The run's summary from its last state (t in s, COM m and m/s, world)."""
+        return self.monitor.finish(t, com, com_vel, wall_s)
+
     def result(self, last: PlantObservation, plans: list[dict], wall_s: float
                ) -> RecoveryResult:
-        summary = self.monitor.finish(last.time_s, last.com_world, last.com_velocity_world,
-                                      wall_s)
+        summary = self.finish(last.time_s, last.com_world, last.com_velocity_world, wall_s)
         return RecoveryResult(summary, self.log.frame(), plans)
 
 

@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pushrec_cosim.cosim import master
-from pushrec_cosim.cosim.master import FMUInstance, run_fmu
+from pushrec_cosim.cosim.exchange import Exchange
+from pushrec_cosim.cosim.fmi import FMUInstance, failure_reason
+from pushrec_cosim.cosim.master import run_fmu
 from pushrec_cosim.errors import FMUCallError, StudySpecError
 from pushrec_cosim.study import load_study
 
@@ -48,14 +49,14 @@ def test_nan_input_is_refused_with_an_error_log(fmu_dir, table4):
 
 
 def test_master_reports_a_nan_as_a_failed_run(fmu_dir, table4, monkeypatch):
-    feed = master._Exchange.feed
+    feed = Exchange.feed
 
     def poisoned(self, unit, extra=None):
         if unit == "Plant" and self.units["Plant"].t >= 0.05 - 1e-9:
             self.values["Controller"]["tau[3]"] = float("nan")
         return feed(self, unit, extra)
 
-    monkeypatch.setattr(master._Exchange, "feed", poisoned)
+    monkeypatch.setattr(Exchange, "feed", poisoned)
     res = run_fmu(table4, fmu_dir=fmu_dir)
     assert res.summary["recovered"] is False
     assert "FMU call failed: Plant: fmi2SetReal" in res.summary["fall_reason"]
@@ -101,5 +102,5 @@ def test_cli_bad_fmu_is_one_line_exit_2(fmu_dir, tmp_path, damage):
 def test_master_maps_a_failed_qp_to_the_loop_reason():
     err = FMUCallError("Controller", "fmi2DoStep", "fmi2Discard", 0.2)
     err.log = ["controller QP failed: t=0.200 s: infeasible"]
-    assert master._reason(err) == "controller QP failed: t=0.200 s: infeasible"
+    assert failure_reason(err) == "controller QP failed: t=0.200 s: infeasible"
     assert np.isfinite(err.time_s)

@@ -2,9 +2,9 @@
 
 Thin pythonfmu adapter: variables in ``pushrec_cosim.cosim.interface.PLANT``, conventions
 in ``pushrec_cosim.cosim.adapter``; the ``plant_engine`` parameter may put the fake plant
-of the tests in PyBullet's place (``pushrec_cosim.plant.factory``). ``fmi2DoStep(t, h)`` holds ``tau`` for the
-``h / time_step`` physics steps of [t, t + h]; the outputs are the state at t + h.
-The module name is unique among the three FMUs (pythonfmu imports it by name).
+of the tests in PyBullet's place (``pushrec_cosim.plant.factory``). ``fmi2DoStep(t, h)``
+holds ``tau`` for the ``h / time_step`` physics steps of [t, t + h]; the outputs are the
+state at t + h. The module name is unique among the three FMUs (pythonfmu imports it by name).
 """
 
 import pushrec_fmu_bootstrap  # noqa: F401, I001 - first: the bundled pushrec_cosim

@@ -5,8 +5,8 @@ module name unique among the three), the adapters' one bootstrap
 (``fmus/pushrec_fmu_bootstrap.py``: the bundled package first on ``sys.path``), the whole
 ``pushrec_cosim`` package, the shipped environments (``studies/environments``, for the
 ``environment`` parameter) and ``default_run.json`` (the start value of ``run_json``: the
-Table III run unless another is given). The importing Python needs only the third-party packages (numpy, scipy,
-pinocchio, pybullet, ...).
+Table III run unless another is given). The importing Python needs only the third-party
+packages (numpy, scipy, pinocchio, pybullet, ...).
 
 pythonfmu's modelDescription is post-processed (the zip is rewritten):
 

@@ -46,6 +46,7 @@ def test_fmu_bundles_the_package_and_a_default_run(fmu_dir, unit):
     with zipfile.ZipFile(fmu_dir / f"{unit}.fmu") as z:
         names = set(z.namelist())
     assert "resources/pushrec_cosim/recovery/roles.py" in names
+    assert "resources/pushrec_fmu_bootstrap.py" in names  # the adapters' one bootstrap
     assert "resources/studies/environments/env2.toml" in names
     assert "resources/default_run.json" in names
     assert f"binaries/linux64/{unit}.so" in names

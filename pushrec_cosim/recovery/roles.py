@@ -1,17 +1,17 @@
-"""The three units of a run (paper Fig. 5) with the interfaces the FMUs expose.
+"""The planner and controller units of a run (paper Fig. 5), as the FMUs expose them.
 
-A run is a fixed-step, Gauss-Seidel sequence at every communication point t (one
-controller period apart):
+At every communication point t (one controller period apart):
 
 1. :class:`PlannerUnit` reads the plant's outputs at t and the controller's outputs of the
    previous step, and decides (at t_BR, and later for successive support changes) the
    support-change command;
 2. :class:`ControllerUnit` reads the plant's outputs at t and the planner's command, and
    returns the joint torques to hold until t + period;
-3. the plant (:class:`~pushrec_cosim.plant.PyBulletPlant`) integrates to t + period.
+3. the plant integrates to t + period.
 
-The in-process loop (:mod:`.loop`) and the FMU master call exactly these methods in this
-order, so that both give the same trajectories. Nothing here imports pybullet or FMI code.
+The sequence and its decisions are the step protocol's (:mod:`.protocol`), run in process
+on these units or through the Planner and Controller FMUs, which wrap them. Nothing here
+imports pybullet or FMI code.
 """
 
 from __future__ import annotations

@@ -154,7 +154,8 @@ def run_fmu(run: ResolvedRun, *, fmu_dir: Path | str | None = None,
     h = run.method.controller_period
     units: dict[str, FMUInstance] = {}
     try:
-        for name in ("Controller", "Planner") if plant else ("Plant", "Controller", "Planner"):
+        names = ("Plant", "Controller", "Planner") if plant is None else ("Controller", "Planner")
+        for name in names:
             units[name] = FMUInstance(name, folder / f"{name}.fmu")
         ex = Exchange(units)
         run_json = run.to_json()
@@ -166,7 +167,8 @@ def run_fmu(run: ResolvedRun, *, fmu_dir: Path | str | None = None,
                 u.call("setString", [u.vr["plant_engine"]], [plant_engine])
             u.call("exitInitializationMode")
         ex.values["Controller"].update({f"{s}_established": True for s in SOLES})
-        plant_role = PublishedPlant(plant, ex) if plant else FMUPlant(units["Plant"], ex, run)
+        plant_role = (FMUPlant(units["Plant"], ex, run) if plant is None
+                      else PublishedPlant(plant, ex))
         return run_steps(run, plant_role, FMUPlanner(units["Planner"], ex, h),
                          FMUController(units["Controller"], ex, h), SOLES,
                          stop_early=stop_early, failures={FMUCallError: failure_reason},

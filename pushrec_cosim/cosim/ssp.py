@@ -45,7 +45,8 @@ MASTER_INPUTS = (("Planner", "stopped"),)
 
 def communication_step(run) -> float:
     """The SSP's communication step for ``run`` (a ``ResolvedRun``), s: the physics step,
-    which divides the controller period (checked when the run is resolved)."""
+    which divides the controller period (checked when the run is resolved).
+    """
     return run.plant.time_step
 
 
@@ -58,7 +59,8 @@ def unconnected_inputs() -> list[tuple[str, str]]:
 
 def system_structure(run_json: str, step_s: float | None = None) -> ET.Element:
     """The SSD of ``run_json``; ``step_s``: communication step (s, default
-    :func:`communication_step`)."""
+    :func:`communication_step`).
+    """
     from pushrec_cosim.config.run import ResolvedRun
 
     run = ResolvedRun.from_json(run_json)

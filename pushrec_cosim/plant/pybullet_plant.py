@@ -139,7 +139,8 @@ class PyBulletPlant:
     # ------------------------------------------------------------- interface
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
         """Put the VH at (q, v) (Pinocchio order); default: at rest in the initial posture
-        (:func:`pushrec_cosim.model.posture.initial_configuration`), soles on z = 0."""
+        (:func:`pushrec_cosim.model.posture.initial_configuration`), soles on z = 0.
+        """
         q = self.standing_q() if q is None else np.asarray(q, dtype=float)
         v = np.zeros(6 + len(self.joint_ids)) if v is None else np.asarray(v, dtype=float)
         _check_finite("q", q)
@@ -162,7 +163,8 @@ class PyBulletPlant:
 
     def standing_q(self) -> np.ndarray:
         """The initial configuration (Pinocchio order, the ``initial_posture`` given to the
-        constructor; default: quiet stance, the COM above the middle of the soles)."""
+        constructor; default: quiet stance, the COM above the middle of the soles).
+        """
         return self._q_initial.copy()
 
     def set_push(self, push: PushSpec) -> None:
@@ -253,7 +255,8 @@ class PyBulletPlant:
     def _contacts(self, states):
         """Per sole: wrench (world axes, torque about the sole origin), COP, contact flag;
         and the links touching the environment. Sums run over the contact points in
-        PyBullet's order, in float64 scalars (the same operations as 3-vector numpy)."""
+        PyBullet's order, in float64 scalars (the same operations as 3-vector numpy).
+        """
         c, b = self._cid, self.body
         # per limb: force (3), torque (3), sum of fn * point (3), sum of fn
         acc = {limb: [0.0] * 10 for limb in self.sole_links}
@@ -315,7 +318,7 @@ def _quat_mul(a, b) -> np.ndarray:
 
 
 def _cross(a, b) -> np.ndarray:
-    """a x b of 3-vectors (sequences of floats): numpy's cross, term for term."""
+    """A x b of 3-vectors (sequences of floats): numpy's cross, term for term."""
     ax, ay, az = a
     bx, by, bz = b
     return np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])

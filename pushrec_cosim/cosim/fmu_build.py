@@ -26,6 +26,7 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
+from pushrec_cosim.config.paths import cache_dir
 from pushrec_cosim.cosim.interface import UNITS
 from pushrec_cosim.errors import StudySpecError
 
@@ -207,7 +208,7 @@ def ensure_fmus(fmu_dir: Path | str | None = None) -> Path:
     fmu_dir = fmu_dir or os.environ.get("PUSHREC_FMU_DIR")
     if fmu_dir is not None:
         return Path(fmu_dir)
-    cache = Path(tempfile.gettempdir()) / "pushrec_cosim" / f"fmus-{sources_digest()}"
+    cache = cache_dir() / f"fmus-{sources_digest()}"
     if all(fmu_complete(cache / f"{u}.fmu", u) for u in SCRIPTS):
         return cache
     shutil.rmtree(cache, ignore_errors=True)  # incomplete: build it again

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pushrec_cosim.config.paths import cache_dir
 from pushrec_cosim.errors import ModelError
 from pushrec_cosim.model import anthropometry as anth
 from pushrec_cosim.model import body_geometry as geo
@@ -180,7 +181,7 @@ def urdf_path(vh: VirtualHuman | None = None) -> Path:
     """
     text = (vh or build_vh()).urdf()
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    folder = Path(tempfile.gettempdir()) / "pushrec_cosim"
+    folder = cache_dir()
     path = folder / f"vh-{digest}.urdf"
     if path.is_file() and path.read_text() == text:
         return path

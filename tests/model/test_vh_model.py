@@ -9,6 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from pushrec_cosim.config.paths import CACHE_FOLDER
 from pushrec_cosim.errors import ModelError
 from pushrec_cosim.model import anthropometry as anth
 from pushrec_cosim.model import body_geometry as geo
@@ -127,7 +128,7 @@ def test_urdf_is_deterministic(vh):
 def test_urdf_path_is_outside_the_tree_and_stable(vh):
     p1, p2 = urdf_path(), urdf_path()
     assert p1 == p2 and p1.read_text() == vh.urdf()
-    assert "pushrec_cosim" in p1.parts and p1.name.startswith("vh-")
+    assert CACHE_FOLDER in p1.parts and p1.name.startswith("vh-")
 
 
 def test_joint_index_map(vh):

@@ -38,7 +38,7 @@ def _stale_results(store: Store, finished: set[str], runs: list) -> dict[str, in
 
     Made by another code version or result format, so recomputed; counted by their reason.
     """
-    wanted = {r.to_json(): r.key for r in runs}
+    wanted = {r.to_json(): r.key for r in todo}
     out: dict[str, int] = {}
     for key in finished - set(wanted.values()):
         try:
@@ -86,7 +86,7 @@ def _run(study: Study, store: Store, ex: Executor, run_fn: str, runs: list,
         finished = store.finished()
         todo = [r for r in runs if r.key not in finished
                 or (retry_failed and store.meta(r.key)["status"] == "failed")]
-        stale = _stale_results(store, finished, runs)
+        stale = _stale_results(store, finished, todo)
         if todo:
             with StudyProgress(study.name, len(runs), len(runs) - len(todo),
                                enabled=progress) as bar:

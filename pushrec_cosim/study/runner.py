@@ -33,10 +33,11 @@ def study_index(study: Study, run_fn: str) -> dict[str, Any]:
                      for r, p in zip(study.runs(), study.points, strict=True)]}
 
 
-def _stale_results(store: Store, finished: set[str], runs: list) -> dict[str, int]:
-    """Results in the folder with the parameters of one of ``runs`` but another key.
+def _stale_results(store: Store, finished: set[str], todo: list) -> dict[str, int]:
+    """Results in the folder with the parameters of a run to do but another key.
 
-    Made by another code version or result format, so recomputed; counted by their reason.
+    Made by another code version or result format, so the run is recomputed; counted by
+    their reason.
     """
     wanted = {r.to_json(): r.key for r in todo}
     out: dict[str, int] = {}

@@ -34,11 +34,13 @@ class PushSpec:
     duration_s: float = 0.0
 
     def active(self, time_s: float) -> bool:
+        """True if the push acts at ``time_s`` (s), in [onset_s, onset_s + duration_s)."""
         # Half-open window; a tiny guard so float time stamps like 0.1 - 1e-17 count once.
         return self.onset_s - 1e-9 <= time_s < self.onset_s + self.duration_s - 1e-9
 
     @property
     def impulse_Ns(self) -> np.ndarray:
+        """Force times duration, (3,) N s, world."""
         return np.asarray(self.force_world_N) * self.duration_s
 
 
@@ -61,10 +63,12 @@ class PlantObservation:
 
     @property
     def base_position_world(self) -> np.ndarray:
+        """Pelvis-frame origin, (3,) m, world (``q[:3]``)."""
         return self.q[:3]
 
     @property
     def base_quaternion_xyzw(self) -> np.ndarray:
+        """Pelvis orientation, world, quaternion (x, y, z, w) (``q[3:7]``)."""
         return self.q[3:7]
 
 
@@ -73,15 +77,28 @@ class Plant(Protocol):
 
     time_step_s: float
 
-    def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None: ...
+    def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
+        """Put the plant at (q, v) (module conventions) and its clock at 0.
 
-    def set_push(self, push: PushSpec) -> None: ...
+        ``q`` None: the plant's default configuration (see each plant); ``v`` None: at rest.
+        """
+        ...
 
-    def step(self, tau: np.ndarray, n_steps: int = 1) -> None: ...
+    def set_push(self, push: PushSpec) -> None:
+        """Apply ``push`` from now on (it replaces the previous one)."""
+        ...
 
-    def observe(self) -> PlantObservation: ...
+    def step(self, tau: np.ndarray, n_steps: int = 1) -> None:
+        """Integrate ``n_steps`` internal steps holding the joint torques ``tau`` (N m)."""
+        ...
 
-    def close(self) -> None: ...
+    def observe(self) -> PlantObservation:
+        """The plant's state at its current time."""
+        ...
+
+    def close(self) -> None:
+        """Release the simulator (a closed plant is not used again)."""
+        ...
 
 
 def steps_per_period(period_s: float, time_step_s: float, *, key: str = "controller_period",

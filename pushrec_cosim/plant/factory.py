@@ -46,6 +46,7 @@ def plant_for_run(run: ResolvedRun, vh=None, engine: str = "pybullet") -> Plant:
     name, options = parse_engine(engine)
     vh = vh or build_vh()
     sc, push = run.scenario, run.scenario.push
+    plant: Plant
     if name == "pybullet":
         from pushrec_cosim.plant.pybullet_plant import PyBulletPlant
 
@@ -67,5 +68,5 @@ def plant_for_run(run: ResolvedRun, vh=None, engine: str = "pybullet") -> Plant:
                               mass_kg=vh.mass_kg, soles=tuple(vh.sole_frames), **options)
         except TypeError as exc:
             raise StudySpecError(str(exc), key="plant_engine") from None
-    plant.set_push(PushSpec(push.link, tuple(push.force), push.onset, push.duration))
+    plant.set_push(PushSpec(push.link, push.force, push.onset, push.duration))
     return plant

@@ -12,9 +12,9 @@ reports a fall (``fall_reason``), from ``diverge_at_s`` on :meth:`observe` raise
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
@@ -26,9 +26,9 @@ SOLES = ("left_foot", "right_foot")
 class FakePlant:
     """See the module docstring; lengths in m, times in s, mass in kg."""
 
-    def __init__(self, q: Sequence[float], *, time_step_s: float = 1e-3,
-                 com_world: Sequence[float] = (0.0, 0.0, 0.9),
-                 com_velocity_world: Sequence[float] = (0.0, 0.0, 0.0),
+    def __init__(self, q: npt.ArrayLike, *, time_step_s: float = 1e-3,
+                 com_world: npt.ArrayLike = (0.0, 0.0, 0.9),
+                 com_velocity_world: npt.ArrayLike = (0.0, 0.0, 0.0),
                  decay_time_s: float | None = None, fall_at_s: float | None = None,
                  fall_reason: str = "scripted fall", diverge_at_s: float | None = None,
                  mass_kg: float = 79.0, soles: tuple[str, ...] = SOLES) -> None:
@@ -43,21 +43,28 @@ class FakePlant:
         self.taus: list[np.ndarray] = []  # the torques of every step() call, N m
         self.reset(q)
 
-    def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
+    def reset(self, q: npt.ArrayLike | None = None, v: npt.ArrayLike | None = None) -> None:
+        """Hold the configuration ``q`` (None: keep the current one), velocity ``v``.
+
+        ``v`` None: zero. Time restarts at 0; the COM script restarts with it.
+        """
         if q is not None:
             self.q = np.asarray(q, dtype=float).copy()
         self.v = np.zeros(len(self.q) - 1) if v is None else np.asarray(v, dtype=float)
         self.steps = 0
 
     def set_push(self, push: PushSpec) -> None:
+        """Record ``push`` (:attr:`push`); it does not move the scripted COM."""
         self.push = push  # recorded only: the COM follows its script
 
     def step(self, tau: np.ndarray, n_steps: int = 1) -> None:
+        """Advance ``n_steps`` steps; ``tau`` (N m) is recorded in :attr:`taus`, not applied."""
         self.taus.append(np.asarray(tau, dtype=float).copy())
         self.steps += n_steps
 
     @property
     def time_s(self) -> float:
+        """The plant's clock, s: steps done times the step."""
         return self.steps * self.time_step_s
 
     def _com(self, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -67,6 +74,7 @@ class FakePlant:
         return self.com0 + self.vel0 * tau * (1.0 - e), self.vel0 * e
 
     def observe(self) -> PlantObservation:
+        """The scripted state at :attr:`time_s`; PlantDiverged from ``diverge_at_s`` on."""
         t = self.time_s
         if self.diverge_at_s is not None and t >= self.diverge_at_s - 1e-9:
             raise PlantDiverged(f"plant state diverged at t={t:.3f} s (scripted)")
@@ -81,7 +89,7 @@ class FakePlant:
             fall_reason=self.fall_reason if fallen else None)
 
     def close(self) -> None:
-        pass
+        """Nothing to release."""
 
     def __enter__(self) -> FakePlant:
         return self

@@ -10,9 +10,11 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
+from types import ModuleType
 
 
-def import_pybullet_quietly():
+def import_pybullet_quietly() -> ModuleType:
+    """The pybullet module, imported with its build-time banner sent to /dev/null."""
     sys.stderr.flush()
     saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
     try:

@@ -26,6 +26,11 @@ class RunLog:
 
     def append(self, obs: PlantObservation, e_kcom: float, e_kint: float,
                tau: np.ndarray) -> None:
+        """Add the row of ``obs.time_s``.
+
+        ``e_kcom``, ``e_kint``: the controller's kinetic energies (J); ``tau``: the torques
+        (N m) it holds over the next period.
+        """
         parts = [np.array([obs.time_s]), obs.q, obs.v, obs.com_world, obs.com_velocity_world,
                  np.array([e_kcom, e_kint])]
         for limb in self.limbs:
@@ -45,6 +50,7 @@ class RunLog:
         return cols + [f"tau_{i}" for i in range(ntau)]
 
     def frame(self) -> pd.DataFrame:
+        """The rows as one DataFrame (columns: module docstring; empty without rows)."""
         if not self._rows:
             return pd.DataFrame()
         return pd.DataFrame(np.vstack(self._rows), columns=self._columns)

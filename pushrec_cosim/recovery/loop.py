@@ -58,7 +58,8 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False,
     controller = UnitController(ControllerUnit(run, vh))
     soles = tuple(vh.sole_frames)
     own = plant is None
-    plant = plant_for_run(run, vh) if own else plant
+    if plant is None:
+        plant = plant_for_run(run, vh)
     try:
         return run_steps(run, plant, planner, controller, soles, stop_early=stop_early,
                          wall0=wall0)

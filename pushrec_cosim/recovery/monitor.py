@@ -21,6 +21,12 @@ STOP_HOLD_S = 0.5
 
 
 class RunMonitor:
+    """Watches a run step by step and fills its summary (the module docstring's definitions).
+
+    Args:
+        run: the run (push onset and duration, simulated duration, reflex time).
+    """
+
     def __init__(self, run: ResolvedRun) -> None:
         push = run.scenario.push
         self.t_i, self.t_b = push.onset, push.onset + push.duration
@@ -34,6 +40,7 @@ class RunMonitor:
 
     @property
     def stopped(self) -> bool:
+        """True once a full stop has been seen (``time_to_stop_s`` is set)."""
         return self.summary["time_to_stop_s"] is not None
 
     def observe(self, t: float, com: np.ndarray, com_vel: np.ndarray, planner) -> None:
@@ -65,6 +72,12 @@ class RunMonitor:
             self.summary["fall_reason"] = reason
 
     def finish(self, t: float, com: np.ndarray, com_vel: np.ndarray, wall_s: float) -> dict:
+        """Complete and return the summary from the last state.
+
+        ``t`` in s, ``com`` (m) and ``com_vel`` (m/s) world, ``wall_s`` the run's wall time
+        (s). Recovered means no end reason and a full stop; a run that has neither gets the
+        reason "no full stop within ...".
+        """
         s = self.summary
         s["final_com"] = [float(x) for x in com]
         s["recovered"] = s["fall_reason"] is None and self.stopped

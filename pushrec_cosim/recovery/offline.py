@@ -118,11 +118,20 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
                              f"planner infeasible ({exc.reason}): {exc}")
     command = None
     if plan.support_change:
+        # a support-change plan has them all (Plan's attributes)
+        assert plan.limb is not None and plan.P is not None and plan.surface is not None \
+            and plan.t_E is not None
         target = environment.patch(plan.surface)
         # The plan's t_E - t_BR is the step time of every attempt made (successive support
         # changes add one step time each): the swing lasts until the plan's t_E.
         command = SupportChangeCommand(
-            limb=plan.limb, target_position_world=tuple(float(x) for x in plan.P),
-            target_normal_world=tuple(float(x) for x in target.normal_world),
+            limb=plan.limb, target_position_world=_xyz(plan.P),
+            target_normal_world=_xyz(target.normal_world),
             lift_off_s=t_br_s, step_time_s=float(plan.t_E - plan.t_BR), mu=target.mu)
     return OfflineResult(plan, command, time.perf_counter() - t0)
+
+
+def _xyz(v: np.ndarray) -> tuple[float, float, float]:
+    """A 3-vector as a tuple of Python floats."""
+    x, y, z = (float(c) for c in v)
+    return x, y, z

@@ -16,8 +16,8 @@ controller period h apart; the plant's outputs are its state at t):
 A failed QP, a diverged plant (or, through ``failures``, a failed FMU call) ends the run
 with its reason as the result. :func:`run_steps` owns this sequence and the result (the
 monitor's summary, the log's frame, the planner's records); a master gives it the three
-roles: the plant (any :class:`~pushrec_cosim.plant.base.Plant`: PyBullet, the fake plant,
-or Plant.fmu behind the same interface), a :class:`PlannerRole` and a
+roles: a :class:`PlantRole` (any :class:`~pushrec_cosim.plant.base.Plant`: PyBullet, the
+fake plant; or Plant.fmu behind its observe and step), a :class:`PlannerRole` and a
 :class:`ControllerRole` (in process: :class:`UnitPlanner`, :class:`UnitController`; FMU
 backed: :mod:`pushrec_cosim.cosim.master`).
 
@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
 from pushrec_cosim.errors import ControllerQPFailed, PlantDiverged
-from pushrec_cosim.plant.base import Plant, PlantObservation, steps_per_period
+from pushrec_cosim.plant.base import PlantObservation, steps_per_period
 from pushrec_cosim.recovery.log import RunLog
 from pushrec_cosim.recovery.monitor import RunMonitor
 from pushrec_cosim.recovery.roles import (
@@ -47,6 +47,8 @@ from pushrec_cosim.recovery.roles import (
 )
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from pushrec_cosim.config.run import ResolvedRun
 
 #: Errors that end a run, and how its reason reads (the words the FMUs log, too).
@@ -65,15 +67,41 @@ class RecoveryResult:
     plans: list[dict] = field(default_factory=list)
 
 
-class PlannerRole(Protocol):
-    def step(self, obs: PlantObservation, established: frozenset[str],
-             stopped: bool) -> PlannerOutput: ...
+class PlantRole(Protocol):
+    """What :func:`run_steps` needs of a plant: observe and step, as a ``Plant`` has them."""
 
-    def records(self) -> list[dict]: ...
+    def observe(self) -> PlantObservation:
+        """The plant's state at its current time."""
+        ...
+
+    def step(self, tau: np.ndarray, n_steps: int) -> None:
+        """Integrate ``n_steps`` physics steps holding the joint torques ``tau`` (N m)."""
+        ...
+
+
+class PlannerRole(Protocol):
+    """The planner as :func:`run_steps` calls it (in process or Planner.fmu)."""
+
+    def step(self, obs: PlantObservation, established: frozenset[str],
+             stopped: bool) -> PlannerOutput:
+        """The planner's state after deciding for ``obs.time_s``.
+
+        ``established``: the contacts the controller treated as established at the previous
+        step; ``stopped``: the VH has come to a full stop (cancels successive changes).
+        """
+        ...
+
+    def records(self) -> list[dict]:
+        """The planner's decisions so far, one deterministic record per plan."""
+        ...
 
 
 class ControllerRole(Protocol):
-    def step(self, obs: PlantObservation, plan: PlannerOutput) -> ControllerOutput: ...
+    """The controller as :func:`run_steps` calls it (in process or Controller.fmu)."""
+
+    def step(self, obs: PlantObservation, plan: PlannerOutput) -> ControllerOutput:
+        """The torques for [t, t + h] from the plant's state and the planner's output at t."""
+        ...
 
 
 class UnitPlanner:
@@ -84,11 +112,13 @@ class UnitPlanner:
 
     def step(self, obs: PlantObservation, established: frozenset[str],
              stopped: bool) -> PlannerOutput:
+        """Step the unit on ``obs`` (each sole's normal force: its wrench's world z, N)."""
         sole_fz = {lb: float(w[2]) for lb, w in obs.sole_wrench_world.items()}
         return self.unit.step(obs.time_s, obs.q, obs.com_world, obs.com_velocity_world,
                               obs.sole_in_contact, sole_fz, established, stopped)
 
     def records(self) -> list[dict]:
+        """The unit's plan records (:attr:`PlannerUnit.plans`)."""
         return self.unit.plans
 
 
@@ -99,6 +129,7 @@ class UnitController:
         self.unit = unit
 
     def step(self, obs: PlantObservation, plan: PlannerOutput) -> ControllerOutput:
+        """Step the unit on ``obs`` and the plan's command (taken when its id changes)."""
         return self.unit.step(obs.time_s, obs.q, obs.v, obs.sole_in_contact, plan.command,
                               plan.command_id)
 
@@ -141,17 +172,20 @@ class RunSession:
 
     def result(self, last: PlantObservation, plans: list[dict], wall_s: float
                ) -> RecoveryResult:
+        """The run's result: the summary at ``last``, the log's frame and ``plans``."""
         summary = self.finish(last.time_s, last.com_world, last.com_velocity_world, wall_s)
         return RecoveryResult(summary, self.log.frame(), plans)
 
 
-def run_steps(run: ResolvedRun, plant: Plant, planner: PlannerRole,
+def run_steps(run: ResolvedRun, plant: PlantRole, planner: PlannerRole,
               controller: ControllerRole, soles: tuple[str, ...], *,
               stop_early: bool = False,
               failures: Mapping[type[Exception], Callable[[Exception], str]] | None = None,
               wall0: float | None = None) -> RecoveryResult:
-    """One run on the protocol (module docstring); ``failures`` adds ending errors to
-    :data:`FAILURES`; ``wall0``: the ``time.perf_counter()`` the wall time counts from.
+    """One run on the protocol (module docstring).
+
+    ``failures`` adds ending errors to :data:`FAILURES`; ``wall0``: the
+    ``time.perf_counter()`` the wall time counts from.
     """
     wall0 = time.perf_counter() if wall0 is None else wall0
     ending = {**FAILURES, **(failures or {})}

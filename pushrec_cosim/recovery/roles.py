@@ -17,6 +17,7 @@ imports pybullet or FMI code.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import pinocchio as pin
@@ -67,6 +68,11 @@ class ControllerUnit:
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, in_contact: dict[str, bool],
              command: SupportChangeCommand | None, command_id: int) -> ControllerOutput:
+        """The torques for [t, t + period) from the state at ``t`` (s).
+
+        ``q``, ``v``: Pinocchio order; ``in_contact``: the plant's sole contacts; ``command``
+        is handed to the controller only when ``command_id`` differs from the last one.
+        """
         if command_id != self._command_id:
             self._command_id = command_id
             self.controller.set_command(command)
@@ -125,6 +131,7 @@ class PlannerUnit:
         self._released = False  # the swing limb was seen not established since its command
 
     def sole_poses(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """(position m, rotation matrix) of each limb's sole frame, world, at ``q``."""
         pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
         return {lb: (self.data.oMf[i].translation.copy(), self.data.oMf[i].rotation.copy())
                 for lb, i in self.frame_ids.items()}
@@ -132,6 +139,14 @@ class PlannerUnit:
     def step(self, t: float, q: np.ndarray, com: np.ndarray, com_vel: np.ndarray,
              in_contact: dict[str, bool], sole_fz: dict[str, float],
              established: frozenset[str], stopped: bool) -> PlannerOutput:
+        """The planner's state after ``t`` (s): plans at t_BR and for successive changes.
+
+        ``q``: Pinocchio order; ``com`` (m), ``com_vel`` (m/s): world; ``in_contact`` and
+        ``sole_fz`` (N): the plant's soles; ``established``: the contacts the controller
+        treated as established at the previous step (a touch-down is the swing limb
+        established again after its release); ``stopped``: the run monitor's full stop.
+        The returned object is the unit's own, updated in place.
+        """
         o = self.out
         if stopped:
             self.next_plan_s = None
@@ -171,7 +186,7 @@ class PlannerUnit:
 
     @staticmethod
     def _successive_limb(in_contact: dict[str, bool], sole_fz: dict[str, float]
-                         ) -> tuple[str, str]:
+                         ) -> tuple[str, Literal["contact_change", "contact_addition"]]:
         feet = [lb for lb in FEET if lb in in_contact]
         lifted = [lb for lb in feet if not in_contact[lb]]
         if lifted:
@@ -180,8 +195,9 @@ class PlannerUnit:
 
 
 def _plan_record(t: float, limb: str, off: OfflineResult) -> dict:
-    """What the planner decided at t, deterministic (wall times are left out: they are in
-    the run's measured ``offline_time_s``), so that it can live in the run's summary.
+    """What the planner decided at t, deterministic, so that it can live in the run's summary.
+
+    Wall times are left out: they are in the run's measured ``offline_time_s``.
     """
     rec = {"t_s": t, "limb": limb, "infeasible_reason": off.infeasible_reason}
     if off.plan is not None:

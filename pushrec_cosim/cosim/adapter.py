@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -105,8 +106,11 @@ class Adapter(Fmi2Slave):
                                      "String": ""}[var.type]
         for i, name in enumerate(var.names):
             idx = i if var.size else None
-            getter = (lambda v=var.name, j=idx: cast(self.values[v][j])) if var.size else \
-                (lambda v=var.name: cast(self.values[v]))
+            getter: Callable[..., Any]  # called with no arguments (defaults bind v, j)
+            if var.size:
+                getter = lambda v=var.name, j=idx: cast(self.values[v][j])  # noqa: E731
+            else:
+                getter = lambda v=var.name: cast(self.values[v])  # noqa: E731
             setter = None
             if var.causality == "input":
                 setter = lambda x, v=var, j=idx: self._set_input(v, j, x)  # noqa: E731
@@ -128,6 +132,7 @@ class Adapter(Fmi2Slave):
         self._run_dict = json.loads(self.run_json)
 
     def _param(self, var: Var, i: int | None) -> Any:
+        assert var.key is not None  # only run parameters are registered with _param
         value = self.overrides.get(var.key)
         if value is None:
             if self._run_dict is None:
@@ -136,6 +141,7 @@ class Adapter(Fmi2Slave):
         return value if i is None else value[i]
 
     def _set_param(self, var: Var, i: int | None, x: Any) -> None:
+        assert var.key is not None  # only run parameters are registered with _set_param
         if var.type == "Real" and not math.isfinite(float(x)):
             self.bad_input = self._refuse(var, i, x)
             return
@@ -146,7 +152,12 @@ class Adapter(Fmi2Slave):
             current[i] = float(x)
             self.overrides[var.key] = current
 
-    def exit_initialization_mode(self):
+    def exit_initialization_mode(self) -> None:
+        """fmi2ExitInitializationMode: resolve the run and build the unit (:meth:`initialize`).
+
+        Bad parameters are logged with status Error, not raised (pythonfmu would make the
+        instance fatal); every later do_step is then refused (:meth:`refuse_step`).
+        """
         try:
             self.initialize(self.resolved_run())
         except Exception as exc:  # noqa: BLE001 - pythonfmu would make any exception fatal
@@ -182,7 +193,8 @@ class Adapter(Fmi2Slave):
         return slots
 
     def _plan(self, vrs, setting: bool) -> list[tuple[Any, Any, Any]]:
-        """A get/set call on Real signals as segments, cached by its value references:
+        """A get/set call on Real signals as segments, cached by its value references.
+
         ``(array, start, stop)`` for a run of one vector's elements (inputs only when
         setting), ``(None, vr, None)`` for any other variable (element by element).
         """
@@ -204,6 +216,7 @@ class Adapter(Fmi2Slave):
         return plan
 
     def get_real(self, vrs):
+        """fmi2GetReal: the values of ``vrs``, a vector's run of elements as one slice."""
         out: list[float] = []
         for a, i0, i1 in self._plan(vrs, False):
             if a is not None:
@@ -221,6 +234,11 @@ class Adapter(Fmi2Slave):
         return float(self.values[slot[2].name])
 
     def set_real(self, vrs, values):
+        """fmi2SetReal: store ``values`` at ``vrs``; a non-finite input is refused (logged).
+
+        Runs of a vector input's elements are stored as one slice; with a NaN or an inf
+        among the values every element goes through the checked one-by-one path.
+        """
         if len(vrs) != len(values):
             raise ValueError(f"set_real: {len(vrs)} value references, {len(values)} values")
         if not math.isfinite(sum(values)):  # a NaN or an inf: element by element, refused

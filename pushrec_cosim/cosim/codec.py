@@ -38,7 +38,14 @@ def _vec(m: Any, name: str, n: int) -> np.ndarray:
     return np.array([m[f"{name}[{i}]"] for i in range(1, n + 1)], dtype=float)
 
 
+def _xyz(v: np.ndarray) -> tuple[float, float, float]:
+    """A 3-vector as a tuple of Python floats."""
+    x, y, z = (float(c) for c in v)
+    return x, y, z
+
+
 def _optional(m: Any, name: str) -> Any:
+    """``m[name]``, or None when ``m`` lacks it (an optional String variable)."""
     try:
         return m[name]
     except KeyError:
@@ -58,6 +65,7 @@ def scalars(values: Mapping[str, Any]) -> dict[str, Any]:
 
 # ------------------------------------------------------------------- observations
 def encode_observation(obs: PlantObservation) -> dict[str, Any]:
+    """The Plant's outputs of ``obs`` (``fall_reason`` empty when it has none)."""
     out: dict[str, Any] = {"q": obs.q, "v": obs.v, "com": obs.com_world,
                            "com_vel": obs.com_velocity_world}
     for s in SOLES:
@@ -80,6 +88,7 @@ def decode_observation(m: Any, time_s: float) -> PlantObservation:
 
 # ------------------------------------------------------------------------ command
 def encode_command(c: SupportChangeCommand) -> dict[str, Any]:
+    """The ``command_*`` values of ``c`` (the limb as its 1-based :data:`LIMBS` index)."""
     return {"command_limb": limb_index(c.limb), "command_P": c.target_position_world,
             "command_normal": c.target_normal_world, "command_lift_off": c.lift_off_s,
             "command_step_time": c.step_time_s, "command_mu": c.mu}
@@ -87,12 +96,14 @@ def encode_command(c: SupportChangeCommand) -> dict[str, Any]:
 
 def decode_command(m: Any) -> SupportChangeCommand | None:
     """The command of the ``command_*`` values (None: no command, id or limb 0)."""
-    if int(m["command_id"]) <= 0 or int(m["command_limb"]) <= 0:
+    if int(m["command_id"]) <= 0:
+        return None
+    limb = limb_name(int(m["command_limb"]))
+    if limb is None:
         return None
     return SupportChangeCommand(
-        limb=limb_name(int(m["command_limb"])),
-        target_position_world=tuple(float(x) for x in _vec(m, "command_P", 3)),
-        target_normal_world=tuple(float(x) for x in _vec(m, "command_normal", 3)),
+        limb=limb, target_position_world=_xyz(_vec(m, "command_P", 3)),
+        target_normal_world=_xyz(_vec(m, "command_normal", 3)),
         lift_off_s=float(m["command_lift_off"]), step_time_s=float(m["command_step_time"]),
         mu=float(m["command_mu"]))
 
@@ -114,9 +125,10 @@ def encode_planner_output(o: PlannerOutput) -> dict[str, Any]:
 
 
 def decode_planner_output(m: Any, into: PlannerOutput) -> PlannerOutput:
-    """Update ``into`` (the previous step's decoding) from the Planner's outputs; the
-    command is decoded only when its id changes. Without the ``infeasible_reason`` String
-    an infeasible plan reads ``"planner infeasible"``.
+    """Update ``into`` (the previous step's decoding) from the Planner's outputs.
+
+    The command is decoded only when its id changes. Without the ``infeasible_reason``
+    String an infeasible plan reads ``"planner infeasible"``.
     """
     o = into
     cid = int(m["command_id"])
@@ -134,6 +146,7 @@ def decode_planner_output(m: Any, into: PlannerOutput) -> PlannerOutput:
 
 # ------------------------------------------------------------- controller outputs
 def encode_controller_output(out: ControllerOutput) -> dict[str, Any]:
+    """The Controller's outputs of ``out`` (sole positions are not FMU outputs)."""
     values: dict[str, Any] = {"tau": out.tau}
     for s in SOLES:
         values[f"{s}_established"] = s in out.established

@@ -8,16 +8,19 @@ buffers; :class:`Exchange` wires the connections of :func:`~.interface.connectio
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from pushrec_cosim.cosim.codec import scalars
 from pushrec_cosim.cosim.fmi import FMUInstance
 from pushrec_cosim.cosim.interface import UNITS, connections, var_type
 
-_CTYPES = {}  # FMI type -> (ctypes value type, numpy dtype), filled on first use
+#: FMI type -> (ctypes value type, numpy dtype), filled on first use
+_CTYPES: dict[str, tuple[Any, type[np.generic]]] = {}
 
 
-def _ctypes_of(t: str):
+def _ctypes_of(t: str) -> tuple[Any, type[np.generic]]:
     if not _CTYPES:
         from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real
 
@@ -27,8 +30,9 @@ def _ctypes_of(t: str):
 
 
 class Batch:
-    """The value references of one get/set call and its value buffer (a ctypes array, with
-    a numpy view), allocated once: one FMI call per unit, type and step.
+    """The value references of one get/set call and its value buffer, allocated once.
+
+    The buffer is a ctypes array with a numpy view: one FMI call per unit, type and step.
     """
 
     def __init__(self, t: str, vrs: list[int]) -> None:
@@ -44,8 +48,9 @@ class Batch:
 
 
 class Signals:
-    """One unit's scalars by FMI name (``q[3]``, ``fallen``), read and written in place in
-    the batches' buffers (Real as float, Integer and Boolean as int).
+    """One unit's scalars by FMI name (``q[3]``, ``fallen``), in place in the batches' buffers.
+
+    Real values read as float, Integer and Boolean as int.
     """
 
     def __init__(self, index: dict[str, tuple[np.ndarray, int]]) -> None:
@@ -60,12 +65,14 @@ class Signals:
         a[i] = value
 
     def update(self, values: dict[str, object]) -> None:
+        """Write ``{FMI scalar name: value}`` into the buffers."""
         for name, value in values.items():
             self[name] = value
 
     def store(self, values: dict[str, object]) -> None:
-        """Write encoded values (:mod:`.codec`, vectors whole); names that are not
-        signals (String variables) are left out.
+        """Write encoded values (:mod:`.codec`, vectors whole).
+
+        Names that are not signals (String variables) are left out.
         """
         for name, value in scalars(values).items():
             if name in self.index:
@@ -78,10 +85,12 @@ class Signals:
 
 
 class Exchange:
-    """The signals between the units: per unit and type one batch of outputs (read after
-    the unit's step) and one of inputs (gathered from the others' outputs; a set call is
-    skipped when its values, compared bit for bit, are those already set). The Planner's
-    unconnected ``stopped`` input is set by the master (``extra``).
+    """The signals between the units, in batches per unit and FMI type.
+
+    Per unit and type one batch of outputs (read after the unit's step) and one of inputs
+    (gathered from the others' outputs; a set call is skipped when its values, compared bit
+    for bit, are those already set). The Planner's unconnected ``stopped`` input is set by
+    the master (``extra``).
 
     A unit of :data:`~.interface.UNITS` missing from ``units`` runs in process: its
     outputs are written with :meth:`Signals.store` (its batches are never called).
@@ -141,12 +150,18 @@ class Exchange:
                     self.extra.setdefault(dst, {})[n] = (b, len(items) + j)
 
     def read(self, unit: str) -> Signals:
+        """Get ``unit``'s outputs (one call per batch) and return its signals."""
         u = self.units[unit]
         for b in self.outputs[unit]:
             u.c_call(b.get, b.vr, b.n, b.buffer)
         return self.values[unit]
 
     def feed(self, unit: str, extra: dict[str, object] | None = None) -> None:
+        """Set ``unit``'s inputs from the other units' outputs and ``extra``.
+
+        ``extra``: values of its unconnected inputs by name (the Planner's ``stopped``). A
+        batch whose bytes equal those of its last successful set call is not set again.
+        """
         u = self.units[unit]
         for name, value in (extra or {}).items():
             b, i = self.extra[unit][name]

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import zipfile
 from pathlib import Path
+from typing import Any
 
 from pushrec_cosim.cosim.interface import UNITS
 from pushrec_cosim.errors import FMUCallError, StudySpecError
@@ -20,10 +21,10 @@ from pushrec_cosim.errors import FMUCallError, StudySpecError
 KNOWN_REASONS = ("controller QP failed:", "plant diverged:", "planner infeasible")
 STATUS_NAMES = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error",
                 4: "fmi2Fatal", 5: "fmi2Pending"}
-_EXTRACTED: dict[tuple[str, float, int], tuple[str, object]] = {}
+_EXTRACTED: dict[tuple[str, float, int], tuple[str, Any]] = {}
 
 
-def _extract(path: Path) -> tuple[str, object]:
+def _extract(path: Path) -> tuple[str, Any]:
     """Unzip an FMU once per process (keyed by path, mtime, size); (dir, modelDescription)."""
     import tempfile
 
@@ -54,7 +55,7 @@ class FMUInstance:
 
         unzip, md = _extract(path)
         self.name = name
-        self.messages: list[str] = []
+        self.messages: list[tuple[int, str]] = []  # (fmi2Status, message), Warning and worse
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         missing = [n for v in UNITS[name] for n in v.names if n not in self.vr]
         if missing:
@@ -89,8 +90,9 @@ class FMUInstance:
         return cb
 
     def call(self, function: str, *args, **kwargs):
-        """``fmu.<function>(...)`` (FMPy's high layer, ``setReal``, or its C layer,
-        ``fmi2SetReal``); FMUCallError if it fails or logs an Error.
+        """``fmu.<function>(...)``, checked: FMUCallError if it fails or logs an Error.
+
+        ``function`` is of FMPy's high layer (``setReal``) or its C layer (``fmi2SetReal``).
         """
         from fmpy.fmi1 import FMICallException
 
@@ -111,9 +113,10 @@ class FMUInstance:
                            log=[m for s, m in self.messages[n:] if s >= 3])
 
     def c_call(self, fname: str, *args) -> None:
-        """The C function ``fname`` of the binary (``fmi2DoStep``, ``fmi2GetReal``, ...)
-        on this instance, ``args`` after the component: the per-step path, without FMPy's
-        Python wrapper (same argument types), checked as :meth:`call`.
+        """The C function ``fname`` of the binary on this instance, checked as :meth:`call`.
+
+        ``fname``: ``fmi2DoStep``, ``fmi2GetReal``, ...; ``args`` follow the component. The
+        per-step path, without FMPy's Python wrapper (same argument types).
         """
         n = len(self.messages)
         status = getattr(self.fmu.dll, fname)(self.fmu.component, *args)
@@ -127,6 +130,7 @@ class FMUInstance:
                            log=[m for s, m in self.messages[n:] if s >= 3])
 
     def close(self) -> None:
+        """Terminate and free the instance, best effort (after a failure either may fail)."""
         for f in ("terminate", "freeInstance"):
             try:
                 getattr(self.fmu, f)()
@@ -139,8 +143,12 @@ class FMUInstance:
         return text.decode() if isinstance(text, bytes) else text
 
 
-def failure_reason(exc: FMUCallError) -> str:
-    """The failure reason of a run: the unit's own words if it logged them."""
+def failure_reason(exc: Exception) -> str:
+    """The failure reason of a run ended by ``exc``: the unit's own words if it logged them.
+
+    ``exc`` is an :class:`~pushrec_cosim.errors.FMUCallError` (its ``log``: the unit's
+    Error messages); an exception without a ``log`` reads ``FMU call failed: <exc>``.
+    """
     log = getattr(exc, "log", [])
     for msg in reversed(log):
         if msg.startswith(KNOWN_REASONS):

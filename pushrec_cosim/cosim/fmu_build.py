@@ -60,6 +60,7 @@ def sources_digest() -> str:
 
 
 def default_run_json() -> str:
+    """The run the FMUs embed by default: the base run of ``studies/paper/table3.toml``."""
     from pushrec_cosim.study import load_study
 
     return load_study(DEFAULT_STUDY).base_run().to_json()
@@ -103,8 +104,9 @@ def build_fmu(unit: str, out_dir: Path, run_json: str) -> Path:
 
 
 def fmu_complete(path: Path, unit: str) -> bool:
-    """True if the FMU zip holds its modelDescription and its Linux binary (a cache may
-    hold FMUs built while pythonfmu was being reinstalled: they lack the binary).
+    """True if the FMU zip holds its modelDescription and its Linux binary.
+
+    A cache may hold FMUs built while pythonfmu was being reinstalled: they lack the binary.
     """
     try:
         with zipfile.ZipFile(path) as z:
@@ -127,13 +129,17 @@ def _postprocess(path: Path, unit: str, run_json: str) -> None:
                 units[name] = var.unit_of(i)
     used: list[str] = []
     outputs: list[int] = []
-    for index, sv in enumerate(root.find("ModelVariables"), start=1):
-        name = sv.get("name")
+    model_variables = root.find("ModelVariables")
+    if model_variables is None:
+        raise StudySpecError(f"{path} has no ModelVariables in its modelDescription", key=unit,
+                             fix="reinstall pythonfmu (its FMU builder wrote an incomplete file)")
+    for index, sv in enumerate(model_variables, start=1):
+        unit_name = units.get(sv.get("name", ""))
         real = sv.find("Real")
-        if real is not None and units.get(name):
-            real.set("unit", units[name])
-            if units[name] not in used:
-                used.append(units[name])
+        if real is not None and unit_name:
+            real.set("unit", unit_name)
+            if unit_name not in used:
+                used.append(unit_name)
         if sv.get("causality") == "output":
             outputs.append(index)
     # UnitDefinitions right after CoSimulation (FMI 2.0 schema order).

@@ -44,6 +44,7 @@ class Var:
 
     @property
     def names(self) -> list[str]:
+        """The FMI scalar names: ``name``, or ``name[1]`` ... ``name[size]`` for a vector."""
         if self.size == 0:
             return [self.name]
         return [f"{self.name}[{i}]" for i in range(1, self.size + 1)]
@@ -54,6 +55,7 @@ class Var:
 
     @property
     def variability(self) -> str:
+        """FMI variability: fixed for parameters, continuous for Reals, else discrete."""
         if self.causality == "parameter":
             return "fixed"
         return "continuous" if self.type == "Real" else "discrete"
@@ -200,10 +202,12 @@ UNITS: dict[str, tuple[Var, ...]] = {"Plant": PLANT, "Controller": CONTROLLER,
 
 
 def limb_index(limb: str | None) -> int:
+    """The 1-based index of ``limb`` in :data:`LIMBS`; 0 for None."""
     return 0 if limb is None else LIMBS.index(limb) + 1
 
 
 def limb_name(index: int) -> str | None:
+    """The limb of a 1-based :data:`LIMBS` index; None for 0 (or below)."""
     return None if index <= 0 else LIMBS[index - 1]
 
 

@@ -22,8 +22,9 @@ after each step of h from a last-value observer through the one codec (:mod:`.co
 the FMPy run's time series). ``plant_engine`` sets the Plant FMU's parameter of that name
 (e.g. the fake plant of the tests). Call :func:`run_ssp` in a subprocess (``python -m
 pushrec_cosim.cosim.libcosim SSP_DIR [RUN_JSON_FILE [STEP_S [PLANT_ENGINE]]]``): libcosim
-0.x may abort while freeing the Python FMUs at process exit. libcosimpy is a test dependency (the ``dev`` extra); without
-it :func:`run_ssp` raises :class:`~pushrec_cosim.errors.MissingExtra`.
+0.x may abort while freeing the Python FMUs at process exit. libcosimpy is a test
+dependency (the ``dev`` extra); without it :func:`run_ssp` raises
+:class:`~pushrec_cosim.errors.MissingExtra`.
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ LIBCOSIM_NEEDS = "running the SSP in OSP libcosim needs libcosimpy"
 
 
 def unpack(ssp: Path, folder: Path) -> Path:
+    """Extract the archive ``ssp`` into ``folder`` (returned): the SSP_DIR of :func:`run_ssp`."""
     with zipfile.ZipFile(ssp) as z:
         z.extractall(folder)
     return folder
@@ -87,10 +89,12 @@ class _Reader:
 
 def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None,
             step_s: float | None = None, plant_engine: str | None = None) -> dict:
-    """Simulate the unpacked SSP: its bound run (or ``run``, overriding ``run_json``) at
-    its communication step (or ``step_s``, s); the run summary plus ``libcosim_ok``,
-    ``step_s``, ``contacts`` (final) and ``trajectory`` (``t``, ``com``, ``com_vel`` at the
-    multiples of the controller period). ``plant_engine``: the Plant FMU's parameter.
+    """Simulate the unpacked SSP and return the run summary.
+
+    The SSP's bound run (or ``run``, overriding ``run_json``) at its communication step (or
+    ``step_s``, s). The summary has also ``libcosim_ok``, ``step_s``, ``contacts`` (final)
+    and ``trajectory`` (``t``, ``com``, ``com_vel`` at the multiples of the controller
+    period). ``plant_engine``: the Plant FMU's parameter.
     """
     from pushrec_cosim.errors import require_extra
 
@@ -167,8 +171,10 @@ def run_ssp(ssp_dir: Path, run: ResolvedRun | None = None,
 
 
 def main(argv: list[str]) -> None:
-    """``python -m pushrec_cosim.cosim.libcosim SSP_DIR [RUN_JSON_FILE [STEP_S
-    [PLANT_ENGINE]]]``: prints ``LIBCOSIM <summary JSON>``.
+    """Command line of :func:`run_ssp`: prints ``LIBCOSIM <summary JSON>`` and exits.
+
+    ``argv``: ``SSP_DIR [RUN_JSON_FILE [STEP_S [PLANT_ENGINE]]]`` (``python -m
+    pushrec_cosim.cosim.libcosim ...``).
     """
     from pushrec_cosim.config.run import ResolvedRun
     from pushrec_cosim.study.outcome import jsonable

@@ -62,6 +62,7 @@ class FMUPlant:
         self.k = 0  # periods done
 
     def observe(self) -> PlantObservation:
+        """The Plant's outputs at its own clock (steps done x physics step, s)."""
         t = (self.k * self.n_sub) * self.dt  # the plant's own clock (step count x step)
         obs = decode_observation(self.ex.read("Plant"), t)
         if obs.fallen:
@@ -80,19 +81,23 @@ class FMUPlant:
 
 
 class PublishedPlant:
-    """An in-process plant in place of Plant.fmu: each observation is also written to
-    the Plant's outputs in the exchange, which the wiring feeds to the two FMUs.
+    """An in-process plant in place of Plant.fmu.
+
+    Each observation is also written to the Plant's outputs in the exchange, which the
+    wiring feeds to the two FMUs.
     """
 
     def __init__(self, plant: Plant, ex: Exchange) -> None:
         self.plant, self.ex = plant, ex
 
     def observe(self) -> PlantObservation:
+        """The plant's observation, published as the Plant's outputs."""
         obs = self.plant.observe()
         self.ex.values["Plant"].store(encode_observation(obs))
         return obs
 
     def step(self, tau: np.ndarray, n_steps: int) -> None:
+        """Step the plant ``n_steps`` physics steps with the torques ``tau`` (N m)."""
         self.plant.step(tau, n_steps)
 
 
@@ -105,6 +110,11 @@ class FMUPlanner:
 
     def step(self, obs: PlantObservation, established: frozenset[str],
              stopped: bool) -> PlannerOutput:
+        """Planner.doStep at ``obs.time_s`` (its inputs through the wiring, and ``stopped``).
+
+        The returned output is decoded into the same object every step; the String
+        ``infeasible_reason`` is read only when the plan is infeasible.
+        """
         t = obs.time_s
         self.unit.t = t
         self.ex.feed("Planner", {"stopped": stopped})
@@ -115,6 +125,7 @@ class FMUPlanner:
         return o
 
     def records(self) -> list[dict]:
+        """The Planner's ``plans_json`` decoded; [] if it cannot be read (a failed FMU)."""
         try:
             text = self.unit.get_string("plans_json")
         except FMUCallError:
@@ -129,6 +140,7 @@ class FMUController:
         self.unit, self.ex, self.h = unit, ex, h
 
     def step(self, obs: PlantObservation, plan: PlannerOutput) -> ControllerOutput:
+        """Controller.doStep at ``obs.time_s``; its inputs arrive through the wiring."""
         t = obs.time_s
         self.unit.t = t
         self.ex.feed("Controller")

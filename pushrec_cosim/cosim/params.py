@@ -21,6 +21,7 @@ _FILE = "<FMU parameters>"
 
 
 def get_key(run_dict: dict[str, Any], dotted: str) -> Any:
+    """The value at the dotted key (``scenario.push.onset``) of a nested mapping."""
     x: Any = run_dict
     for part in dotted.split("."):
         x = x[part]

@@ -23,9 +23,14 @@ from __future__ import annotations
 import os
 import zipfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 from xml.etree import ElementTree as ET
 
 from pushrec_cosim.cosim.interface import UNITS, connections
+from pushrec_cosim.errors import StudySpecError
+
+if TYPE_CHECKING:
+    from pushrec_cosim.config.run import ResolvedRun
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -43,9 +48,10 @@ def _q(prefix: str, tag: str) -> str:
 MASTER_INPUTS = (("Planner", "stopped"),)
 
 
-def communication_step(run) -> float:
-    """The SSP's communication step for ``run`` (a ``ResolvedRun``), s: the physics step,
-    which divides the controller period (checked when the run is resolved).
+def communication_step(run: ResolvedRun) -> float:
+    """The SSP's communication step for ``run``, s: the physics step.
+
+    It divides the controller period (checked when the run is resolved).
     """
     return run.plant.time_step
 
@@ -58,8 +64,9 @@ def unconnected_inputs() -> list[tuple[str, str]]:
 
 
 def system_structure(run_json: str, step_s: float | None = None) -> ET.Element:
-    """The SSD of ``run_json``; ``step_s``: communication step (s, default
-    :func:`communication_step`).
+    """The SSD of ``run_json``.
+
+    ``step_s``: the communication step, s (default :func:`communication_step`).
     """
     from pushrec_cosim.config.run import ResolvedRun
 
@@ -129,7 +136,15 @@ def write_ssp(path: Path, fmus: dict[str, Path], run_json: str,
 
 def read_ssd(ssp_dir: Path) -> tuple[str, float]:
     """(bound ``run_json``, communication step in s) of an unpacked SSP's SystemStructure.ssd."""
-    root = ET.parse(Path(ssp_dir) / "SystemStructure.ssd").getroot()
-    run_json = root.find(f".//{_q('ssv', 'String')}").get("value")
+    path = Path(ssp_dir) / "SystemStructure.ssd"
+    root = ET.parse(path).getroot()
+    binding = root.find(f".//{_q('ssv', 'String')}")
     algo = root.find(f".//{_q('osp', 'FixedStepAlgorithm')}")
-    return run_json, float(algo.get("baseStepSize"))
+    run_json = None if binding is None else binding.get("value")
+    step = None if algo is None else algo.get("baseStepSize")
+    if run_json is None or step is None:
+        missing = "a run_json ParameterBinding" if run_json is None else \
+            "an osp:FixedStepAlgorithm baseStepSize"
+        raise StudySpecError(f"{path} has no {missing}", file=str(path),
+                             fix="rebuild the SSP with `pushrec fmu build`")
+    return run_json, float(step)

@@ -52,6 +52,21 @@ class PlannerInfeasible(PushRecError):
         super().__init__(message)
 
 
+class StaticRegionUnbounded(PushRecError):
+    """The static stability region of a set of contacts is unbounded (or beyond the box).
+
+    Attributes:
+        reason: ``"unbounded"`` or ``"beyond_box"`` (bounded but larger than the LPs' box).
+        vertices_clipped: (N, 2) the region clipped by the box, m (for a drawing only).
+    """
+
+    def __init__(self, message: str, *, reason: str = "unbounded",
+                 vertices_clipped=None) -> None:
+        self.reason = reason
+        self.vertices_clipped = vertices_clipped
+        super().__init__(message)
+
+
 class ControllerQPFailed(PushRecError):
     """The whole-body QP failed or was infeasible at time ``time_s``."""
 

@@ -4,24 +4,30 @@ A contact surface is a convex planar polygon with a frame: origin ``O`` (a point
 plane, e.g. the ankle projected on the sole), rotation ``R = (t1 t2 n)`` (tangent axes and
 the unit normal pointing out of the environment, into the body), the polygon ``V`` in the
 (t1, t2) coordinates about ``O`` (counter-clockwise seen from the normal side), a friction
-coefficient ``mu``, a maximal normal force ``f_max`` (N) and a torsion coefficient
-``alpha`` (m). The wrench ``W_i = (f_i, tau_i)`` is in the world frame, ``tau_i`` about
-``O_i`` (N, N m); in the contact frame the centre of pressure is
-``COP = (-tau_y / f_z, tau_x / f_z)``.
+coefficient ``mu``, a maximal normal force ``f_max`` (N) and a contact model. The wrench
+``W_i = (f_i, tau_i)`` is in the world frame, ``tau_i`` about ``O_i`` (N, N m); in the
+contact frame the centre of pressure is ``COP = (-tau_y / f_z, tau_x / f_z)``.
 
-Linear constraints ``A W <= b`` (rows in this order, in the contact frame, then mapped to
-the world by ``A_world = A_local blockdiag(R^t, R^t)``):
+Linear constraints ``A W <= b``, written in the contact frame and mapped to the world by
+``A_world = A_local blockdiag(R^t, R^t)``, for either model (``model``):
 
-1. friction pyramid, ``k`` facets (``n_facets``), inscribed in the cone
-   ``||f_t|| <= mu f_z``: ``u_j . f_t <= mu cos(pi/k) f_z``, ``u_j`` at angles 2 pi j/k;
-2. COP in the polygon (edge half-planes ``a_e . p <= b_e`` times ``f_z``):
-   ``a_e,x (-tau_y) + a_e,y tau_x - b_e f_z <= 0``, plus an explicit ``-f_z <= 0``;
-3. ``f_z <= f_max`` (feet: ``f_max = m g``); omitted when ``f_max`` is infinite;
-4. torsion (paper: ``|tau_COP| <= alpha mu f_z``): the exact torsion at the COP is
-   bilinear; since ``|x f_y - y f_x| <= mu ||tau_t||``, the sufficient condition
-   ``|tau_z| + mu ||tau_t|| <= alpha mu f_z`` is used, linearised conservatively over k
-   directions (circumscribed k-gon, 2k rows). ``alpha = None`` disables it (to compare
-   with Caron et al. 2015); ``alpha`` is a length (m), default 0.6 (the brief's value).
+``"corners"`` (default): the **exact contact wrench cone** of the polygon: point contacts
+at its vertices, each in the project's inner friction pyramid with ``k`` facets
+(``n_facets``, ``u_j . f_t <= mu cos(pi/k) f_z``), in face form (:mod:`.wrench_cone`: 16
+rows for a rectangle with k = 4, Caron, Pham, Nakamura 2015), plus ``-f_z <= 0`` and
+``f_z <= f_max``, the bound on the *total* normal force (feet: ``m g``). Valid on any
+orientation of the contact.
+
+``"torsion"`` (an option, the paper's form): 1. the k-facet pyramid on the total force;
+2. the COP in the polygon (edge half-planes times ``f_z``) and ``-f_z <= 0``;
+3. ``f_z <= f_max``; 4. the paper's torsion bound ``|tau_COP| <= alpha mu f_z`` by the
+sufficient condition ``|tau_z| + mu ||tau_t|| <= alpha mu f_z`` (since
+``|x f_y - y f_x| <= mu ||tau_t||``), linearised conservatively over k directions
+(2k rows). ``alpha`` is a length (m); ``None`` takes
+:func:`.wrench_cone.torsion_length` of the polygon (0.110 m for the VH's sole), ``inf``
+drops the rows. This model is not the exact cone: with a tilted contact it admits
+wrenches the corners cannot give (and without torsion rows its static region can be
+unbounded); it is kept to compare with the paper's formulation.
 
 Every row is homogeneous except the ``f_max`` row, so without ``f_max`` the set is a cone.
 The derivation: ``docs/planner.md``.
@@ -40,11 +46,16 @@ from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.geometry.plane import PlanarPolygon
 from pushrec_cosim.geometry.polygon import halfplanes_of_polygon, signed_area
 from pushrec_cosim.model.environment import ContactPatch
+from pushrec_cosim.simple_model.wrench_cone import corner_cone_faces_local, torsion_length
 
-#: Default torsion coefficient (see the module docstring), m.
-DEFAULT_ALPHA = 0.6
+#: Default torsion length of the ``"torsion"`` model: ``None``, derived from the polygon
+#: (:func:`.wrench_cone.torsion_length`), m.
+DEFAULT_ALPHA: float | None = None
 #: Default number of facets of the linearised friction cone.
 DEFAULT_FACETS = 4
+#: Contact models (module docstring); the default is the exact cone.
+CONTACT_MODELS = ("corners", "torsion")
+DEFAULT_MODEL = "corners"
 
 
 @dataclass(frozen=True)
@@ -56,10 +67,12 @@ class ContactSurface(PlanarPolygon):
         origin_world: (3,) origin O of the contact frame, m; torques are about it.
         rotation_world: (3, 3) columns (t1, t2, n), n the unit normal into the body.
         vertices_local: (N, 2) convex polygon about O in the (t1, t2) axes, CCW, m.
-        mu: friction coefficient.
-        f_max: maximal normal force, N (``inf``: no bound).
-        alpha: torsion coefficient, m (``None``: no torsion rows).
+        mu: friction coefficient (as used: e.g. already scaled by a friction fraction).
+        f_max: maximal total normal force, N (``inf``: no bound).
+        alpha: torsion length of the ``"torsion"`` model, m (``None``: derived from the
+            polygon, ``inf``: no torsion rows); must be ``None`` for ``"corners"``.
         n_facets: number of facets of the friction pyramid (>= 3).
+        model: ``"corners"`` (exact cone, default) or ``"torsion"``.
     """
 
     name: str
@@ -70,6 +83,7 @@ class ContactSurface(PlanarPolygon):
     f_max: float = math.inf
     alpha: float | None = DEFAULT_ALPHA
     n_facets: int = DEFAULT_FACETS
+    model: str = DEFAULT_MODEL
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -97,18 +111,61 @@ class ContactSurface(PlanarPolygon):
             raise StudySpecError("mu must be finite and >= 0", key=key, fix=f"got {self.mu}")
         if not self.f_max > 0.0:
             raise StudySpecError("f_max must be > 0 N", key=key, fix=f"got {self.f_max}")
-        if self.alpha is not None and not (self.alpha >= 0.0 and math.isfinite(self.alpha)):
-            raise StudySpecError("alpha must be finite and >= 0 m (or None)", key=key)
+        if self.model not in CONTACT_MODELS:
+            raise StudySpecError(f"unknown contact model {self.model!r}", key=key,
+                                 fix=f"use one of: {', '.join(CONTACT_MODELS)}")
+        if self.alpha is not None and self.model != "torsion":
+            raise StudySpecError("alpha (a torsion length) applies to model='torsion' only",
+                                 key=key, fix="leave alpha None for the exact cone")
+        if self.alpha is not None and not self.alpha >= 0.0:
+            raise StudySpecError("alpha must be >= 0 m (inf: no torsion rows; or None)",
+                                 key=key, fix=f"got {self.alpha}")
         if int(self.n_facets) != self.n_facets or self.n_facets < 3:
             raise StudySpecError("n_facets must be an integer >= 3", key=key,
                                  fix=f"got {self.n_facets}")
+
+    @property
+    def alpha_used(self) -> float | None:
+        """The torsion length the ``"torsion"`` model uses, m (None for ``"corners"``)."""
+        if self.model != "torsion":
+            return None
+        if self.alpha is None:
+            return torsion_length(self.vertices_local, self.mu, self.n_facets)
+        return float(self.alpha)
 
     def constraints_local(self) -> tuple[np.ndarray, np.ndarray]:
         """(A, b) on the wrench in the contact frame, ``A (f, tau) <= b``."""
         if "local" not in self._cache:
             self._cache["local"] = wrench_constraints_local(
-                self.vertices_local, self.mu, self.f_max, self.alpha, self.n_facets)
+                self.vertices_local, self.mu, self.f_max, self.n_facets, self.model,
+                self.alpha_used)
         return self._cache["local"]
+
+    def to_json(self, digits: int = 6) -> dict:
+        """What the planner used, JSON-compatible, lengths rounded to ``10^-digits`` m.
+
+        ``from_json`` gives the surface back (its constraints to the rounding).
+        """
+        def r(x: np.ndarray) -> list:
+            return np.round(np.asarray(x, float), digits).tolist()
+
+        return {"name": self.name, "origin": r(self.origin_world),
+                "rotation": r(self.rotation_world), "vertices": r(self.vertices_local),
+                "mu": round(float(self.mu), digits),
+                "f_max": None if not math.isfinite(self.f_max) else round(self.f_max, 3),
+                "model": self.model, "n_facets": int(self.n_facets),
+                "alpha": None if self.alpha_used is None else round(self.alpha_used, digits)}
+
+    @classmethod
+    def from_json(cls, d: dict) -> ContactSurface:
+        """The surface of :meth:`to_json` (the rotation re-orthonormalised)."""
+        u, _, vt = np.linalg.svd(np.asarray(d["rotation"], float))
+        model = d.get("model", DEFAULT_MODEL)
+        return cls(d["name"], np.asarray(d["origin"], float), u @ vt,
+                   np.asarray(d["vertices"], float), float(d["mu"]),
+                   math.inf if d.get("f_max") is None else float(d["f_max"]),
+                   d.get("alpha") if model == "torsion" else None,
+                   int(d.get("n_facets", DEFAULT_FACETS)), model)
 
     def constraints_world(self) -> tuple[np.ndarray, np.ndarray]:
         """(A, b) on the world-frame wrench ``W = (f, tau about O)``: ``A W <= b``."""
@@ -141,9 +198,31 @@ def stacked_constraints(contacts: Sequence[ContactSurface], scale: float = 1.0
 
 
 def wrench_constraints_local(vertices: np.ndarray, mu: float, f_max: float = math.inf,
-                             alpha: float | None = DEFAULT_ALPHA,
-                             n_facets: int = DEFAULT_FACETS) -> tuple[np.ndarray, np.ndarray]:
-    """Rows of the module docstring for a local wrench (fx, fy, fz, tx, ty, tz)."""
+                             n_facets: int = DEFAULT_FACETS, model: str = DEFAULT_MODEL,
+                             alpha: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of the module docstring for a local wrench (fx, fy, fz, tx, ty, tz).
+
+    ``alpha`` (m) is used by the ``"torsion"`` model only (``None`` or ``inf``: no torsion
+    rows here; :class:`ContactSurface` resolves ``None`` to the derived length first).
+    """
+    if model == "corners":
+        faces = corner_cone_faces_local(vertices, mu, n_facets)
+        rows = [faces, np.array([[0, 0, -1.0, 0, 0, 0]])]
+        rhs = [np.zeros(len(faces)), np.zeros(1)]
+        if math.isfinite(f_max):
+            rows.append(np.array([[0, 0, 1.0, 0, 0, 0]]))
+            rhs.append(np.array([float(f_max)]))
+        return np.vstack(rows), np.concatenate(rhs)
+    if model != "torsion":
+        raise ValueError(f"unknown contact model {model!r} (use one of {CONTACT_MODELS})")
+    return torsion_constraints_local(vertices, mu, f_max, alpha, n_facets)
+
+
+def torsion_constraints_local(vertices: np.ndarray, mu: float, f_max: float = math.inf,
+                              alpha: float | None = None, n_facets: int = DEFAULT_FACETS
+                              ) -> tuple[np.ndarray, np.ndarray]:
+    """Rows 1-4 of the ``"torsion"`` model (module docstring); no row 4 if ``alpha`` is
+    ``None`` or infinite."""
     k = int(n_facets)
     rows: list[np.ndarray] = []
     rhs: list[float] = []
@@ -161,7 +240,7 @@ def wrench_constraints_local(vertices: np.ndarray, mu: float, f_max: float = mat
     if math.isfinite(f_max):  # 3. normal force bound
         rows.append(np.array([0, 0, 1.0, 0, 0, 0]))
         rhs.append(float(f_max))
-    if alpha is not None:  # 4. torsion
+    if alpha is not None and math.isfinite(alpha):  # 4. torsion
         g = mu / c
         for j in range(k):
             th = 2.0 * math.pi * j / k + math.pi / k
@@ -173,24 +252,26 @@ def wrench_constraints_local(vertices: np.ndarray, mu: float, f_max: float = mat
 
 def sole_contact(name: str, ankle_world: np.ndarray, rotation_world: np.ndarray,
                  sole_local: np.ndarray, mu: float, f_max: float,
-                 alpha: float | None = DEFAULT_ALPHA,
-                 n_facets: int = DEFAULT_FACETS) -> ContactSurface:
+                 alpha: float | None = DEFAULT_ALPHA, n_facets: int = DEFAULT_FACETS,
+                 model: str = DEFAULT_MODEL) -> ContactSurface:
     """A foot sole whose frame origin is the ankle projected on the sole plane."""
     return ContactSurface(name, np.asarray(ankle_world, float), np.asarray(rotation_world, float),
-                          np.asarray(sole_local, float), mu, f_max, alpha, n_facets)
+                          np.asarray(sole_local, float), mu, f_max, alpha, n_facets, model)
 
 
 def contact_on_patch(name: str, patch: ContactPatch, position_world: np.ndarray,
                      sole_local: np.ndarray, f_max: float, alpha: float | None = DEFAULT_ALPHA,
-                     n_facets: int = DEFAULT_FACETS) -> ContactSurface:
+                     n_facets: int = DEFAULT_FACETS, model: str = DEFAULT_MODEL
+                     ) -> ContactSurface:
     """A sole flat on an environment patch at ``position_world`` (frame: the patch's)."""
     return ContactSurface(name, np.asarray(position_world, float), patch.rotation_world,
-                          np.asarray(sole_local, float), patch.mu, f_max, alpha, n_facets)
+                          np.asarray(sole_local, float), patch.mu, f_max, alpha, n_facets,
+                          model)
 
 
 def table1_contacts(mass_kg: float = VH_MASS_KG, g: float = GRAVITY_MPS2,
-                    alpha: float | None = DEFAULT_ALPHA,
-                    n_facets: int = DEFAULT_FACETS) -> list[ContactSurface]:
+                    alpha: float | None = DEFAULT_ALPHA, n_facets: int = DEFAULT_FACETS,
+                    model: str = DEFAULT_MODEL) -> list[ContactSurface]:
     """The paper's Table I contacts: both soles flat on level ground, mu = 0.8, f_max = m g.
 
     Returned as ``[left, right]``.
@@ -199,6 +280,6 @@ def table1_contacts(mass_kg: float = VH_MASS_KG, g: float = GRAVITY_MPS2,
 
     sole = bg.sole_rectangle_local()
     return [sole_contact("left_foot", bg.ANKLE_LEFT_WORLD_M, np.eye(3), sole, 0.8,
-                         mass_kg * g, alpha, n_facets),
+                         mass_kg * g, alpha, n_facets, model),
             sole_contact("right_foot", bg.ANKLE_RIGHT_WORLD_M, np.eye(3), sole, 0.8,
-                         mass_kg * g, alpha, n_facets)]
+                         mass_kg * g, alpha, n_facets, model)]

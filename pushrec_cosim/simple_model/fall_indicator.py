@@ -13,7 +13,8 @@ Given contacts and the COM state ``(X_BR, Xd_BR)`` at t_BR, the direction of the
 
 with ``m Xdd_k = sum f_i + m g`` and the closed forms of :mod:`.dynamics`. The COM moves
 along the ray ``X_BR + s d``. ``X_bd`` is where that ray leaves the static region (one LP
-of :func:`.static_region.ray_extent`). Verdicts:
+of :func:`.static_region.ray_extent`; None when the region is unbounded along ``d``).
+Verdicts:
 
 * ``"stable"``: a full stop (``d . Xd <= stop_speed``) with the stop point in the static
   region: no support change;
@@ -131,7 +132,9 @@ def solve_fall_indicator(contacts: Sequence[ContactSurface], mass_kg: float,
     d = vh / speed
     ext = ray_extent(contacts, mass_kg, x[:2], d[:2])
     s_bd = None if ext is None else ext[1]
-    x_bd = None if s_bd is None else np.array([x[0] + s_bd * d[0], x[1] + s_bd * d[1], x[2]])
+    # an infinite s_bd: the region is unbounded along d (no X_bd; the COM never passes it)
+    x_bd = None if s_bd is None or not np.isfinite(s_bd) else \
+        np.array([x[0] + s_bd * d[0], x[1] + s_bd * d[1], x[2]])
     xs, vs, ts, ws = [x.copy()], [v.copy()], [0.0], []
     status, reason, stop = "support_change", "no_stop", None
     n_max = int(np.ceil(config.max_time_s / T))

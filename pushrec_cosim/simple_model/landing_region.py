@@ -125,7 +125,7 @@ def _feasible_at(P: np.ndarray, c: dict, stance, mass_kg, X, V, T, h, config, li
     patch = c["patch"]
     contact = ContactSurface(limb.name, patch.origin_world, patch.rotation_world,
                              limb.sole_local, patch.mu, limb.f_max_n, config.alpha,
-                             config.n_facets)
+                             config.n_facets, config.contact_model)
     out = solve_candidate(stance, contact, mass_kg, X, V, T, h, config.final, patch,
                            c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip, limb.reach_m,
                            P, c["reg"], c["disk"])

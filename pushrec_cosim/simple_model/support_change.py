@@ -55,7 +55,12 @@ from pushrec_cosim.geometry.polygon import (
     signed_area,
 )
 from pushrec_cosim.model.environment import ContactPatch
-from pushrec_cosim.simple_model.contact import DEFAULT_ALPHA, DEFAULT_FACETS, ContactSurface
+from pushrec_cosim.simple_model.contact import (
+    DEFAULT_ALPHA,
+    DEFAULT_FACETS,
+    DEFAULT_MODEL,
+    ContactSurface,
+)
 from pushrec_cosim.simple_model.support_change_nlp import solve_candidate
 
 
@@ -107,7 +112,11 @@ def default_limb(name: str = "left_foot", mass_kg: float = VH_MASS_KG) -> LimbSp
 
 @dataclass(frozen=True)
 class SupportChangeConfig:
-    """Horizon of the support change: ``post_step_time_s = h_pst T``."""
+    """Horizon of the support change: ``post_step_time_s = h_pst T``.
+
+    ``contact_model``, ``alpha``, ``n_facets``: the new contact's wrench constraints
+    (:class:`ContactSurface`; the timeline passes those of the stance contacts).
+    """
 
     post_step_time_s: float = D.POST_STEP_TIME_S
     h_pst: int = D.H_PST
@@ -116,6 +125,7 @@ class SupportChangeConfig:
     n_directions: int = 8
     alpha: float | None = DEFAULT_ALPHA
     n_facets: int = DEFAULT_FACETS
+    contact_model: str = DEFAULT_MODEL
 
 
 @dataclass(frozen=True)
@@ -208,7 +218,7 @@ def solve_support_change(stance: Sequence[ContactSurface], mass_kg: float,
         _raise_infeasible(limb, cands)
     _, patch, P, wr, traj = best
     new = ContactSurface(limb.name, P, patch.rotation_world, limb.sole_local, patch.mu,
-                         limb.f_max_n, config.alpha, config.n_facets)
+                         limb.f_max_n, config.alpha, config.n_facets, config.contact_model)
     return SupportChangeResult("ok", P, patch.name, new, nom, wr, traj[:, :3], traj[:, 3:],
                                log, time.perf_counter() - t0)
 
@@ -305,7 +315,7 @@ def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
             continue
         contact = ContactSurface(limb.name, patch.origin_world, patch.rotation_world,
                                  limb.sole_local, patch.mu, limb.f_max_n, config.alpha,
-                                 config.n_facets)
+                                 config.n_facets, config.contact_model)
         out = solve_candidate(stance, contact, mass, X, V, T, h, config.final, patch,
                                c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip,
                                limb.reach_m, nom, c["reg"], c["disk"])

@@ -16,6 +16,15 @@ t_BR.
    keep the remaining contacts for one more step time (the limb keeps moving) and retry
    from the new state at ``t_E + step_time``; after ``max_support_changes`` attempts
    :class:`PlannerInfeasible` is raised with the last reason.
+
+The plan records what it computed with (:meth:`Plan.to_json`, lengths rounded to 1e-6 m):
+the contacts at t_BR as given (origin, rotation, polygon, mu, f_max, contact model: a
+friction fraction or a COP-margin-reduced sole shows there), the new contact at P, the
+static regions before (contacts at t_BR) and after the step (stance contacts plus the new
+one), X_bd, P, and the inputs of the support change that found P (COM state at t_E, limb,
+patches as used, horizon), from which :func:`.landing_region.landing_region_from_record`
+recomputes the feasible landing region: sampling it costs hundreds of NLP solves (seconds),
+too much for the planner's time at t_BR, so the plan records its inputs, not its samples.
 """
 
 from __future__ import annotations
@@ -28,11 +37,12 @@ import numpy as np
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.run import ResolvedRun
-from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.errors import PlannerInfeasible, PushRecError
 from pushrec_cosim.model.environment import ContactPatch
 from pushrec_cosim.simple_model.contact import ContactSurface
 from pushrec_cosim.simple_model.fall_indicator import FallIndicatorConfig, solve_fall_indicator
 from pushrec_cosim.simple_model.kinetic import solve_kinetic_steps
+from pushrec_cosim.simple_model.static_region import StaticRegion, solve_static_region
 from pushrec_cosim.simple_model.support_change import (
     LimbSpec,
     SupportChangeConfig,
@@ -52,6 +62,9 @@ class TimelineConfig:
         reaction: ``"contact_change"`` or ``"contact_addition"``.
         step_period_s: period of the kinetic-energy QPs during the step, s.
         max_support_changes: successive attempts before giving up.
+        fall_indicator: the fall indicator's parameters.
+        record_static_regions: compute the static regions before and after the step for
+            the plan's record (``timings["static_regions_s"]``).
     """
 
     reflex_time_s: float = D.REFLEX_TIME_S
@@ -62,6 +75,7 @@ class TimelineConfig:
     step_period_s: float = D.PLANNER_STEP_PERIOD_S
     max_support_changes: int = D.MAX_SUPPORT_CHANGES
     fall_indicator: FallIndicatorConfig = field(default_factory=FallIndicatorConfig)
+    record_static_regions: bool = True
 
     @classmethod
     def from_run(cls, run: ResolvedRun, reaction: str | None = None) -> TimelineConfig:
@@ -74,6 +88,14 @@ class TimelineConfig:
         return cls(reflex_time_s=m.reflex_time, step_time_s=m.step_time,
                    post_step_time_s=m.effective_post_step_time, h_pst=m.h_pst,
                    reaction=reaction or m.reaction)
+
+
+_DIGITS = 6
+
+
+def _r(x) -> list | float | None:
+    """Rounded to 1e-6 (m, m/s) for the JSON record."""
+    return None if x is None else np.round(np.asarray(x, float), _DIGITS).tolist()
 
 
 @dataclass(frozen=True)
@@ -89,9 +111,17 @@ class Plan:
         t_BR, t_E: s (t_E None without support change); t_I = t_B = t_BR - reflex.
         times_s / com_world: predicted COM trajectory (times from t_I, s; positions, m).
         timings: ``fall_indicator_s``, ``support_change_s`` (incl. the step phase),
-            ``total_s``, wall time of each operation, s.
+            ``static_regions_s``, ``total_s``, wall time of each operation, s.
         fall_indicator: the fall indicator's reason and X_bd.
         n_support_changes: support-change attempts used.
+        mass_kg: the point mass, kg.
+        contacts: the contacts at t_BR, as given.
+        new_contact: the contact at P (None without support change).
+        stance: names of the contacts kept during the step.
+        region_before / region_after: static regions of ``contacts`` and of the stance
+            contacts plus ``new_contact`` (None when not computed).
+        landing_inputs: the support change's inputs (COM state at t_E, limb, patches,
+            horizon) for :func:`.landing_region.landing_region_from_record`.
     """
 
     status: str
@@ -107,16 +137,58 @@ class Plan:
     timings: dict
     fall_indicator: dict
     n_support_changes: int = 0
+    mass_kg: float | None = None
+    contacts: tuple[ContactSurface, ...] = ()
+    new_contact: ContactSurface | None = None
+    stance: tuple[str, ...] = ()
+    region_before: StaticRegion | None = None
+    region_after: StaticRegion | None = None
+    landing_inputs: dict | None = None
 
     def to_json(self) -> dict:
-        """The plan as a JSON-compatible mapping (``pushrec plan --json``)."""
+        """The plan as a JSON-compatible mapping (``pushrec plan --json``), with its records
+        (module docstring), lengths rounded to 1e-6 m."""
+        def region(r: StaticRegion | None) -> dict | None:
+            return None if r is None else r.to_json(_DIGITS)
+
         return {"status": self.status, "support_change": self.support_change,
-                "limb": self.limb, "P": None if self.P is None else self.P.tolist(),
+                "limb": self.limb, "P": _r(self.P),
                 "surface": self.surface, "t_I": self.t_I, "t_BR": self.t_BR, "t_E": self.t_E,
                 "timings": self.timings, "fall_indicator": self.fall_indicator,
                 "n_support_changes": self.n_support_changes,
-                "com_trajectory": {"t": self.times_s.tolist(),
-                                   "com": self.com_world.tolist()}}
+                "com_trajectory": {"t": _r(self.times_s), "com": _r(self.com_world)},
+                "mass_kg": self.mass_kg,
+                "contacts": [c.to_json(_DIGITS) for c in self.contacts],
+                "new_contact": None if self.new_contact is None
+                else self.new_contact.to_json(_DIGITS),
+                "stance": list(self.stance),
+                "static_regions": {"before": region(self.region_before),
+                                   "after": region(self.region_after)},
+                "landing_inputs": self.landing_inputs}
+
+
+def _region(contacts: Sequence[ContactSurface], mass_kg: float) -> StaticRegion | None:
+    try:
+        return solve_static_region(contacts, mass_kg)
+    except PushRecError:  # no static equilibrium at all: recorded as None
+        return None
+
+
+def _landing_inputs(com: np.ndarray, vel: np.ndarray, limb: LimbSpec,
+                    patches: Sequence[ContactPatch], cfg: SupportChangeConfig) -> dict:
+    return {"com_world": _r(com), "com_vel_world": _r(vel),
+            "limb": {"name": limb.name, "hip_offset_from_com_m": _r(limb.hip_offset_from_com_m),
+                     "reach_m": round(limb.reach_m, _DIGITS),
+                     "sole_local": _r(limb.sole_local),
+                     "ankle_height_m": round(limb.ankle_height_m, _DIGITS),
+                     "f_max_n": round(limb.f_max_n, 3), "min_normal_z": limb.min_normal_z,
+                     "clearance_m": round(limb.clearance_m, _DIGITS), "source": limb.source},
+            "patches": [{"name": p.name, "origin": _r(p.origin_world),
+                         "rotation": _r(p.rotation_world), "vertices": _r(p.vertices_local),
+                         "mu": round(float(p.mu), _DIGITS)} for p in patches],
+            "config": {"post_step_time_s": cfg.post_step_time_s, "h_pst": cfg.h_pst,
+                       "final": cfg.final, "contact_model": cfg.contact_model,
+                       "alpha": cfg.alpha, "n_facets": cfg.n_facets}}
 
 
 def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world: np.ndarray,
@@ -127,15 +199,19 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
     t_br = config.reflex_time_s
     fi = solve_fall_indicator(contacts, mass_kg, com_world, com_vel_world,
                               config.fall_indicator)
+    t_r = time.perf_counter()
+    before = _region(contacts, mass_kg) if config.record_static_regions else None
+    regions_s = time.perf_counter() - t_r
+    rec = {"mass_kg": mass_kg, "contacts": tuple(contacts), "region_before": before}
     fi_info = {"reason": fi.reason,
-               "X_bd": None if fi.X_bd is None else fi.X_bd.tolist(),
-               "stop_point": None if fi.stop_point is None else fi.stop_point.tolist(),
+               "X_bd": _r(fi.X_bd), "stop_point": _r(fi.stop_point),
                "solve_time_s": fi.solve_time}
     if not fi.support_change:
         total = time.perf_counter() - t0
         return Plan("stable", False, None, None, None, 0.0, t_br, None, t_br + fi.times_s,
                     fi.com_world, {"fall_indicator_s": fi.solve_time, "support_change_s": 0.0,
-                                   "total_s": total}, fi_info)
+                                   "static_regions_s": regions_s, "total_s": total}, fi_info,
+                    stance=tuple(c.name for c in contacts), **rec)
     if config.reaction == "contact_change":
         remaining = [c for c in contacts if c.name != limb.name]
         if len(remaining) == len(contacts):
@@ -148,7 +224,11 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
         raise PlannerInfeasible(f"unknown reaction {config.reaction!r} (use contact_change "
                                 "or contact_addition)", reason="bad_reaction")
     t1 = time.perf_counter()
-    sc_cfg = SupportChangeConfig(post_step_time_s=config.post_step_time_s, h_pst=config.h_pst)
+    # the new contact has the contact model of the limb's contact (else of the first one)
+    like = next((c for c in contacts if c.name == limb.name), contacts[0])
+    sc_cfg = SupportChangeConfig(post_step_time_s=config.post_step_time_s, h_pst=config.h_pst,
+                                 contact_model=like.model, alpha=like.alpha,
+                                 n_facets=like.n_facets)
     x, v, t_e = np.asarray(com_world, float), np.asarray(com_vel_world, float), t_br
     ts, xs = [np.array([t_br])], [x[None]]
     last: PlannerInfeasible | None = None
@@ -171,11 +251,19 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
         h_t = config.post_step_time_s / config.h_pst
         ts.append(t_e + h_t * np.arange(1, len(sc.com_world)))
         xs.append(sc.com_world[1:])
+        t_sc = time.perf_counter() - t1
+        t_r = time.perf_counter()
+        after = _region([*remaining, sc.contact], mass_kg) if config.record_static_regions \
+            else None
+        regions_s += time.perf_counter() - t_r
         now = time.perf_counter()
         return Plan("support_change", True, limb.name, sc.P, sc.surface, 0.0, t_br, t_e,
                     np.concatenate(ts), np.vstack(xs),
-                    {"fall_indicator_s": fi.solve_time, "support_change_s": now - t1,
-                     "total_s": now - t0}, fi_info, attempt)
+                    {"fall_indicator_s": fi.solve_time, "support_change_s": t_sc,
+                     "static_regions_s": regions_s, "total_s": now - t0}, fi_info, attempt,
+                    new_contact=sc.contact, stance=tuple(c.name for c in remaining),
+                    region_after=after,
+                    landing_inputs=_landing_inputs(x, v, limb, patches, sc_cfg), **rec)
     assert last is not None
     raise PlannerInfeasible(
         f"no stabilising support change of the {limb.name} in "

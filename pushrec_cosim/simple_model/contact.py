@@ -221,8 +221,10 @@ def wrench_constraints_local(vertices: np.ndarray, mu: float, f_max: float = mat
 def torsion_constraints_local(vertices: np.ndarray, mu: float, f_max: float = math.inf,
                               alpha: float | None = None, n_facets: int = DEFAULT_FACETS
                               ) -> tuple[np.ndarray, np.ndarray]:
-    """Rows 1-4 of the ``"torsion"`` model (module docstring); no row 4 if ``alpha`` is
-    ``None`` or infinite."""
+    """Rows 1-4 of the ``"torsion"`` model (module docstring).
+
+    No row 4 when ``alpha`` is ``None`` or infinite.
+    """
     k = int(n_facets)
     rows: list[np.ndarray] = []
     rhs: list[float] = []

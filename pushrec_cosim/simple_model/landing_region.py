@@ -151,3 +151,34 @@ def landing_region_from_t_br(contacts: Sequence[ContactSurface], mass_kg: float,
                                step_period_s)
     return landing_region(stance, mass_kg, step.com_world[-1], step.com_vel_world[-1],
                           patches, limb, config, spacing_m)
+
+
+def landing_region_from_record(plan_json: dict, spacing_m: float = DEFAULT_SPACING_M
+                               ) -> LandingRegion | None:
+    """The landing region of a recorded plan (:meth:`.timeline.Plan.to_json`).
+
+    From its recorded inputs: the stance contacts, the COM state at t_E, the limb, the
+    patches (mu as the planner used them) and the horizon. Nothing is re-planned; None
+    when the plan has no support change (or was recorded without these inputs).
+    """
+    inp = plan_json.get("landing_inputs")
+    if not inp:
+        return None
+    stance_names = set(plan_json.get("stance") or [])
+    stance = [ContactSurface.from_json(c) for c in plan_json.get("contacts") or []
+              if c["name"] in stance_names]
+    patches = [ContactPatch(p["name"], np.asarray(p["origin"], float),
+                            _orthonormal(p["rotation"]), np.asarray(p["vertices"], float),
+                            float(p["mu"])) for p in inp["patches"]]
+    lb = inp["limb"]
+    limb = LimbSpec(lb["name"], tuple(lb["hip_offset_from_com_m"]), lb["reach_m"],
+                    np.asarray(lb["sole_local"], float), lb["ankle_height_m"], lb["f_max_n"],
+                    lb["min_normal_z"], lb["clearance_m"], lb.get("source", "custom"))
+    cfg = SupportChangeConfig(**inp["config"])
+    return landing_region(stance, float(plan_json["mass_kg"]), np.asarray(inp["com_world"]),
+                          np.asarray(inp["com_vel_world"]), patches, limb, cfg, spacing_m)
+
+
+def _orthonormal(r) -> np.ndarray:
+    u, _, vt = np.linalg.svd(np.asarray(r, float))
+    return u @ vt

@@ -146,8 +146,10 @@ class Plan:
     landing_inputs: dict | None = None
 
     def to_json(self) -> dict:
-        """The plan as a JSON-compatible mapping (``pushrec plan --json``), with its records
-        (module docstring), lengths rounded to 1e-6 m."""
+        """The plan as a JSON-compatible mapping (``pushrec plan --json``).
+
+        With its records (module docstring), lengths rounded to 1e-6 m.
+        """
         def region(r: StaticRegion | None) -> dict | None:
             return None if r is None else r.to_json(_DIGITS)
 
@@ -202,7 +204,7 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
     t_r = time.perf_counter()
     before = _region(contacts, mass_kg) if config.record_static_regions else None
     regions_s = time.perf_counter() - t_r
-    rec = {"mass_kg": mass_kg, "contacts": tuple(contacts), "region_before": before}
+
     fi_info = {"reason": fi.reason,
                "X_bd": _r(fi.X_bd), "stop_point": _r(fi.stop_point),
                "solve_time_s": fi.solve_time}
@@ -211,7 +213,8 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
         return Plan("stable", False, None, None, None, 0.0, t_br, None, t_br + fi.times_s,
                     fi.com_world, {"fall_indicator_s": fi.solve_time, "support_change_s": 0.0,
                                    "static_regions_s": regions_s, "total_s": total}, fi_info,
-                    stance=tuple(c.name for c in contacts), **rec)
+                    mass_kg=mass_kg, contacts=tuple(contacts),
+                    stance=tuple(c.name for c in contacts), region_before=before)
     if config.reaction == "contact_change":
         remaining = [c for c in contacts if c.name != limb.name]
         if len(remaining) == len(contacts):
@@ -263,7 +266,8 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
                      "static_regions_s": regions_s, "total_s": now - t0}, fi_info, attempt,
                     new_contact=sc.contact, stance=tuple(c.name for c in remaining),
                     region_after=after,
-                    landing_inputs=_landing_inputs(x, v, limb, patches, sc_cfg), **rec)
+                    landing_inputs=_landing_inputs(x, v, limb, patches, sc_cfg),
+                    mass_kg=mass_kg, contacts=tuple(contacts), region_before=before)
     assert last is not None
     raise PlannerInfeasible(
         f"no stabilising support change of the {limb.name} in "

@@ -50,7 +50,7 @@ def corner_generators_local(vertices: np.ndarray, mu: float, n_facets: int) -> n
     k = int(n_facets)
     phi = (2.0 * np.arange(k) + 1.0) * math.pi / k
     edges = np.column_stack([mu * np.cos(phi), mu * np.sin(phi), np.ones(k)])
-    out = []
+    out: list[np.ndarray] = []
     for px, py in np.asarray(vertices, float):
         p = np.array([px, py, 0.0])
         out.extend(np.concatenate([e, np.cross(p, e)]) for e in edges)

@@ -35,7 +35,7 @@ import numpy as np
 from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.errors import PlannerInfeasible, StaticRegionUnbounded
 from pushrec_cosim.geometry.polygon import convex_hull, drop_collinear_vertices
-from pushrec_cosim.simple_model._qp import solve_lp, solve_qp
+from pushrec_cosim.simple_model._qp import PreparedLP, solve_lp, solve_qp
 from pushrec_cosim.simple_model.contact import ContactSurface
 from pushrec_cosim.simple_model.dynamics import skew
 
@@ -107,11 +107,10 @@ def static_system(contacts: Sequence[ContactSurface], mass_kg: float, g0: float 
     return a_eq * scale, b_eq, np.vstack(rows) * scale, np.concatenate(rhs)
 
 
-def _support(system, direction: np.ndarray) -> np.ndarray | None:
-    a_eq, b_eq, a_ub, b_ub = system
-    q = np.zeros(a_eq.shape[1])
+def _support(lp: PreparedLP, direction: np.ndarray) -> np.ndarray | None:
+    q = np.zeros(lp.A_eq.shape[1])
     q[-2:] = -np.asarray(direction, float)
-    res = solve_lp(q, a_eq, b_eq, a_ub, b_ub)
+    res = lp.solve(q)
     return None if not res.ok or res.x is None else res.x[-2:]
 
 
@@ -136,6 +135,15 @@ def _in_recession(system, u: np.ndarray) -> bool:
     res = solve_lp(np.zeros(a_eq.shape[1] - 2), a_eq[:, :-2], -a_eq[:, -2:] @ u,
                    rows[:, :-2], -rows[:, -2:] @ u)
     return bool(res.ok)
+
+
+def _ccw_triangle(pts: list[np.ndarray], tol: float) -> list[np.ndarray]:
+    """The three first support points counter-clockwise (their hull if degenerate)."""
+    a, b, c = pts
+    cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    if abs(cross) <= tol * tol:
+        return list(convex_hull(np.array(pts)))
+    return [a, b, c] if cross > 0 else [a, c, b]
 
 
 def _touches_box(p: np.ndarray) -> bool:
@@ -190,37 +198,36 @@ def solve_static_region(contacts: Sequence[ContactSurface], mass_kg: float,
     """
     t0 = time.perf_counter()
     system = static_system(contacts, mass_kg)
+    lp = PreparedLP(*system)
     pts = []
     for th in (0.0, 2 * math.pi / 3, 4 * math.pi / 3):
-        p = _support(system, np.array([math.cos(th), math.sin(th)]))
+        p = _support(lp, np.array([math.cos(th), math.sin(th)]))
         if p is None:
             raise PlannerInfeasible("these contacts admit no static equilibrium anywhere "
                                     "(check the normals, mu and f_max)", reason="no_static")
         pts.append(p)
-    done: set[tuple] = set()
     n_lp = 3
-    while n_lp < max_lps:
-        hull = convex_hull(np.array(pts))
-        if len(hull) < 3:
-            break
-        new = False
-        for i in range(len(hull)):
-            a, b = hull[i], hull[(i + 1) % len(hull)]
-            key = (tuple(np.round(a, 9)), tuple(np.round(b, 9)))
-            if key in done:
-                continue
-            e = b - a
-            nrm = np.array([e[1], -e[0]]) / np.linalg.norm(e)
-            p = _support(system, nrm)
+    # Support points in boundary order (counter-clockwise). Each edge (a, b) is refined
+    # along its outward normal: a support point beyond it goes between a and b (the points
+    # stay in boundary order, so the polygon stays convex), else the edge is final.
+    ring = _ccw_triangle(pts, tol)
+    i = 0
+    while len(ring) >= 3 and i < len(ring) and n_lp < max_lps:
+        a, b = ring[i], ring[(i + 1) % len(ring)]
+        e = b - a
+        length = float(np.hypot(e[0], e[1]))
+        p = None
+        if length > tol:
+            nrm = np.array([e[1], -e[0]]) / length
+            p = _support(lp, nrm)
             n_lp += 1
-            if p is not None and nrm @ (p - a) > tol:
-                pts.append(p)
-                new = True
-            else:
-                done.add(key)
-        if not new:
-            break
-    hull = convex_hull(np.array(pts))
+            if p is not None and nrm @ (p - a) <= tol:
+                p = None
+        if p is None:
+            i += 1
+        else:
+            ring.insert(i + 1, p)
+    hull = convex_hull(np.array(ring))
     verts = drop_collinear_vertices(hull, 10 * tol) if len(hull) >= 3 else hull
     reason = "bounded"
     if any(_touches_box(p) for p in verts):

@@ -146,7 +146,7 @@ class Plan:
     landing_inputs: dict | None = None
 
     def to_json(self) -> dict:
-        """The plan as a JSON-compatible mapping (``pushrec plan --json``).
+        """The plan as a JSON-compatible mapping (``pushrec plan --json``), P in full.
 
         With its records (module docstring), lengths rounded to 1e-6 m.
         """
@@ -154,7 +154,7 @@ class Plan:
             return None if r is None else r.to_json(_DIGITS)
 
         return {"status": self.status, "support_change": self.support_change,
-                "limb": self.limb, "P": _r(self.P),
+                "limb": self.limb, "P": None if self.P is None else self.P.tolist(),
                 "surface": self.surface, "t_I": self.t_I, "t_BR": self.t_BR, "t_E": self.t_E,
                 "timings": self.timings, "fall_indicator": self.fall_indicator,
                 "n_support_changes": self.n_support_changes,

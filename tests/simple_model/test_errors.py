@@ -103,7 +103,8 @@ def test_cli_plan_json(capsys):
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["support_change"] is False and out["P"] is None
-    assert set(out["timings"]) == {"fall_indicator_s", "support_change_s", "total_s"}
+    assert set(out["timings"]) == {"fall_indicator_s", "support_change_s", "static_regions_s",
+                                   "total_s"}
     for key in ("support_change", "limb", "P", "surface", "timings", "status"):
         assert key in out
 

@@ -1,7 +1,8 @@
 """Benchmark of the simple-model planner on the paper's three cases (Tables III-V).
 
 ``run(repeats)`` returns one object per figure: ``{name, median_s, p90_s, n, ...}`` for the
-fall indicator, the support change (step phase + P search) and the total, per case. The
+fall indicator, the support change (step phase + P search), the two static regions the plan
+records and the total, per case. The
 first call of each case (CasADi builds and caches its IPOPT solver) is a warm-up, not timed.
 """
 
@@ -42,7 +43,7 @@ def run(repeats: int = 20) -> list[dict]:
         env = load_environment(env_name)
         first = plan(env, com, vel)  # warm-up (solver build)
         samples: dict[str, list[float]] = {"fall_indicator_s": [], "support_change_s": [],
-                                           "total_s": []}
+                                           "static_regions_s": [], "total_s": []}
         for _ in range(repeats):
             p = plan(env, com, vel)
             for k in samples:

@@ -36,7 +36,7 @@ def test_paper_cases_follow_an_edited_study_file(tmp_path, monkeypatch):
 
 def test_planner_figures():
     figs = planner.run(repeats=2)
-    assert len(figs) == 3 * 3  # 3 cases x (fall indicator, support change, total)
+    assert len(figs) == 3 * 4  # 3 cases x (fall indicator, support change, regions, total)
     for t in TABLES:
         (total,) = [f for f in figs if f["name"] == f"planner.table{t}.total"]
         assert total["n"] == 2 and 0 < total["median_s"] <= total["p90_s"]

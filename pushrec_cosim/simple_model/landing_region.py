@@ -174,7 +174,9 @@ def landing_region_from_record(plan_json: dict, spacing_m: float = DEFAULT_SPACI
     limb = LimbSpec(lb["name"], tuple(lb["hip_offset_from_com_m"]), lb["reach_m"],
                     np.asarray(lb["sole_local"], float), lb["ankle_height_m"], lb["f_max_n"],
                     lb["min_normal_z"], lb["clearance_m"], lb.get("source", "custom"))
-    cfg = SupportChangeConfig(**inp["config"])
+    c = dict(inp["config"])  # a Parquet round trip turns the integers into floats
+    c["h_pst"], c["n_facets"] = int(c["h_pst"]), int(c["n_facets"])
+    cfg = SupportChangeConfig(**c)
     return landing_region(stance, float(plan_json["mass_kg"]), np.asarray(inp["com_world"]),
                           np.asarray(inp["com_vel_world"]), patches, limb, cfg, spacing_m)
 

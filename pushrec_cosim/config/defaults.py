@@ -74,6 +74,7 @@ RELAX_QUAD_WEIGHT = 1e-3
 # --- [plant] ------------------------------------------------------------------------------
 PLANT_TIME_STEP_S = 0.001
 PLANT_SOLVER_ITERATIONS = 20
+PLANT_SELF_COLLISION = True  # collisions between the VH's non-adjacent links
 
 # --- the planner (simple model) -----------------------------------------------------------
 PLANNER_STEP_PERIOD_S = 0.05  # kinetic-energy QPs during the step

@@ -19,6 +19,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.settings import ControllerSettings, Gains, StrictSpec
 from pushrec_cosim.config.versions import RESULT_FORMAT, numerics_version
 
@@ -91,6 +92,8 @@ class ResolvedPlant(_Resolved):
 
     time_step: float = Field(description="s")
     solver_iterations: int = Field(description="contact solver iterations per physics step")
+    self_collision: bool = Field(default=D.PLANT_SELF_COLLISION,
+                                 description="collisions between the VH's non-adjacent links")
     steps_per_period: int = Field(description="plant steps per controller period")
 
 

@@ -87,3 +87,6 @@ class PlantSettings(StrictSpec):
     time_step: float = Field(default=D.PLANT_TIME_STEP_S, gt=0.0, description="s")
     solver_iterations: int = Field(default=D.PLANT_SOLVER_ITERATIONS, ge=1, le=1000,
                                    description="contact solver iterations per physics step")
+    self_collision: bool = Field(default=D.PLANT_SELF_COLLISION,
+                                 description="collisions between the VH's non-adjacent links; "
+                                             "an interpenetration beyond 5 mm is a fall")

@@ -190,9 +190,9 @@ def _bodies() -> list[_Body]:
         hand_len = 0.15  # hand box with fingers, m (not a de Leva landmark length)
         out += [
             _Body(p + "thigh", "thigh", "pelvis", tuple(leg[:3]), m * lm["hip"],
-                  m * _down(lm["hip"], "thigh"), (cyl(0.07, ln("thigh")),)),
+                  m * _down(lm["hip"], "thigh"), (cyl(geo.THIGH_RADIUS_M, ln("thigh")),)),
             _Body(p + "shank", "shank", p + "thigh", (leg[3],), m * lm["knee"],
-                  m * _down(lm["knee"], "shank"), (cyl(0.05, ln("shank")),)),
+                  m * _down(lm["knee"], "shank"), (cyl(geo.SHANK_RADIUS_M, ln("shank")),)),
             _Body(p + "foot", "foot", p + "shank", tuple(leg[4:]), m * lm["ankle"],
                   m * foot_com, (), long_axis="y"),
             _Body(p + "sole", None, p + "foot", (), m * lm["sole"], m * lm["sole"],

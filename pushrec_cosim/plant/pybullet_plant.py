@@ -15,7 +15,13 @@ Choices that matter for fidelity (each one is a PyBullet default we override):
   conversion to the pelvis link frame (Pinocchio's free-flyer) is done here;
 * contact solver iterations: 20 per step (``plant.solver_iterations``; PyBullet's
   default is 50): faster, at the cost of a less converged split of the weight between
-  the soles (what it costs and changes: ``docs/performance.md``).
+  the soles (what it costs and changes: ``docs/performance.md``);
+* self-collision (``plant.self_collision``, on by default): between every two links with
+  collision shapes except *adjacent bodies*, a shaped link and its nearest shaped
+  ancestor (thigh-pelvis, shank-thigh, sole-shank, upper arm-thorax, ...; the multi-dof
+  joints are chains of shapeless auxiliary links, so URDF parent/child is not enough).
+  A self-contact deeper than :data:`SELF_PENETRATION_TOLERANCE_M` is a fall
+  (``fall_reason = "self_collision: <linkA>/<linkB> <depth> mm"``).
 
 Determinism: one private DIRECT client per plant, a fixed step, no sub-stepping and
 ``deterministicOverlappingPairs``: the same inputs give the same outputs bit for bit.
@@ -27,6 +33,7 @@ from itertools import chain
 
 import numpy as np
 
+from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec
@@ -44,6 +51,11 @@ FALL_PELVIS_HEIGHT_M = 0.6
 MAX_JOINT_VELOCITY_RAD_S = 1e4
 #: A generalised velocity beyond this (rad/s or m/s) is reported as a diverged plant.
 DIVERGED_SPEED = 1e3
+#: Two of the VH's links interpenetrating deeper than this (m) is a fall. PyBullet's
+#: contact solver lets a loaded contact sink by about a millimetre (the soles under the
+#: body weight: 0.3-1.2 mm, docs/model.md); 5 mm is well beyond that and a tenth of the
+#: shank's radius: a deeper self-contact is a pose the body cannot take.
+SELF_PENETRATION_TOLERANCE_M = 0.005
 
 
 class PyBulletPlant:
@@ -52,7 +64,8 @@ class PyBulletPlant:
     def __init__(self, environment: Environment, vh=None, time_step_s: float = 1e-3,
                  gravity_world: tuple[float, float, float] = GRAVITY_WORLD_MPS2,
                  solver_iterations: int = 20, initial_posture: str = "standing",
-                 initial_com_ahead_m: float | None = None) -> None:
+                 initial_com_ahead_m: float | None = None,
+                 self_collision: bool = D.PLANT_SELF_COLLISION) -> None:
         from pushrec_cosim.model.posture import initial_configuration
         from pushrec_cosim.model.vh import build_vh, urdf_path
 
@@ -70,9 +83,13 @@ class PyBulletPlant:
                                      deterministicOverlappingPairs=1, physicsClientId=c)
         pb.setGravity(*self.gravity_world, physicsClientId=c)
         self._env_bodies = [self._add_surface(s) for s in environment.surfaces]
-        self.body = pb.loadURDF(str(urdf_path(self.vh)), flags=pb.URDF_USE_INERTIA_FROM_FILE,
-                                physicsClientId=c)
+        self.self_collision = bool(self_collision)
+        flags = pb.URDF_USE_INERTIA_FROM_FILE
+        if self.self_collision:
+            flags |= pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
+        self.body = pb.loadURDF(str(urdf_path(self.vh)), flags=flags, physicsClientId=c)
         self._index_links_and_joints()
+        self._index_self_collision_pairs()
         self._push = PushSpec()
         self._step_count = 0
         self.reset()
@@ -135,6 +152,55 @@ class PyBulletPlant:
             raise StudySpecError("a sole frame is the base link", key="vh.sole_frames")
         self._feet = set().union(*self.foot_links.values())
         self._limb_of = {li: limb for limb, ls in self.foot_links.items() for li in ls}
+
+    def _index_self_collision_pairs(self) -> None:
+        """Shaped links, adjacent bodies (excluded from self-collision), the other pairs."""
+        c, b = self._cid, self.body
+        shaped = [i for i in sorted(self.link_names)
+                  if pb.getCollisionShapeData(b, i, physicsClientId=c)]
+        parent = {j: pb.getJointInfo(b, j, physicsClientId=c)[16] for j in self._link_ids}
+        adjacent: set[frozenset[int]] = set()
+        for link in shaped:
+            up = parent.get(link)
+            while up is not None and up not in shaped:   # through the auxiliary links
+                up = parent.get(up)
+            if up is not None:
+                adjacent.add(frozenset((link, up)))
+        #: pairs of link indices (shaped, not adjacent): the self-collision pairs
+        self.self_collision_pairs = [(a, z) for k, a in enumerate(shaped) for z in shaped[k + 1:]
+                                     if frozenset((a, z)) not in adjacent]
+        self.adjacent_pairs = sorted(tuple(sorted(p)) for p in adjacent)
+        if self.self_collision:
+            for a, z in self.adjacent_pairs:
+                pb.setCollisionFilterPair(b, b, a, z, 0, physicsClientId=c)
+
+    def self_contacts(self) -> list[tuple[str, str, float]]:
+        """Self-contacts PyBullet found at the last step: (link A, link B, depth m > 0 when
+        interpenetrating), deepest first; empty when self-collision is off."""
+        if not self.self_collision:
+            return []
+        c, b, names = self._cid, self.body, self.link_names
+        deepest: dict[tuple[int, int], float] = {}
+        for cp in pb.getContactPoints(bodyA=b, bodyB=b, physicsClientId=c):
+            pair = (cp[3], cp[4]) if cp[3] < cp[4] else (cp[4], cp[3])
+            deepest[pair] = max(deepest.get(pair, -np.inf), -cp[8])
+        return sorted(((names[a], names[z], d) for (a, z), d in deepest.items()),
+                      key=lambda x: -x[2])
+
+    def min_self_distance(self, max_distance_m: float = 1.0
+                          ) -> tuple[float, str | None, str | None]:
+        """Smallest signed distance (m, < 0: interpenetration) between two non-adjacent
+        collision shapes in the current state, and the two links; ``(inf, None, None)``
+        when no pair is closer than ``max_distance_m``. Whether or not self-collision is
+        on (``getClosestPoints`` over :attr:`self_collision_pairs`; ~0.1 ms per pair)."""
+        c, b = self._cid, self.body
+        best: tuple[float, str | None, str | None] = (np.inf, None, None)
+        for a, z in self.self_collision_pairs:
+            for cp in pb.getClosestPoints(b, b, max_distance_m, linkIndexA=a, linkIndexB=z,
+                                          physicsClientId=c):
+                if cp[8] < best[0]:
+                    best = (float(cp[8]), self.link_names[a], self.link_names[z])
+        return best
 
     # ------------------------------------------------------------- interface
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
@@ -224,11 +290,19 @@ class PyBulletPlant:
         others = sorted({self.link_names[i] for i in touching if i not in self._feet})
         if others:
             fallen, reason = True, f"{others[0]} touches the environment"
+        extras: dict = {}
+        if self.self_collision:
+            selfc = self.self_contacts()
+            depth = selfc[0][2] if selfc else 0.0
+            extras["self_penetration_m"] = max(depth, 0.0)
+            if depth > SELF_PENETRATION_TOLERANCE_M and not fallen:
+                fallen = True
+                reason = f"self_collision: {selfc[0][0]}/{selfc[0][1]} {1e3 * depth:.1f} mm"
         return PlantObservation(
             time_s=self._time_s, q=q, v=v, com_world=com, com_velocity_world=com_vel,
             sole_in_contact=in_contact, sole_wrench_world=wrenches, sole_cop_world=cops,
             touching_links=tuple(sorted(self.link_names[i] for i in touching)),
-            fallen=fallen, fall_reason=reason)
+            fallen=fallen, fall_reason=reason, extras=extras)
 
     def close(self) -> None:
         if self._cid is not None and pb.isConnected(self._cid):

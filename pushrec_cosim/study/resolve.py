@@ -128,6 +128,7 @@ def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> 
             **m.model_dump(), planner_step=round(step, 12), planner_step_periods=periods,
             effective_post_step_time=round(m.h_pst * step, 12)),
         plant=ResolvedPlant(time_step=pl.time_step, solver_iterations=pl.solver_iterations,
+                            self_collision=pl.self_collision,
                             steps_per_period=n_steps))
 
 

@@ -20,7 +20,8 @@ default: ``docs/studies.md``.
   how post_step_time / h_pst is put on the controller clock; "exact" refuses a step that
   is not a whole number of periods). ``[method.gains]``: PD gains of eq. (6), ``kp_lin``,
   ``kp_rot`` (1/s^2), ``kd_lin``, ``kd_rot`` (1/s), the values of ``wbc.swing.PDGains``.
-* ``[plant]``: ``time_step`` (s; divides the controller period), ``solver_iterations``.
+* ``[plant]``: ``time_step`` (s; divides the controller period), ``solver_iterations``,
+  ``self_collision`` (default true).
 * ``[design]`` (optional): ``type``, ``factors`` (dotted key -> values or {low, high,
   levels}), ``n`` and ``seed`` (latin_hypercube); :mod:`pushrec_cosim.study.designs`.
 * ``[reference]`` (optional): ``<run field> = { value, tol }`` (absolute tolerance; a

@@ -8,8 +8,11 @@ from pushrec_cosim.model.body_geometry import ANKLE_LEFT_WORLD_M, ANKLE_RIGHT_WO
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.posture import (
     QUIET_STANCE_COM_AHEAD_M,
+    REST_JOINTS,
+    REST_SHOULDER_ABDUCTION_RAD,
     quiet_stance_configuration,
     quiet_stance_lean_rad,
+    rest_com_world,
 )
 from pushrec_cosim.model.vh import build_vh
 
@@ -48,8 +51,11 @@ def test_soles_stay_flat_at_the_paper_ankle_positions(model):
 
 def test_zero_lean_target_gives_back_the_upright_com(model):
     vh, m, d = model
-    q = quiet_stance_configuration(vh, com_ahead_m=float(vh.com_position_world_m[1]))
-    np.testing.assert_allclose(pin.centerOfMass(m, d, q), vh.com_position_world_m, atol=1e-9)
+    rest = rest_com_world(vh)
+    q = quiet_stance_configuration(vh, com_ahead_m=float(rest[1]))
+    np.testing.assert_allclose(pin.centerOfMass(m, d, q), rest, atol=1e-9)
+    # the arms' rest abduction moves the zero-angle COM by a fraction of a millimetre
+    np.testing.assert_allclose(rest, vh.com_position_world_m, atol=5e-4)
     with pytest.raises(ValueError):
         quiet_stance_lean_rad(vh, com_ahead_m=2.0)
 
@@ -62,7 +68,11 @@ def test_the_study_schema_and_the_plant_know_the_same_postures(model):
     assert SCHEMA_POSTURES == POSTURES
     com = {p: pin.centerOfMass(m, d, initial_configuration(vh, p)) for p in POSTURES}
     assert com["standing"][1] == pytest.approx(0.06, abs=1e-4)
-    np.testing.assert_allclose(com["upright"], vh.com_position_world_m, atol=1e-12)
+    np.testing.assert_allclose(com["upright"], rest_com_world(vh), atol=1e-12)
+    q = initial_configuration(vh, "upright")
+    arms = [vh.joint_index(n) for n in REST_JOINTS]
+    assert np.all(q[7:][arms] == REST_SHOULDER_ABDUCTION_RAD)
+    assert np.count_nonzero(q[7:]) == len(arms)
     with pytest.raises(ValueError, match="unknown initial posture"):
         initial_configuration(vh, "sitting")
 

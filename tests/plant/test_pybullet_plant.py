@@ -10,7 +10,8 @@ from helpers.holding_pd import GravityCompensatingPD
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.model.body_geometry import ANKLE_LEFT_WORLD_M, ANKLE_RIGHT_WORLD_M
 from pushrec_cosim.model.environment import parse_environment
-from pushrec_cosim.model.pinocchio_model import load_pinocchio, standing_configuration
+from pushrec_cosim.model.pinocchio_model import load_pinocchio
+from pushrec_cosim.model.posture import initial_configuration
 from pushrec_cosim.plant import PushSpec, PyBulletPlant, steps_per_period
 
 
@@ -85,7 +86,7 @@ def test_standing_with_holding_pd_on_env1(env1, pin_model):
     """
     model, _ = pin_model
     with PyBulletPlant(env1, solver_iterations=100) as plant:
-        plant.reset(standing_configuration(model))
+        plant.reset(initial_configuration(plant.vh, "upright"))  # zero angles, arms at rest
         pd = GravityCompensatingPD(model, plant.observe().q)
         obs0 = plant.observe()
         soles0 = {k: v.copy() for k, v in obs0.sole_wrench_world.items()}

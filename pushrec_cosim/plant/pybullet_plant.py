@@ -175,8 +175,11 @@ class PyBulletPlant:
                 pb.setCollisionFilterPair(b, b, a, z, 0, physicsClientId=c)
 
     def self_contacts(self) -> list[tuple[str, str, float]]:
-        """Self-contacts PyBullet found at the last step: (link A, link B, depth m > 0 when
-        interpenetrating), deepest first; empty when self-collision is off."""
+        """Self-contacts PyBullet found at the last step, deepest first.
+
+        Each is (link A, link B, depth m, > 0 when interpenetrating); empty when
+        self-collision is off. About 7 us per call (16 shapes).
+        """
         if not self.self_collision:
             return []
         c, b, names = self._cid, self.body, self.link_names
@@ -189,10 +192,13 @@ class PyBulletPlant:
 
     def min_self_distance(self, max_distance_m: float = 1.0
                           ) -> tuple[float, str | None, str | None]:
-        """Smallest signed distance (m, < 0: interpenetration) between two non-adjacent
-        collision shapes in the current state, and the two links; ``(inf, None, None)``
-        when no pair is closer than ``max_distance_m``. Whether or not self-collision is
-        on (``getClosestPoints`` over :attr:`self_collision_pairs`; ~0.1 ms per pair)."""
+        """Smallest distance between two non-adjacent collision shapes, and their links.
+
+        Signed, m (< 0: interpenetration), in the current state; ``(inf, None, None)``
+        when no pair is closer than ``max_distance_m``. Works whether or not
+        self-collision is on (``getClosestPoints`` over :attr:`self_collision_pairs`,
+        105 pairs: about 1.7 ms per call).
+        """
         c, b = self._cid, self.body
         best: tuple[float, str | None, str | None] = (np.inf, None, None)
         for a, z in self.self_collision_pairs:

@@ -77,5 +77,6 @@ PLANT_SOLVER_ITERATIONS = 20
 PLANT_SELF_COLLISION = True  # collisions between the VH's non-adjacent links
 
 # --- the planner (simple model) -----------------------------------------------------------
+SWING_LEG_CLEARANCE_M = 0.02  # swing leg footprint to the stance leg's, m (support_change)
 PLANNER_STEP_PERIOD_S = 0.05  # kinetic-energy QPs during the step
 MAX_SUPPORT_CHANGES = 2  # support changes planned in one run at most

@@ -15,7 +15,14 @@ patch such that, with the closed forms of :mod:`.dynamics`:
 * reachable: ``||P + ankle_height n - hip(t_E)|| <= reach``, ``hip(t_E) = X_E + hip_offset``;
 * no overlap with the stance sole: the new sole lies beyond one edge of the nearest stance
   sole (separating axis on the horizontal projections, with a ``clearance``): one
-  candidate problem per edge.
+  candidate problem per edge;
+* the swing leg does not pass through the stance leg (:func:`separating_halfplanes`,
+  ``LimbSpec.swing_leg_clearance_m``): the swing leg's footprint (sole widened to the
+  shank) at P, grown by the clearance, stays out of the stance leg's corridor (its
+  footprint along the stance sole), and may cross the stance foot's sagittal line only
+  entirely in front of its toe or behind its heel. The allowed set is the union of three
+  half-planes on P (medial side, in front, behind), one candidate problem each; they
+  replace the stance-edge half-planes, which they imply.
 
 Choice of P (``SupportChangeConfig.nominal``, default ``"mid_range"``): the feasible P form
 a region; the rule takes the centre of the feasible range along the push direction (the
@@ -54,9 +61,13 @@ from pushrec_cosim.geometry.polygon import (
     polygon_centroid,
     signed_area,
 )
+from pushrec_cosim.model.body_geometry import leg_footprint_local
 from pushrec_cosim.model.environment import ContactPatch
 from pushrec_cosim.simple_model.contact import DEFAULT_ALPHA, DEFAULT_FACETS, ContactSurface
 from pushrec_cosim.simple_model.support_change_nlp import solve_candidate
+
+
+LEG_FOOTPRINT_M = leg_footprint_local()
 
 
 @dataclass(frozen=True)
@@ -73,6 +84,12 @@ class LimbSpec:
         min_normal_z: patches whose normal has a smaller z component are not candidates.
         clearance_m: minimal gap between the new sole and the stance sole, m.
         source: where the hip offset and reach come from (``"vh"`` or ``"custom"``).
+        swing_leg_clearance_m: clearance of the swing-leg rule, m
+            (:func:`separating_halfplanes`); None: no rule, the new sole may be beside any
+            edge of the stance sole (the paper's constraints).
+        leg_footprint_m: ``(half_width, heel, toe)`` of a leg's horizontal footprint about
+            its ankle, m (:func:`pushrec_cosim.model.body_geometry.leg_footprint_local`),
+            for the swing and the stance leg alike.
 
     Reach is measured from the hip joint centre to the ankle point ``P + ankle_height_m n``,
     as :class:`pushrec_cosim.model.vh.LimbGeometry` defines it.
@@ -87,6 +104,8 @@ class LimbSpec:
     min_normal_z: float = 0.5
     clearance_m: float = 0.01
     source: str = "custom"
+    swing_leg_clearance_m: float | None = D.SWING_LEG_CLEARANCE_M
+    leg_footprint_m: tuple[float, float, float] = LEG_FOOTPRINT_M
 
 
 def default_limb(name: str = "left_foot", mass_kg: float = VH_MASS_KG) -> LimbSpec:
@@ -260,9 +279,9 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
         r2 = patch.rotation_world[:, :2]
         sole_xy = limb.sole_local @ r2[:2].T
         shrunk = halfplane_intersection(pa, pb_s)
-        for ge, he in zip(ea, eb, strict=True):
+        for ge, hp in separating_halfplanes(ref, limb, r2, (ea, eb)):
             gu = ge @ r2[:2]
-            hu = he + limb.clearance_m - ge @ patch.origin_world[:2] - np.min(sole_xy @ ge)
+            hu = hp - ge @ patch.origin_world[:2]
             reg = clip_by_halfplane(shrunk, -gu, -hu)
             if len(reg) < 3:
                 continue
@@ -283,6 +302,50 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
                           "ank": ank, "reg": reg, "reg_xy": reg_xy, "bound_xy": bound_xy,
                           "edge": ge, "disk": (centre, rad)})
     return cands
+
+
+def separating_halfplanes(ref: ContactSurface, limb: LimbSpec, r2: np.ndarray,
+                          stance_edges: tuple[np.ndarray, np.ndarray]
+                          ) -> list[tuple[np.ndarray, float]]:
+    """Half-planes ``g . P_xy >= h`` (world, m) on the new ankle projection, one per candidate.
+
+    ``ref``: the stance contact nearest the hip; ``r2``: (3, 2) the first two axes of the
+    target patch (the new sole's frame); ``stance_edges``: ``ref``'s horizontal edge
+    half-planes ``(G, H)``, ``G x <= H`` inside.
+
+    Without the swing-leg rule (``limb.swing_leg_clearance_m`` None): the new sole
+    (``limb.sole_local``) beyond one stance edge by ``limb.clearance_m``, one per edge.
+
+    With it, in the stance sole's frame (``t1`` lateral, ``t2`` forward, horizontal, origin
+    the stance ankle O), footprints ``(w, heel, toe)`` = ``limb.leg_footprint_m`` for both
+    legs and ``c`` the clearance, every corner ``v`` of the swing footprint at P must be
+
+    * on the swing leg's side (``m = +-t1``, the side of the limb's hip): ``m.(v - O) >=
+      w + c``, beside the stance leg's corridor ``|t1.(x - O)| <= w``; or
+    * in front of the stance toe: ``t2.(v - O) >= toe + c``; or
+    * behind the stance heel: ``-t2.(v - O) >= heel + c``,
+
+    where the last two let the swing leg cross the stance foot's sagittal line (a
+    crossover step). The lateral side beside the stance foot is not a candidate: the swing
+    leg would have to pass through the stance leg to reach it.
+    """
+    sole_xy = limb.sole_local @ r2[:2].T
+    if limb.swing_leg_clearance_m is None:
+        G, H = stance_edges
+        return [(g, float(h) + limb.clearance_m - float(np.min(sole_xy @ g)))
+                for g, h in zip(G, H, strict=True)]
+    c = float(limb.swing_leg_clearance_m)
+    w, heel, toe = limb.leg_footprint_m
+    foot_xy = np.array([[-w, -heel], [w, -heel], [w, toe], [-w, toe]]) @ r2[:2].T
+    rot = ref.rotation_world
+    t1, t2 = rot[:2, 0] / np.linalg.norm(rot[:2, 0]), rot[:2, 1] / np.linalg.norm(rot[:2, 1])
+    origin = ref.origin_world[:2]
+    side = float(np.asarray(limb.hip_offset_from_com_m)[:2] @ t1)
+    medial = t1 if side > 0 else -t1
+    out = []
+    for g, reach in ((medial, w + c), (t2, toe + c), (-t2, heel + c)):
+        out.append((g, float(g @ origin) + reach - float(np.min(foot_xy @ g))))
+    return out
 
 
 def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):

@@ -66,7 +66,6 @@ from pushrec_cosim.model.environment import ContactPatch
 from pushrec_cosim.simple_model.contact import DEFAULT_ALPHA, DEFAULT_FACETS, ContactSurface
 from pushrec_cosim.simple_model.support_change_nlp import solve_candidate
 
-
 LEG_FOOTPRINT_M = leg_footprint_local()
 
 
@@ -277,7 +276,6 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
         pa, pb_s = inset_halfplanes(*halfplanes_of_polygon(patch.vertices_local),
                                     limb.sole_local)
         r2 = patch.rotation_world[:, :2]
-        sole_xy = limb.sole_local @ r2[:2].T
         shrunk = halfplane_intersection(pa, pb_s)
         for ge, hp in separating_halfplanes(ref, limb, r2, (ea, eb)):
             gu = ge @ r2[:2]

@@ -49,7 +49,15 @@ from pushrec_cosim.wbc.qp import (
     build_qp,
     build_relaxed_qp,
 )
-from pushrec_cosim.wbc.swing import PDGains, SwingTrajectory, desired_acceleration, target_rotation
+from pushrec_cosim.wbc.swing import (
+    PDGains,
+    StanceKeepOut,
+    SwingTrajectory,
+    around_stance,
+    desired_acceleration,
+    stance_keep_out,
+    target_rotation,
+)
 
 __all__ = ["ControllerInputError", "ControllerParams", "ControlOutput", "SupportChangeCommand",
            "WholeBodyController"]
@@ -66,6 +74,9 @@ class ControllerParams:
         rotation_weight: weight of rotation vs translation tracking errors, m^2.
         gains: PD gains of eq. (6).
         clearance_m: mid-swing raise of the swing sole, m.
+        swing_leg_clearance_m: the swing path keeps the swing leg's footprint this far from
+            the stance leg's (:func:`pushrec_cosim.wbc.swing.around_stance`), m; None:
+            straight paths only.
         mu: friction coefficient of the initial contacts.
         friction_fraction: fraction of a surface's friction coefficient (``mu``, the
             command's ``mu``) the QP's pyramids use; the closed loop's planner uses it too.
@@ -95,6 +106,7 @@ class ControllerParams:
     rotation_weight: float = D.ROTATION_WEIGHT_M2
     gains: PDGains = PDGains()
     clearance_m: float = D.SWING_CLEARANCE_M
+    swing_leg_clearance_m: float | None = D.SWING_LEG_CLEARANCE_M
     mu: float = PAPER_MU
     friction_fraction: float = D.FRICTION_FRACTION
     solver: str = D.QP_SOLVER
@@ -285,6 +297,8 @@ class WholeBodyController:
                                                     fs.rotation_world),
                     lift_off_s=cmd.lift_off_s, duration_s=cmd.step_time_s,
                     clearance_m=self.params.clearance_m)
+                self.trajectory = around_stance(self.trajectory,
+                                                self._keep_out(limb, established, terms))
             contact_now = limb in established
             if not contact_now:
                 self._airborne_seen = True
@@ -311,6 +325,19 @@ class WholeBodyController:
         contacts = {k: (self.sole_frames[k], self.surfaces[k])
                     for k in self.sole_frames if k in established}
         return contacts, swing
+
+    def _keep_out(self, limb: str, established: set[str], terms: DynamicsTerms
+                  ) -> StanceKeepOut | None:
+        """The keep-out box of the stance sole nearest the swing sole (None: no rule)."""
+        c = self.params.swing_leg_clearance_m
+        others = [k for k in sorted(established) if k != limb]
+        if c is None or not others:
+            return None
+        start = terms.frames[self.sole_frames[limb]].position_world
+        k = min(others, key=lambda k: float(np.linalg.norm(
+            terms.frames[self.sole_frames[k]].position_world[:2] - start[:2])))
+        fs = terms.frames[self.sole_frames[k]]
+        return stance_keep_out(fs.position_world, fs.rotation_world, c)
 
     def step(self, time_s: float, q: np.ndarray, v: np.ndarray,
              in_contact: Mapping[str, bool]) -> ControlOutput:

@@ -5,11 +5,24 @@ mid-swing raise ``clearance * 64 s^3 (1 - s)^3`` along the world vertical (zero 
 and acceleration of the raise at both ends, peak ``clearance`` at mid-swing). Orientation:
 slerp (constant body axis) from the lift-off rotation to the target rotation with the same
 minimum-jerk time law. After the step time the trajectory holds the target pose.
+
+Around the stance leg (:func:`around_stance`): when the straight horizontal path would take
+the swing leg's footprint through the stance leg's (a crossover step in front of or behind
+the stance foot), the path is bent by *staggering* its components: the part of the
+displacement along the stance foot's sagittal axis leads (minimum-jerk over ``[0, a]`` of
+the normalised time), the rest lags (over ``[1 - a, 1]``), so that the swing foot first
+moves in front of (behind) the stance foot, then across. ``a`` is the largest value in
+``(0.5, 1]`` whose path stays out of the keep-out box (:class:`StanceKeepOut`); ``a = 0.5``
+is the L-shaped path, clear whenever the start is beside the stance leg and the target in
+front of or behind it (the planner's swing-leg rule). Both laws are minimum-jerk on their
+interval and constant outside it, so position, velocity and acceleration stay continuous
+and vanish at both ends. ``a = 1`` is the ordinary path, computed by the same expressions
+as without the keep-out (bit-identical).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -25,6 +38,11 @@ def _min_jerk(s: float) -> tuple[float, float, float]:
     return (10 * s3 - 15 * s3 * s + 6 * s3 * s2,
             30 * s2 - 60 * s3 + 30 * s2 * s2,
             60 * s - 180 * s2 + 120 * s3)
+
+
+def _min_jerk_v(s: np.ndarray) -> np.ndarray:
+    """Sigma of the minimum-jerk law, vectorised."""
+    return s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
 def _raise(s: float) -> tuple[float, float, float]:
@@ -51,6 +69,44 @@ def target_rotation(normal_world: np.ndarray, start_rotation: np.ndarray) -> np.
     return tilt @ Rz
 
 
+def _staggered(s: float, a: float, lead: bool) -> tuple[float, float, float]:
+    """Minimum-jerk law on ``[0, a]`` (``lead``) or ``[1 - a, 1]``, and its s-derivatives."""
+    u = s / a if lead else (s - (1.0 - a)) / a
+    if u <= 0.0:
+        return 0.0, 0.0, 0.0
+    if u >= 1.0:
+        return 1.0, 0.0, 0.0
+    sig, dsig, ddsig = _min_jerk(u)
+    return sig, dsig / a, ddsig / (a * a)
+
+
+@dataclass(frozen=True)
+class StanceKeepOut:
+    """Where the swing sole origin must not pass: a box about the stance ankle, horizontal.
+
+    Attributes:
+        origin_world: stance sole origin (below the ankle), m, world.
+        lateral_world, forward_world: the stance sole's horizontal axes (unit, world).
+        lateral_m, front_m, back_m: the open box ``|d.lateral| < lateral_m``,
+            ``-back_m < d.forward < front_m`` of the horizontal offset ``d`` from the
+            origin, m (:func:`pushrec_cosim.model.body_geometry.stance_keep_out_local`).
+    """
+
+    origin_world: np.ndarray
+    lateral_world: np.ndarray
+    forward_world: np.ndarray
+    lateral_m: float
+    front_m: float
+    back_m: float
+
+    def depth(self, points_world: np.ndarray) -> np.ndarray:
+        """How deep each point (n, 3) is inside the box, m (<= 0: outside)."""
+        d = np.asarray(points_world, float)[:, :2] - self.origin_world[:2]
+        dl, df = d @ self.lateral_world[:2], d @ self.forward_world[:2]
+        return np.minimum(np.minimum(self.lateral_m - np.abs(dl), self.front_m - df),
+                          df + self.back_m)
+
+
 @dataclass(frozen=True)
 class SwingSample:
     """Desired sole pose, twist and acceleration at one time, world axes."""
@@ -72,6 +128,8 @@ class SwingTrajectory:
         lift_off_s: lift-off time (t_BR), s.
         duration_s: step time, s (> 0).
         clearance_m: mid-swing raise above the straight line, m.
+        stagger: ``a`` of the module docstring, in (0.5, 1]; 1: the straight path.
+        sagittal_world: the leading axis when ``stagger < 1`` (unit, horizontal).
     """
 
     start_position: np.ndarray
@@ -81,15 +139,38 @@ class SwingTrajectory:
     lift_off_s: float
     duration_s: float
     clearance_m: float = 0.05
+    stagger: float = 1.0
+    sagittal_world: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if not self.duration_s > 0.0:
             raise ValueError(f"duration_s must be > 0, got {self.duration_s}")
+        if not 0.5 <= self.stagger <= 1.0:
+            raise ValueError(f"stagger must be in [0.5, 1], got {self.stagger}")
+        if self.stagger < 1.0 and self.sagittal_world is None:
+            raise ValueError("a staggered path needs its sagittal_world axis")
 
     @property
     def end_s(self) -> float:
         """Touch-down time (t_E), s."""
         return self.lift_off_s + self.duration_s
+
+    def positions(self, s: np.ndarray) -> np.ndarray:
+        """Desired sole positions (n, 3), m, at normalised times ``s`` in [0, 1].
+
+        Vectorised, for checking a path; :meth:`sample` is the reference.
+        """
+        s = np.clip(np.asarray(s, float), 0.0, 1.0)[:, None]
+        start = np.asarray(self.start_position, float)
+        dp = np.asarray(self.target_position, float) - start
+        b = 64 * s**3 * (1.0 - s)**3 * self.clearance_m * _EZ
+        if self.stagger == 1.0 or self.sagittal_world is None:
+            return start + _min_jerk_v(s) * dp + b
+        a = self.stagger
+        sag = float(dp @ self.sagittal_world) * self.sagittal_world
+        lead = _min_jerk_v(np.clip(s / a, 0.0, 1.0))
+        lag = _min_jerk_v(np.clip((s - (1.0 - a)) / a, 0.0, 1.0))
+        return start + lead * sag + lag * (dp - sag) + b
 
     def sample(self, time_s: float) -> SwingSample:
         """The desired sole pose, twist and acceleration at ``time_s`` (held after t_E)."""
@@ -99,9 +180,19 @@ class SwingTrajectory:
         b, db, ddb = _raise(s)
         dp = np.asarray(self.target_position) - np.asarray(self.start_position)
         h = self.clearance_m * _EZ
-        pos = self.start_position + sig * dp + b * h
-        vel = (dsig * dp + db * h) / T
-        acc = (ddsig * dp + ddb * h) / T**2
+        if self.stagger == 1.0:
+            pos = self.start_position + sig * dp + b * h
+            vel = (dsig * dp + db * h) / T
+            acc = (ddsig * dp + ddb * h) / T**2
+        else:
+            assert self.sagittal_world is not None
+            sag = float(dp @ self.sagittal_world) * self.sagittal_world
+            rest = dp - sag
+            s1, ds1, dds1 = _staggered(s, self.stagger, lead=True)
+            s2, ds2, dds2 = _staggered(s, self.stagger, lead=False)
+            pos = self.start_position + s1 * sag + s2 * rest + b * h
+            vel = (ds1 * sag + ds2 * rest + db * h) / T
+            acc = (dds1 * sag + dds2 * rest + ddb * h) / T**2
         w_rel = pin.log3(self.start_rotation.T @ self.target_rotation)
         rot = self.start_rotation @ pin.exp3(sig * w_rel)
         axis_world = self.start_rotation @ w_rel
@@ -112,6 +203,57 @@ class SwingTrajectory:
             omega, domega = axis_world * dsig / T, axis_world * ddsig / T**2
         return SwingSample(position=pos, rotation=rot, velocity=np.concatenate([vel, omega]),
                            acceleration=np.concatenate([acc, domega]))
+
+
+#: Samples of the normalised time on which a path is checked against the keep-out box, and
+#: the stagger values tried (largest first: the gentlest path that clears).
+_CHECK_SAMPLES = np.linspace(0.0, 1.0, 4001)
+_STAGGERS = tuple(round(1.0 - 0.025 * k, 3) for k in range(21))
+
+
+def path_depth(traj: SwingTrajectory, keep_out: StanceKeepOut) -> float:
+    """Deepest point of the trajectory's path inside the keep-out box, m (<= 0: clear)."""
+    return float(np.max(keep_out.depth(traj.positions(_CHECK_SAMPLES))))
+
+
+def around_stance(traj: SwingTrajectory, keep_out: StanceKeepOut | None,
+                  tol_m: float = 1e-9) -> SwingTrajectory:
+    """``traj`` bent around the stance leg if its straight path enters ``keep_out``.
+
+    Returned unchanged (the same object) when the straight path is clear or there is no
+    keep-out; else with the largest stagger whose path is clear (module docstring), or,
+    when none is (a start or a target inside the box), the one that enters it least.
+    """
+    if keep_out is None or path_depth(traj, keep_out) <= tol_m:
+        return traj
+    axis = np.array([keep_out.forward_world[0], keep_out.forward_world[1], 0.0])
+    axis /= np.linalg.norm(axis)
+    best: tuple[float, SwingTrajectory] | None = None
+    for a in _STAGGERS[1:]:
+        cand = replace(traj, stagger=a, sagittal_world=axis)
+        depth = path_depth(cand, keep_out)
+        if depth <= tol_m:
+            return cand
+        if best is None or depth < best[0]:
+            best = (depth, cand)
+    assert best is not None
+    return best[1]
+
+
+def stance_keep_out(position_world: np.ndarray, rotation_world: np.ndarray,
+                    clearance_m: float) -> StanceKeepOut:
+    """The keep-out box of a stance sole at this pose (world), for this clearance (m)."""
+    from pushrec_cosim.model.body_geometry import stance_keep_out_local
+
+    lat, front, back = stance_keep_out_local(clearance_m)
+
+    def horizontal(v: np.ndarray) -> np.ndarray:
+        u = np.array([v[0], v[1], 0.0])
+        return u / np.linalg.norm(u)
+
+    return StanceKeepOut(np.asarray(position_world, float).copy(),
+                         horizontal(rotation_world[:, 0]), horizontal(rotation_world[:, 1]),
+                         lat, front, back)
 
 
 @dataclass(frozen=True)

@@ -52,9 +52,10 @@ MAX_JOINT_VELOCITY_RAD_S = 1e4
 #: A generalised velocity beyond this (rad/s or m/s) is reported as a diverged plant.
 DIVERGED_SPEED = 1e3
 #: Two of the VH's links interpenetrating deeper than this (m) is a fall. PyBullet's
-#: contact solver lets a loaded contact sink by about a millimetre (the soles under the
-#: body weight: 0.3-1.2 mm, docs/model.md); 5 mm is well beyond that and a tenth of the
-#: shank's radius: a deeper self-contact is a pose the body cannot take.
+#: contact solver lets a loaded contact sink: the soles into the floor by up to 0.4 mm in
+#: Table IV and 3.4 mm at Table III's touch-down on the slope (docs/model.md); 5 mm is
+#: beyond what the solver leaves and a tenth of the shank's radius: a deeper self-contact
+#: is one the solver could not resolve, a pose the body cannot take.
 SELF_PENETRATION_TOLERANCE_M = 0.005
 
 

@@ -11,6 +11,7 @@ import re
 from typing import Any
 
 from pushrec_cosim.cli import print_json
+from pushrec_cosim.config.settings import AUTO_LIMB, FEET
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
 
 
@@ -39,6 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--com-vel", type=_triple, required=True, help="COM velocity, m/s")
     p.add_argument("--study", default=None,
                    help="study TOML: its times, reaction, limb and environment")
+    p.add_argument("--limb", default=None, choices=[*FEET, AUTO_LIMB],
+                   help="the stepping foot, or auto (default: the study's, else left_foot)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -60,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
         kwargs = {"config": TimelineConfig.from_run(run_spec), "limb": run_spec.method.limb}
         if env is None:
             env = run_spec.environment()
+    if args.limb is not None:
+        kwargs["limb"] = args.limb
     try:
         result = plan(env, args.com, args.com_vel, **kwargs)
     except PlannerInfeasible as exc:

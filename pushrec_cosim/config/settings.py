@@ -14,6 +14,12 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from pushrec_cosim.config import defaults as D
 
+#: The limbs that make contact, feet first (the FMU interface numbers them in this order).
+FEET = ("left_foot", "right_foot")
+LIMBS = (*FEET, "left_hand", "right_hand")
+#: ``method.limb`` value for the automatic choice among the feet in contact.
+AUTO_LIMB = "auto"
+
 
 class StrictSpec(BaseModel):
     """Base of the study file's tables.
@@ -53,6 +59,9 @@ class ControllerSettings(StrictSpec):
     energy_horizon_s: float = Field(default=D.ENERGY_HORIZON_S, gt=0.0,
                                     description="s, h_E: energies at v + h_E vdot")
     rotation_weight: float = Field(default=D.ROTATION_WEIGHT_M2, ge=0.0, description="m^2")
+    swing_leg_clearance_m: float = Field(default=D.SWING_LEG_CLEARANCE_M, ge=0.0,
+                                         description="m, swing leg to stance leg, in the "
+                                                     "swing path and the planner's rule")
     clearance_m: float = Field(default=D.SWING_CLEARANCE_M, ge=0.0,
                                description="m, mid-swing raise")
     touchdown_min_phase: float = Field(default=D.TOUCHDOWN_MIN_PHASE, ge=0.0, le=1.0)

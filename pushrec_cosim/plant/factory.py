@@ -52,6 +52,7 @@ def plant_for_run(run: ResolvedRun, vh=None, engine: str = "pybullet") -> Plant:
 
         plant = PyBulletPlant(run.environment(), vh, time_step_s=run.plant.time_step,
                               solver_iterations=run.plant.solver_iterations,
+                              self_collision=run.plant.self_collision,
                               initial_posture=sc.initial_posture,
                               initial_com_ahead_m=sc.initial_com_ahead_m)
     else:

@@ -211,7 +211,9 @@ class PyBulletPlant:
 
     # ------------------------------------------------------------- interface
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> None:
-        """Put the VH at (q, v) (Pinocchio order); default: at rest in the initial posture
+        """Put the VH at (q, v) (Pinocchio order).
+
+        Default: at rest in the initial posture
         (:func:`pushrec_cosim.model.posture.initial_configuration`), soles on z = 0.
         """
         q = self.standing_q() if q is None else np.asarray(q, dtype=float)
@@ -235,12 +237,15 @@ class PyBulletPlant:
         self._step_count = 0
 
     def standing_q(self) -> np.ndarray:
-        """The initial configuration (Pinocchio order, the ``initial_posture`` given to the
-        constructor; default: quiet stance, the COM above the middle of the soles).
+        """The initial configuration, Pinocchio order.
+
+        The ``initial_posture`` given to the constructor; default: quiet stance, the COM
+        above the middle of the soles.
         """
         return self._q_initial.copy()
 
     def set_push(self, push: PushSpec) -> None:
+        """Apply ``push`` (link, world force, onset, duration) during the coming steps."""
         if push.link not in self.link_index:
             raise StudySpecError(f"unknown link {push.link!r}", key="scenario.push.link",
                                  fix=f"use one of: {', '.join(sorted(self.link_index))}")
@@ -269,6 +274,7 @@ class PyBulletPlant:
             self._time_s = self._step_count * self.time_step_s
 
     def observe(self) -> PlantObservation:
+        """The state now: q, v, COM, sole wrenches and contacts, and whether it fell."""
         c, b = self._cid, self.body
         pos_com_t, orn_com_t = pb.getBasePositionAndOrientation(b, physicsClientId=c)
         pos_com = np.array(pos_com_t)
@@ -314,6 +320,7 @@ class PyBulletPlant:
             fallen=fallen, fall_reason=reason, extras=extras)
 
     def close(self) -> None:
+        """Disconnect from the physics server (idempotent)."""
         if self._cid is not None and pb.isConnected(self._cid):
             pb.disconnect(self._cid)
         self._cid = None
@@ -334,9 +341,11 @@ class PyBulletPlant:
         return w @ pos, w @ vel
 
     def _contacts(self, states):
-        """Per sole: wrench (world axes, torque about the sole origin), COP, contact flag;
-        and the links touching the environment. Sums run over the contact points in
-        PyBullet's order, in float64 scalars (the same operations as 3-vector numpy).
+        """Per sole: wrench, COP, contact flag; and the links touching the environment.
+
+        Wrenches in world axes, torques about the sole origin. Sums run over the contact
+        points in PyBullet's order, in float64 scalars (the same operations as 3-vector
+        numpy).
         """
         c, b = self._cid, self.body
         # per limb: force (3), torque (3), sum of fn * point (3), sum of fn

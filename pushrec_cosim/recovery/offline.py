@@ -15,12 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import GRAVITY_MPS2
+from pushrec_cosim.config.settings import AUTO_LIMB, FEET
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import ContactPatch, Environment
 from pushrec_cosim.simple_model.contact import ContactSurface, sole_contact
+from pushrec_cosim.simple_model.limb_choice import LimbCandidate, choose_limb
 from pushrec_cosim.simple_model.support_change import default_limb
 from pushrec_cosim.simple_model.timeline import Plan, TimelineConfig, plan_recovery
 from pushrec_cosim.wbc import SupportChangeCommand
@@ -34,6 +37,7 @@ class OfflineResult:
     command: SupportChangeCommand | None
     wall_time_s: float
     infeasible_reason: str | None = None
+    limb_choice: dict | None = None  # with method.limb = "auto": candidates, chosen, why
 
 
 def patch_under(point_world: np.ndarray, patches: list[ContactPatch],
@@ -86,8 +90,13 @@ def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],
 def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray,
                  contacts: list[ContactSurface], environment: Environment, limb: str,
                  config: TimelineConfig, mass_kg: float, sole_local: np.ndarray | None = None,
-                 friction_fraction: float = 1.0) -> OfflineResult:
+                 friction_fraction: float = 1.0,
+                 swing_leg_clearance_m: float | None = D.SWING_LEG_CLEARANCE_M
+                 ) -> OfflineResult:
     """Run the simple-model timeline from the state at t_BR; never raises on infeasibility.
+
+    ``limb = "auto"`` plans a change of each foot in contact and picks one
+    (:mod:`pushrec_cosim.simple_model.limb_choice`; the record is ``limb_choice``).
 
     ``friction_fraction``: the new contact's patches get this fraction of their friction
     coefficient, as the current contacts of :func:`current_contacts` (the command keeps
@@ -102,20 +111,33 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
     patches = environment.contact_patches()
     if friction_fraction != 1.0:
         patches = [dataclasses.replace(p, mu=friction_fraction * p.mu) for p in patches]
-    try:
-        limb_spec = default_limb(limb, mass_kg)
-        if sole_local is not None:
-            # the stance soles and the new sole are both reduced: widen the clearance
-            # between them by the two margins, so that the real soles keep theirs
-            sole = np.asarray(sole_local, float)
-            margin = float(np.max(np.abs(limb_spec.sole_local - sole)))
-            limb_spec = dataclasses.replace(limb_spec, sole_local=sole,
-                                            clearance_m=limb_spec.clearance_m + 2 * margin)
-        plan = plan_recovery(contacts, mass_kg, com_world, com_vel_world, patches,
-                             limb_spec, config)
-    except PlannerInfeasible as exc:
-        return OfflineResult(None, None, time.perf_counter() - t0,
-                             f"planner infeasible ({exc.reason}): {exc}")
+
+    def plan_for(name: str) -> LimbCandidate:
+        try:
+            limb_spec = dataclasses.replace(default_limb(name, mass_kg),
+                                            swing_leg_clearance_m=swing_leg_clearance_m)
+            if sole_local is not None:
+                # the stance soles and the new sole are both reduced: widen the clearance
+                # between them by the two margins, so that the real soles keep theirs
+                sole = np.asarray(sole_local, float)
+                margin = float(np.max(np.abs(limb_spec.sole_local - sole)))
+                limb_spec = dataclasses.replace(limb_spec, sole_local=sole,
+                                                clearance_m=limb_spec.clearance_m + 2 * margin)
+            return LimbCandidate(name, plan_recovery(contacts, mass_kg, com_world,
+                                                     com_vel_world, patches, limb_spec,
+                                                     config))
+        except PlannerInfeasible as exc:
+            return LimbCandidate(name, None, f"planner infeasible ({exc.reason}): {exc}")
+
+    choice = None
+    if limb == AUTO_LIMB:
+        feet = [c.name for c in contacts if c.name in FEET]
+        chosen, choice = choose_limb(feet, plan_for)
+    else:
+        chosen = plan_for(limb)
+    if chosen.plan is None:
+        return OfflineResult(None, None, time.perf_counter() - t0, chosen.reason, choice)
+    plan = chosen.plan
     command = None
     if plan.support_change:
         # a support-change plan has them all (Plan's attributes)
@@ -128,7 +150,7 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
             limb=plan.limb, target_position_world=_xyz(plan.P),
             target_normal_world=_xyz(target.normal_world),
             lift_off_s=t_br_s, step_time_s=float(plan.t_E - plan.t_BR), mu=target.mu)
-    return OfflineResult(plan, command, time.perf_counter() - t0)
+    return OfflineResult(plan, command, time.perf_counter() - t0, None, choice)
 
 
 def _xyz(v: np.ndarray) -> tuple[float, float, float]:

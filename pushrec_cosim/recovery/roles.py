@@ -24,6 +24,7 @@ import pinocchio as pin
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import VirtualHuman
 from pushrec_cosim.recovery.offline import (
@@ -39,8 +40,6 @@ from pushrec_cosim.wbc import (
     WholeBodyController,
     kinetic_energies,
 )
-
-FEET = ("left_foot", "right_foot")
 
 
 @dataclass(frozen=True)
@@ -172,7 +171,8 @@ class PlannerUnit:
                                     self.friction_fraction)
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
                            contacts, self.env, limb, TimelineConfig.from_run(self.run, reaction),
-                           self.mass_kg, self.sole_local, self.friction_fraction)
+                           self.mass_kg, self.sole_local, self.friction_fraction,
+                           self.run.method.controller.swing_leg_clearance_m)
         o.offline_time_s += off.wall_time_s
         self.plans.append(_plan_record(t, limb, off))
         if off.infeasible_reason is not None:
@@ -199,11 +199,12 @@ def _plan_record(t: float, limb: str, off: OfflineResult) -> dict:
 
     Wall times are left out: they are in the run's measured ``offline_time_s``.
     """
-    rec = {"t_s": t, "limb": limb, "infeasible_reason": off.infeasible_reason}
+    rec = {"t_s": t, "limb": limb, "infeasible_reason": off.infeasible_reason,
+           "limb_choice": off.limb_choice}
     if off.plan is not None:
         plan = off.plan.to_json()
         plan.pop("timings", None)
         plan.get("fall_indicator", {}).pop("solve_time_s", None)
-        rec.update(plan)
+        rec.update(plan, limb_choice=off.limb_choice)
         rec["t_offset_s"] = t - off.plan.t_BR  # plan times are relative to its own t_I
     return rec

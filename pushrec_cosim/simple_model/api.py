@@ -9,6 +9,7 @@ the times, reaction, limb and environment of the study's resolved run instead
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -16,9 +17,11 @@ import numpy.typing as npt
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import VH_MASS_KG
-from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.config.settings import AUTO_LIMB
+from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
 from pushrec_cosim.model.environment import Environment, load_environment
 from pushrec_cosim.simple_model.contact import table1_contacts
+from pushrec_cosim.simple_model.limb_choice import LimbCandidate, choose_limb
 from pushrec_cosim.simple_model.support_change import LimbSpec, default_limb
 from pushrec_cosim.simple_model.timeline import Plan, TimelineConfig, plan_recovery
 
@@ -40,7 +43,9 @@ def plan(env: str | Path | Environment | None, com: npt.ArrayLike, com_vel: npt.
     """Plan the recovery from the COM state at t_BR (m, m/s, world frame).
 
     ``limb`` is a limb name (its hip offset and reach from the VH, else the brief's
-    defaults: :func:`.support_change.default_limb`) or a :class:`LimbSpec`.
+    defaults: :func:`.support_change.default_limb`), ``"auto"`` (a contact change of
+    either foot, chosen by :mod:`.limb_choice`; the plan's ``limb_choice`` says why) or a
+    :class:`LimbSpec`.
     Raises :class:`StudySpecError` for bad input and :class:`PlannerInfeasible` when no
     stabilising support change exists.
     """
@@ -65,6 +70,20 @@ def plan(env: str | Path | Environment | None, com: npt.ArrayLike, com_vel: npt.
             if p.contains(com + np.array([0.0, 0.0, t]), tol_m=1e-6):
                 raise StudySpecError(f"the COM {com.tolist()} is below surface {p.name!r}",
                                      key="com", fix="move the COM above the environment")
-    return plan_recovery(contacts, mass_kg, com, com_vel, patches,
-                         limb if isinstance(limb, LimbSpec) else default_limb(limb, mass_kg),
-                         cfg)
+    if isinstance(limb, LimbSpec):
+        return plan_recovery(contacts, mass_kg, com, com_vel, patches, limb, cfg)
+    if limb != AUTO_LIMB:
+        return plan_recovery(contacts, mass_kg, com, com_vel, patches,
+                             default_limb(limb, mass_kg), cfg)
+
+    def plan_for(name: str) -> LimbCandidate:
+        try:
+            return LimbCandidate(name, plan_recovery(contacts, mass_kg, com, com_vel, patches,
+                                                     default_limb(name, mass_kg), cfg))
+        except PlannerInfeasible as exc:
+            return LimbCandidate(name, None, str(exc))
+
+    chosen, record = choose_limb([c.name for c in contacts], plan_for)
+    if chosen.plan is None:
+        raise PlannerInfeasible(str(chosen.reason), reason="no_limb")
+    return dataclasses.replace(chosen.plan, limb_choice=record)

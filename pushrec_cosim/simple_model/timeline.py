@@ -122,6 +122,8 @@ class Plan:
             contacts plus ``new_contact`` (None when not computed).
         landing_inputs: the support change's inputs (COM state at t_E, limb, patches,
             horizon) for :func:`.landing_region.landing_region_from_record`.
+        limb_choice: with ``limb = "auto"``, the candidates, the chosen limb, the
+            runner-up and the criterion (:mod:`.limb_choice`).
     """
 
     status: str
@@ -144,6 +146,7 @@ class Plan:
     region_before: StaticRegion | None = None
     region_after: StaticRegion | None = None
     landing_inputs: dict | None = None
+    limb_choice: dict | None = None
 
     def to_json(self) -> dict:
         """The plan as a JSON-compatible mapping (``pushrec plan --json``), P in full.
@@ -166,7 +169,7 @@ class Plan:
                 "stance": list(self.stance),
                 "static_regions": {"before": region(self.region_before),
                                    "after": region(self.region_after)},
-                "landing_inputs": self.landing_inputs}
+                "landing_inputs": self.landing_inputs, "limb_choice": self.limb_choice}
 
 
 def _region(contacts: Sequence[ContactSurface], mass_kg: float) -> StaticRegion | None:

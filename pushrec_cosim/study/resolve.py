@@ -29,8 +29,9 @@ from pushrec_cosim.config.run import (
     ResolvedRun,
     ResolvedScenario,
 )
+from pushrec_cosim.config.settings import AUTO_LIMB, FEET
 from pushrec_cosim.errors import StudySpecError
-from pushrec_cosim.study.schema import FEET, RunFile
+from pushrec_cosim.study.schema import RunFile
 
 _EPS = 1e-9
 
@@ -96,11 +97,16 @@ def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> 
             f"the recovery ends at {t_end:g} s (onset + reflex + step + post-step), after "
             f"the simulation ({sc.duration:g} s)", file=file, key="scenario.duration",
             fix=f"use duration >= {t_end:g}")
-    if m.reaction == "contact_change" and m.limb not in FEET:
+    if m.reaction == "contact_change" and m.limb not in (*FEET, AUTO_LIMB):
         raise StudySpecError(f"contact_change moves a limb in contact; {m.limb} is not",
                              file=file, key="method.limb",
-                             fix="use left_foot or right_foot, or reaction = "
+                             fix="use left_foot, right_foot or auto, or reaction = "
                                  "\"contact_addition\"")
+    if m.limb == AUTO_LIMB and m.reaction != "contact_change":
+        raise StudySpecError("limb = \"auto\" chooses a contact change among the feet in "
+                             "contact", file=file, key="method.limb",
+                             fix="use reaction = \"contact_change\" with auto, or name the "
+                                 "limb of the contact addition")
     if m.w_v + m.w_omega <= 0.0:
         raise StudySpecError("w_v and w_omega are both 0", file=file, key="method.w_omega",
                              fix="give at least one a positive weight")

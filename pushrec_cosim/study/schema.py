@@ -43,7 +43,14 @@ from pydantic import (
 )
 
 from pushrec_cosim.config import defaults as D
-from pushrec_cosim.config.settings import ControllerSettings, Gains, PlantSettings, StrictSpec
+from pushrec_cosim.config.settings import (
+    AUTO_LIMB,
+    LIMBS,
+    ControllerSettings,
+    Gains,
+    PlantSettings,
+    StrictSpec,
+)
 from pushrec_cosim.model.body_geometry import SOLE_HEEL_M, SOLE_TOE_M
 from pushrec_cosim.model.posture import POSTURES, QUIET_STANCE_COM_AHEAD_M
 
@@ -56,8 +63,6 @@ Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_list_to_tuple)]
 PositiveS = Annotated[float, Field(gt=0.0)]
 
 
-LIMBS = ("left_foot", "right_foot", "left_hand", "right_hand")
-FEET = ("left_foot", "right_foot")
 DESIGN_TYPES = ("list", "full_factorial", "latin_hypercube", "one_at_a_time")
 
 
@@ -136,7 +141,7 @@ class MethodFile(_Spec):
     controller: ControllerSettings = ControllerSettings()
     controller_period: PositiveS = D.CONTROLLER_PERIOD_S
     reaction: Literal["contact_change", "contact_addition"] = D.REACTION
-    limb: Literal[LIMBS] = D.LIMB  # type: ignore[valid-type]
+    limb: Literal[(*LIMBS, AUTO_LIMB)] = D.LIMB  # type: ignore[valid-type]
     horizon_rounding: Literal["nearest", "floor", "ceil", "exact"] = D.HORIZON_ROUNDING
 
 

@@ -140,6 +140,7 @@ class ControllerParams:
             w_v=m.w_v, w_omega=m.w_omega, w_t=m.w_t,
             gains=PDGains(**m.gains.model_dump()), rotation_weight=c.rotation_weight,
             clearance_m=c.clearance_m, friction_fraction=c.friction_fraction,
+            swing_leg_clearance_m=c.swing_leg_clearance_m,
             solver=c.solver, reg_vdot=c.reg_vdot, reg_force=c.reg_force,
             accel_cap=c.accel_cap, joint_limit_horizon_steps=c.joint_limit_horizon_steps,
             soft_accel_threshold=c.soft_accel_threshold,

@@ -78,3 +78,5 @@ PLANT_SOLVER_ITERATIONS = 20
 # --- the planner (simple model) -----------------------------------------------------------
 PLANNER_STEP_PERIOD_S = 0.05  # kinetic-energy QPs during the step
 MAX_SUPPORT_CHANGES = 2  # support changes planned in one run at most
+OBSTACLE_CLEARANCE_M = 0.03  # a patch ends this far from a solid standing on it (>= COP_MARGIN_M)
+SWING_OBSTACLE_MARGIN_M = 0.03  # the swing sole passes this far above an obstacle's edge

@@ -3,7 +3,7 @@
 Bottom floor: imports numpy and scipy only, never another ``pushrec_cosim`` module.
 
 * :mod:`.polygon`: 2-D convex polygons (area, hull, half-planes, clipping, insetting,
-  distance, centroid).
+  distance, centroid, convex difference).
 * :mod:`.plane`: points of a plane given by a frame (origin, rotation ``(t1 t2 n)``) in
   world and in plane coordinates; :class:`~.plane.PlanarPolygon`, the world view of a
   polygon in such a plane (environment patches, simple-model contacts).
@@ -15,6 +15,7 @@ from pushrec_cosim.geometry.polygon import (
     clip_by_halfplanes,
     clip_by_polygon,
     contains_point,
+    contains_polygon,
     convex_hull,
     counterclockwise,
     drop_collinear_vertices,
@@ -26,12 +27,13 @@ from pushrec_cosim.geometry.polygon import (
     polygon_centroid,
     signed_area,
     sort_counterclockwise,
+    subtract_convex,
 )
 
 __all__ = [
     "PlanarPolygon", "clip_by_halfplane", "clip_by_halfplanes", "clip_by_polygon",
-    "contains_point", "convex_hull", "counterclockwise", "drop_collinear_vertices",
+    "contains_point", "contains_polygon", "convex_hull", "counterclockwise", "drop_collinear_vertices",
     "halfplane_intersection", "halfplanes_of_polygon", "inset_halfplanes", "inset_rectangle",
     "plane_to_world", "point_polygon_distance", "polygon_centroid", "signed_area",
-    "sort_counterclockwise", "world_to_plane",
+    "sort_counterclockwise", "subtract_convex", "world_to_plane",
 ]

@@ -208,3 +208,33 @@ def point_polygon_distance(p: np.ndarray, poly: np.ndarray) -> float:
                 0.0, 1.0)
     d = r - t[:, None] * e
     return float(np.sqrt(np.min(np.einsum("ij,ij->i", d, d))))
+
+
+def subtract_convex(poly: np.ndarray, a: np.ndarray, b: np.ndarray, min_area: float = 1e-9
+                    ) -> list[np.ndarray]:
+    """Convex pieces whose union is ``poly`` minus the interior of ``{x : A x <= b}``.
+
+    ``poly`` is a convex polygon; the hole is convex, given by its half-planes (rows of
+    ``A`` need not be unit vectors). The difference is not convex; its pieces are the parts
+    of ``poly`` beyond each hole edge, ``poly ∩ {a_i . x >= b_i}``: they overlap near the
+    hole's corners, and a convex shape lying in ``poly`` outside the hole lies whole in one
+    piece when one of the hole's edges separates it from the hole (always so for a shape
+    whose edges are parallel to the hole's, e.g. a sole beside an aligned box footprint).
+    ``[poly]`` when the hole leaves ``poly`` untouched (their intersection has less than
+    ``min_area``, m^2); pieces of less than ``min_area`` are dropped.
+    """
+    inter = clip_by_halfplanes(poly, a, b)
+    if len(inter) < 3 or abs(signed_area(inter)) < min_area:
+        return [poly]
+    pieces = []
+    for ai, bi in zip(a, b, strict=True):
+        piece = clip_by_halfplane(poly, -np.asarray(ai), -float(bi))
+        if len(piece) >= 3 and abs(signed_area(piece)) >= min_area:
+            pieces.append(piece)
+    return pieces
+
+
+def contains_polygon(outer: np.ndarray, inner: np.ndarray, tol: float = 1e-9) -> bool:
+    """True if every vertex of ``inner`` is in the CCW convex polygon ``outer`` (grown by ``tol``)."""
+    a, b = halfplanes_of_polygon(outer)
+    return bool(np.all(np.asarray(inner) @ a.T <= b + tol))

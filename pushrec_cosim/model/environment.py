@@ -9,10 +9,28 @@ An environment is a list of rigid, static surfaces (world frame, metres):
 
 The plant builds collision shapes from it (:mod:`pushrec_cosim.plant`); the simple model
 takes its :meth:`Environment.contact_patches`: bounded, convex, planar patches where a
-limb may land. A plane's patch is a large square (``extent_m``) clipped by every other
-plane's solid, so on Env2 the ground patch ends where the slope rises (y = 0.5 m) and the
-slope patch starts there. Box faces are not clipped by other boxes (a non-convex cut); a
-step touching a wall gives overlapping patches, which the planner tolerates.
+limb may land (the planner puts the *whole* sole inside one). A plane's patch is a large
+square (``extent_m``) clipped by every other plane's solid, so on Env2 the ground patch ends
+where the slope rises (y = 0.5 m) and the slope patch starts there. A box gives its top and
+its four side faces (the planner offers feet only the faces whose normal points up).
+
+Solids standing on a patch are cut out of it: the footprint, seen along the patch normal, of
+the part of each other box that lies less than a sole box's height above the patch
+(:data:`CLIP_HEIGHT_M`), grown by ``clearance_m`` (default
+:data:`~pushrec_cosim.config.defaults.OBSTACLE_CLEARANCE_M`). What is left is not convex;
+it is split into the convex pieces beyond each footprint edge
+(:func:`~pushrec_cosim.geometry.polygon.subtract_convex`), which overlap near the
+footprint's corners. A patch left whole keeps its name (``ground``, ``slope``,
+``step.top``); the pieces of a cut patch are ``<name>#1``, ``<name>#2``... (in the order of
+the footprint edges), each recording its :attr:`ContactPatch.base_name` and the solids
+that cut it (:attr:`ContactPatch.clipped_by`).
+
+Why the footprint is not grown by the sole's extent: a piece is where the whole sole must
+lie (the planner insets each patch by the sole polygon about the ankle), so a sole on a
+piece cannot overlap the footprint; growing it by the sole as well would keep the ankle a
+sole's length further away (no step in front of a box 0.25 m ahead). The clearance covers
+what the sole may overhang the planned polygon: the controller's COP margin (the planner is
+given the sole shrunk by it) and a landing error.
 """
 
 from __future__ import annotations
@@ -27,9 +45,19 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from pushrec_cosim.config import defaults as D
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.geometry.plane import PlanarPolygon, world_to_plane
-from pushrec_cosim.geometry.polygon import clip_by_halfplanes, contains_point, sort_counterclockwise
+from pushrec_cosim.geometry.polygon import (
+    clip_by_halfplanes,
+    contains_point,
+    contains_polygon,
+    halfplanes_of_polygon,
+    sort_counterclockwise,
+    subtract_convex,
+)
+from pushrec_cosim.geometry.solid import box_slab_footprint
+from pushrec_cosim.model.body_geometry import ANKLE_HEIGHT_M
 from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
 
 
@@ -51,6 +79,15 @@ def environments_dir(package_file: str | Path = __file__, prefix: str | Path = s
 ENVIRONMENTS_DIR = environments_dir()
 
 _UNIT_TOL = 1e-6
+#: A solid cuts a patch where it comes lower than this above the patch, m: the height of
+#: the sole's collision box (the ankle height, :mod:`.body_geometry`). A solid entirely
+#: higher (a table top) leaves the sole room under it.
+CLIP_HEIGHT_M = ANKLE_HEIGHT_M
+#: Parts of a solid closer than this to the patch plane do not cut it, m: a box whose top
+#: is flush with the ground, or the box's own face, is not an obstacle on it.
+_CLIP_FLUSH_M = 1e-3
+#: Pieces of a cut patch smaller than this are dropped, m^2.
+_MIN_PIECE_AREA_M2 = 1e-6
 
 Vec3 = tuple[float, float, float]
 
@@ -72,6 +109,9 @@ class PlaneSpec(_Spec):
     @classmethod
     def _unit(cls, v: Vec3) -> Vec3:
         n = math.sqrt(sum(x * x for x in v))
+        if not n > 1e-9:
+            raise ValueError("normal is the zero vector: give the unit normal pointing out "
+                             "of the solid, e.g. (0, 0, 1) for a ground")
         if abs(n - 1.0) > _UNIT_TOL:
             raise ValueError(f"normal must be a unit vector, its norm is {n:.6g}; "
                              "divide it by its norm")
@@ -116,12 +156,15 @@ class ContactPatch(PlanarPolygon):
     """A bounded convex planar patch of the environment where a contact may be made.
 
     Attributes:
-        name: ``"<surface>"`` for planes, ``"<surface>.<face>"`` for box faces.
+        name: ``"<surface>"`` for planes, ``"<surface>.<face>"`` for box faces, with
+            ``"#<k>"`` appended for the k-th piece of a patch cut by solids.
         origin_world: a point of the patch (its centroid), m.
         rotation_world: 3x3, columns (t1, t2, n): tangent axes and the unit outward normal.
         vertices_local: (N, 2) patch polygon in the (t1, t2) axes about ``origin_world``,
             counter-clockwise seen from the normal side, m.
         mu: friction coefficient.
+        base_name: the name of the uncut patch (``""``: ``name``).
+        clipped_by: the solids (surface names) cut out of this piece.
     """
 
     name: str
@@ -129,6 +172,8 @@ class ContactPatch(PlanarPolygon):
     rotation_world: np.ndarray
     vertices_local: np.ndarray
     mu: float
+    base_name: str = ""
+    clipped_by: tuple[str, ...] = ()
 
     def signed_distance(self, point_world: np.ndarray) -> float:
         """Distance of a point above (+) or below (-) the patch's plane, m."""
@@ -151,34 +196,38 @@ class Environment:
     surfaces: tuple[PlaneSpec | BoxSpec, ...]
     file: str | None = field(default=None, compare=False)
 
-    def contact_patches(self, extent_m: float = 5.0) -> list[ContactPatch]:
-        """Convex patches where a limb may land (see the module docstring)."""
+    def contact_patches(self, extent_m: float = 5.0,
+                        clearance_m: float = D.OBSTACLE_CLEARANCE_M) -> list[ContactPatch]:
+        """Convex patches where a limb may land, cut by the solids on them (module doc).
+
+        ``extent_m``: half side of a plane's square patch, m; ``clearance_m``: how far a
+        patch ends from a solid standing on it, m.
+        """
         planes = [s for s in self.surfaces if isinstance(s, PlaneSpec)]
+        boxes = [s for s in self.surfaces if isinstance(s, BoxSpec)]
         patches: list[ContactPatch] = []
         for s in self.surfaces:
             if isinstance(s, PlaneSpec):
                 others = [p for p in planes if p is not s]
                 patch = _plane_patch(s, others, extent_m)
-                if patch is not None:
-                    patches.append(patch)
+                own = [] if patch is None else [patch]
             else:
-                patches.extend(_box_patches(s))
+                own = _box_patches(s)
+            obstacles = [b for b in boxes if b is not s]
+            for p in own:
+                patches.extend(clip_by_solids(p, obstacles, clearance_m))
         return patches
 
-    def start_surface_mu(self, points_world=((-0.1, 0.0, 0.0), (0.1, 0.0, 0.0))) -> float:
+    def start_surface_mu(self) -> float:
         """Friction coefficient of the surface the VH starts on.
 
-        The least of the patches holding the ankles' ground points (m, world; Table I), so
-        that the initial contacts use the environment's own friction.
+        The least of the patches under the two start soles (Table I), so that the initial
+        contacts use the environment's own friction; :class:`StudySpecError` when the start
+        state is not valid (:func:`pushrec_cosim.model.start_state.check_start_state`).
         """
-        mus = [p.mu for p in self.contact_patches()
-               if any(p.contains(np.asarray(x, dtype=float)) for x in points_world)]
-        if not mus:
-            raise StudySpecError(f"environment {self.name!r}: no surface under the start "
-                                 "soles at z = 0", file=self.file,
-                                 fix="add a ground plane through (0, 0, 0) with normal "
-                                     "(0, 0, 1)")
-        return min(mus)
+        from pushrec_cosim.model.start_state import check_start_state
+
+        return check_start_state(self).mu
 
     def patch(self, name: str) -> ContactPatch:
         """The contact patch named ``name`` (StudySpecError naming the others if none)."""
@@ -255,6 +304,49 @@ def _box_patches(s: BoxSpec) -> list[ContactPatch]:
     return patches
 
 
+def clip_by_solids(patch: ContactPatch, boxes: list[BoxSpec],
+                   clearance_m: float = D.OBSTACLE_CLEARANCE_M) -> list[ContactPatch]:
+    """The convex pieces of ``patch`` left by the boxes standing on it (module docstring).
+
+    ``[patch]`` itself when no box cuts it; a single piece keeps the patch's name, several
+    are named ``<name>#1``, ``<name>#2``...
+    """
+    pieces: list[tuple[np.ndarray, tuple[str, ...]]] = [(patch.vertices_local, ())]
+    for box in boxes:
+        fp = box_slab_footprint(np.asarray(box.center), box_rotation(box.rpy_deg),
+                                np.asarray(box.size) / 2.0, patch.origin_world,
+                                patch.rotation_world, _CLIP_FLUSH_M, CLIP_HEIGHT_M)
+        if len(fp) < 3:
+            continue
+        a, b = halfplanes_of_polygon(fp)
+        b = b + clearance_m  # each edge moved out: a superset of the footprint grown
+        cut: list[tuple[np.ndarray, tuple[str, ...]]] = []
+        for poly, by in pieces:
+            parts = subtract_convex(poly, a, b, _MIN_PIECE_AREA_M2)
+            if len(parts) == 1 and parts[0] is poly:
+                cut.append((poly, by))
+            else:
+                cut.extend((q, (*by, box.name)) for q in parts)
+        pieces = cut
+    if len(pieces) == 1 and not pieces[0][1]:
+        return [patch]
+    # a piece inside another adds nothing (the first of equal pieces is kept)
+    kept = [(q, by) for i, (q, by) in enumerate(pieces)
+            if not any(j != i and contains_polygon(r, q, 1e-9)
+                       and (j < i or not contains_polygon(q, r, 1e-9))
+                       for j, (r, _) in enumerate(pieces))]
+    base = patch.base_name or patch.name
+    out = []
+    r2 = patch.rotation_world[:, :2]
+    for k, (q, by) in enumerate(kept, start=1):
+        centroid = q.mean(axis=0)
+        name = base if len(kept) == 1 else f"{base}#{k}"
+        out.append(ContactPatch(name, patch.origin_world + r2 @ centroid,
+                                patch.rotation_world, q - centroid, patch.mu, base,
+                                tuple(dict.fromkeys(by))))
+    return out
+
+
 def parse_environment(data: dict, file: str | None = None) -> Environment:
     """Validate a parsed TOML mapping; raise :class:`StudySpecError` naming file and key."""
     try:
@@ -270,8 +362,12 @@ def parse_environment(data: dict, file: str | None = None) -> Environment:
                        tuple(spec.surface), file)
 
 
-def load_environment(name_or_path: str | Path) -> Environment:
-    """Load ``env1``/``env2`` (shipped in ``studies/environments``) or a TOML path."""
+def load_environment(name_or_path: str | Path, check_start: bool = True) -> Environment:
+    """Load ``env1``/``env2`` (shipped in ``studies/environments``) or a TOML path.
+
+    ``check_start``: refuse an environment the VH cannot start standing in
+    (:func:`pushrec_cosim.model.start_state.check_start_state`).
+    """
     p = Path(name_or_path)
     if p.suffix != ".toml" and not p.exists():
         p = ENVIRONMENTS_DIR / f"{name_or_path}.toml"
@@ -283,4 +379,9 @@ def load_environment(name_or_path: str | Path) -> Environment:
         data = tomllib.loads(p.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise StudySpecError(f"not valid TOML: {exc}", file=str(p)) from None
-    return parse_environment(data, file=str(p))
+    env = parse_environment(data, file=str(p))
+    if check_start:
+        from pushrec_cosim.model.start_state import check_start_state
+
+        check_start_state(env)
+    return env

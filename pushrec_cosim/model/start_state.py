@@ -145,11 +145,10 @@ def _check_volume(env: Environment, keys: dict[str, str], kind: type) -> None:
                     key=f"{key}.normal",
                     fix="the normal points out of the solid: use (0, 0, 1) for a ground")
             raise StudySpecError(
-                f"the VH's start volume (soles on z = 0, up to z = {hi[2]:.2f} m) is "
-                f"{depth:.3f} m inside the solid of plane {s.name!r}", file=env.file,
-                key=f"{key}.point",
-                fix="the VH starts with its soles on z = 0 at x = +-0.1 m, y = 0: put the "
-                    "ground through (0, 0, 0) and keep other planes clear of the VH")
+                f"the VH's start volume is {depth:.3f} m inside the solid of plane "
+                f"{s.name!r}", file=env.file, key=f"{key}.point",
+                fix=f"move the plane out of x {lo[0]:.2f}..{hi[0]:.2f}, y {lo[1]:.2f}.."
+                    f"{hi[1]:.2f}, z 0..{hi[2]:.2f} m (the standing VH)")
         elif isinstance(s, BoxSpec) and boxes_overlap(
                 centre, np.eye(3), half, np.asarray(s.center), box_rotation(s.rpy_deg),
                 np.asarray(s.size) / 2.0, VOLUME_TOL_M):
@@ -188,11 +187,20 @@ def _support(env: Environment, keys: dict[str, str], limb: str, ankle: np.ndarra
         raise StudySpecError(f"{p.name!r} under {where} has no friction (mu = 0)",
                              file=env.file, key=_key(env, keys, p, "mu"),
                              fix="give the start surface mu > 0, e.g. 0.8")
+    gap = max(abs(p.signed_distance(c)) for c in corners)
+    if gap > SUPPORT_TOL_M:
+        raise StudySpecError(
+            f"{p.name!r} is not level under {where}: a sole corner is {gap * 1e3:.0f} mm "
+            f"off its plane (> {SUPPORT_TOL_M * 1e3:.0f} mm; the soles start flat on "
+            "z = 0)", file=env.file, key=_key(env, keys, p, "normal"),
+            fix="the start surface must be level: normal (0, 0, 1)")
+    both = np.vstack([start_sole_corners(a) for a in START_ANKLES_WORLD.values()])
+    lo, hi = both.min(axis=0), both.max(axis=0)
     raise StudySpecError(
-        f"{p.name!r} does not hold the whole of {where} (a corner is off it or more than "
-        f"{SUPPORT_TOL_M * 1e3:.0f} mm from its plane)", file=env.file,
-        key=_key(env, keys, p, "position"),
-        fix="make the start surface level and wide enough under both soles")
+        f"{p.name!r} does not hold the whole of {where}: a sole corner is off its edge",
+        file=env.file, key=_key(env, keys, p, "position"),
+        fix=f"make the start surface cover x from {lo[0]:g} to {hi[0]:g} m and y from "
+            f"{lo[1]:g} to {hi[1]:g} m at z = 0")
 
 
 def _nearest(patches: list[ContactPatch], ankle: np.ndarray

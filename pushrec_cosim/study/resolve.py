@@ -3,7 +3,9 @@
 Rules (each error names the file and the dotted key):
 
 * ``scenario.environment`` names a shipped environment or a TOML file (a relative path is
-  taken from the study file's folder).
+  taken from the study file's folder) that is valid and that the VH can start standing in
+  (:func:`pushrec_cosim.model.start_state.check_start_state`); the environment's own error
+  (its file, key and fix) is reported under this key.
 * ``method.controller_period`` is a whole multiple of ``plant.time_step``.
 * the planner step ``post_step_time / h_pst`` is put on the controller clock by
   ``method.horizon_rounding`` (``nearest``, ``floor``, ``ceil``; ``exact`` requires a whole
@@ -73,7 +75,10 @@ class EnvironmentCache:
                 raise StudySpecError(f"unknown environment {name_or_path!r}", file=file,
                                      key="scenario.environment",
                                      fix=f"use one of: {shipped}, or a TOML path") from None
-            raise
+            if file is None or exc.file == file:
+                raise
+            # the environment file's own message (its file, key and fix), under the study's
+            raise StudySpecError(str(exc), file=file, key="scenario.environment") from None
         assert env.file is not None  # load_environment records the file it read
         return env.name, tomllib.loads(Path(env.file).read_text())
 

@@ -1,8 +1,11 @@
 """The malformed study corpus (tests/study/malformed/*.toml).
 
 Each file's first line is ``# expect: TEXT``: the dotted key the error must name (or, for
-TOML syntax errors, "not valid TOML"). Every file must exit 2 with one line on stderr that
-names the file and that text, no traceback, nothing on stdout, and no results folder.
+TOML syntax errors, "not valid TOML"); an optional second line ``# also: TEXT`` is more text
+the message must hold (for a bad environment file: its path and key). Every file must exit
+2 with one line on stderr that names the file and that text, no traceback, nothing on
+stdout, and no results folder. The environments the ``env_*`` studies use are in
+``malformed/environments/``.
 """
 
 from __future__ import annotations
@@ -26,11 +29,16 @@ def _expect(path: Path) -> str:
     return first.removeprefix("# expect: ")
 
 
+def _also(path: Path) -> str:
+    lines = path.read_text().splitlines()
+    return lines[1].removeprefix("# also: ") if lines[1].startswith("# also: ") else ""
+
+
 def test_corpus_is_large_enough():
     assert len(CORPUS) >= 30
     kinds = {p.stem.split("_")[0] for p in CORPUS}
     assert {"type", "missing", "nan", "negative", "zero", "unknown", "factor", "empty",
-            "toml"} <= kinds
+            "toml", "env"} <= kinds
 
 
 @pytest.mark.parametrize("path", CORPUS, ids=[p.stem for p in CORPUS])
@@ -42,6 +50,7 @@ def test_malformed_exits_2_with_one_line(path, tmp_path, capsys):
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1, captured.err
     assert _expect(path) in lines[0] and str(path) in lines[0]
+    assert _also(path) in lines[0]
     assert "Traceback" not in captured.err and captured.out == ""
     assert not out.exists()
 

@@ -1,4 +1,4 @@
-"""``pushrec model info [--json]``: the virtual human's dof, mass, stature, COM, joints, soles."""
+"""``pushrec model info|env [--json]``: the virtual human, and an environment's patches."""
 
 from __future__ import annotations
 
@@ -40,18 +40,32 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def run_env(args: argparse.Namespace) -> int:
-    """``pushrec model env``: an environment's surfaces and contact patches."""
-    from pushrec_cosim.model.environment import load_environment
+    """``pushrec model env``: an environment's surfaces, contact patches and start.
 
-    env = load_environment(args.environment)
-    patches = [{"name": p.name, "normal": p.normal_world.round(9).tolist(), "mu": p.mu,
-                "vertices": p.vertices_world.round(9).tolist()} for p in env.contact_patches()]
+    The patches are the ones the planner gets: cut by the solids standing on them
+    (``clipped_by``; ``base_name`` is the uncut patch), vertices in world, m.
+    """
+    from pushrec_cosim.model.environment import load_environment
+    from pushrec_cosim.model.start_state import check_start_state
+
+    env = load_environment(args.environment)  # refuses a start the VH cannot stand in
+    start = check_start_state(env)
+    patches = [{"name": p.name, "base_name": p.base_name or p.name,
+                "clipped_by": list(p.clipped_by), "normal": p.normal_world.round(9).tolist(),
+                "mu": p.mu, "vertices": p.vertices_world.round(9).tolist()}
+               for p in env.contact_patches()]
     if args.json:
         print_json({"name": env.name, "description": env.description, "file": env.file,
-                    "surfaces": [s.model_dump() for s in env.surfaces], "patches": patches})
+                    "surfaces": [s.model_dump() for s in env.surfaces], "patches": patches,
+                    "start": {"supports": start.supports, "mu": start.mu}})
         return 0
     print(f"{env.name}: {env.description} ({env.file})")
+    print(f"  start: {', '.join(f'{k} on {v}' for k, v in start.supports.items())}, "
+          f"mu {start.mu:g}")
     for p in patches:
-        print(f"  {p['name']:<14} normal {p['normal']}  mu {p['mu']}  "
-              f"{len(p['vertices'])} vertices")
+        cut = f"  cut by {', '.join(p['clipped_by'])}" if p["clipped_by"] else ""
+        normal = "[" + ", ".join(f"{x:+.3f}" for x in p["normal"]) + "]"
+        print(f"  {p['name']:<14} normal {normal}  mu {p['mu']}{cut}")
+        for v in p["vertices"]:
+            print(f"      ({v[0]:+.3f}, {v[1]:+.3f}, {v[2]:+.3f})")
     return 0

@@ -330,3 +330,48 @@ def test_planar_polygon_mixin_on_a_frozen_dataclass():
     np.testing.assert_allclose(p.vertices_world[2], [0.0, 3.0, 3.0], atol=1e-15)
     assert [f for f in Patch.__dataclass_fields__] == ["origin_world", "rotation_world",
                                                         "vertices_local"]
+
+
+def _inside_any(pieces, p, tol=1e-12):
+    return any(contains_point(q, p, tol) for q in pieces)
+
+
+def test_subtract_convex_a_centred_hole_leaves_four_pieces_around_it():
+    from pushrec_cosim.geometry import subtract_convex
+
+    big = 2.0 * SQUARE - 1.0  # [-1, 1]^2
+    hole = 0.5 * SQUARE - 0.25  # [-0.25, 0.25]^2
+    pieces = subtract_convex(big, *halfplanes_of_polygon(hole))
+    assert len(pieces) == 4
+    rng = np.random.default_rng(0)
+    for p in rng.uniform(-1, 1, (2000, 2)):
+        in_hole = np.all(np.abs(p) < 0.25)
+        assert _inside_any(pieces, p) != in_hole
+    for q in pieces:  # every piece is convex, CCW, outside the open hole
+        assert signed_area(q) > 0
+        assert len(clip_by_polygon(q, hole)) < 3 or abs(signed_area(clip_by_polygon(q, hole))) < 1e-12
+
+
+def test_subtract_convex_leaves_an_untouched_polygon_as_it_is():
+    from pushrec_cosim.geometry import subtract_convex
+
+    hole = SQUARE + 5.0
+    (same,) = subtract_convex(SQUARE, *halfplanes_of_polygon(hole))
+    assert same is SQUARE
+
+
+def test_subtract_convex_a_hole_over_an_edge_cuts_one_side():
+    from pushrec_cosim.geometry import subtract_convex
+
+    hole = np.array([[0.8, -1.0], [2.0, -1.0], [2.0, 2.0], [0.8, 2.0]])  # the right strip
+    pieces = subtract_convex(SQUARE, *halfplanes_of_polygon(hole))
+    assert len(pieces) == 1  # only the edge x = 0.8 leaves something of the square
+    np.testing.assert_allclose(signed_area(pieces[0]), 0.8)
+
+
+def test_contains_polygon():
+    from pushrec_cosim.geometry import contains_polygon
+
+    assert contains_polygon(SQUARE, 0.5 * SQUARE + 0.25)
+    assert not contains_polygon(SQUARE, 0.5 * SQUARE + 0.75)
+    assert contains_polygon(SQUARE, SQUARE)

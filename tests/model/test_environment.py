@@ -62,12 +62,97 @@ def test_env2_ground_ends_where_the_slope_starts():
 
 
 def test_boxes_give_top_and_side_patches():
-    env = load_environment("step_and_wall")
+    env = load_environment("step15")
     names = {p.name for p in env.contact_patches()}
-    assert {"ground", "step.top", "step.back", "wall.left"} <= names
+    assert {"step.top", "step.back", "step.front", "step.left", "step.right"} <= names
     top = env.patch("step.top")
     assert top.contains([0.0, 0.9, 0.15]) and not top.contains([0.0, 0.2, 0.15])
-    np.testing.assert_allclose(env.patch("wall.left").normal_world, [-1, 0, 0], atol=1e-12)
+    assert top.clipped_by == () and top.base_name == ""
+    np.testing.assert_allclose(env.patch("step.back").normal_world, [0, -1, 0], atol=1e-12)
+
+
+def test_the_paper_environments_keep_their_uncut_patch_names():
+    assert [p.name for p in load_environment("env1").contact_patches()] == ["ground"]
+    assert [p.name for p in load_environment("env2").contact_patches()] == ["ground", "slope"]
+
+
+def _on_some(patches, point):
+    return [p.name for p in patches if p.contains(np.asarray(point, float), tol_m=0.0)]
+
+
+def test_the_ground_is_cut_by_the_step_with_the_clearance():
+    from pushrec_cosim.config.defaults import OBSTACLE_CLEARANCE_M as c
+
+    env = load_environment("step15")  # box x in [-1, 1], y in [0.25, 1.25], 0.15 m high
+    ground = [p for p in env.contact_patches() if p.base_name == "ground"]
+    assert [p.name for p in ground] == ["ground#1", "ground#2", "ground#3", "ground#4"]
+    assert all(p.clipped_by == ("step",) for p in ground)
+    # inside the footprint grown by the clearance: no ground; outside it: some ground piece
+    for x, y in [(0.0, 0.5), (-0.9, 0.26), (0.99, 1.24), (0.0, 0.25 - c / 2), (1 + c / 2, 0.5)]:
+        assert not _on_some(ground, [x, y, 0.0]), (x, y)
+    for x, y in [(0.0, 0.25 - 1.01 * c), (0.0, 1.25 + 1.01 * c), (-1 - 1.01 * c, 0.5),
+                 (0.0, -2.0), (3.0, 3.0)]:
+        assert _on_some(ground, [x, y, 0.0]), (x, y)
+
+
+def test_a_sole_anywhere_on_a_ground_piece_stays_off_the_step():
+    """The planner puts the whole sole inside one piece: then it cannot touch the box."""
+    from pushrec_cosim.geometry import clip_by_polygon, inset_halfplanes
+    from pushrec_cosim.geometry.polygon import halfplane_intersection, halfplanes_of_polygon
+    from pushrec_cosim.model.body_geometry import sole_rectangle_local
+
+    env = load_environment("step15")
+    sole = sole_rectangle_local()
+    box = np.array([[-1.0, 0.25], [1.0, 0.25], [1.0, 1.25], [-1.0, 1.25]])
+    for p in env.contact_patches():
+        if p.base_name != "ground":
+            continue
+        ankles = halfplane_intersection(*inset_halfplanes(
+            *halfplanes_of_polygon(p.vertices_local), sole))
+        for u in ankles:  # the corners of where the ankle may be (world = local + origin)
+            at = sole + p.origin_world[:2] + u
+            overlap = clip_by_polygon(at, box)
+            assert len(overlap) < 3, (p.name, u)
+
+
+def test_solids_cut_box_tops_and_side_faces_too():
+    env = load_environment("step_and_wall")  # the wall (x 0.6..0.8) crosses the step
+    by = {p.name: p.clipped_by for p in env.contact_patches()}
+    assert by["step.top#1"] == ("wall",) and by["step.top#2"] == ("wall",)
+    tops = [p for p in env.contact_patches() if p.base_name == "step.top"]
+    assert not _on_some(tops, [0.7, 0.9, 0.15]) and _on_some(tops, [0.0, 0.9, 0.15])
+    assert _on_some(tops, [0.9, 0.9, 0.15])
+    # the ground is cut by both solids; the wall's faces above the step are kept
+    assert set(by["ground#1"]) <= {"step", "wall"} and "wall.top" in by
+    walls = [p for p in env.contact_patches() if p.base_name == "wall.left"]
+    assert _on_some(walls, [0.6, 0.9, 1.0]) and not _on_some(walls, [0.6, 0.9, 0.1])
+
+
+@pytest.mark.parametrize("z_centre, cuts", [(0.075, True), (0.4, False), (-0.075, False)])
+def test_only_solids_low_over_a_patch_cut_it(z_centre, cuts):
+    from pushrec_cosim.model.environment import parse_environment
+
+    env = parse_environment({"environment": {"name": "t"}, "surface": [
+        {"name": "ground", "type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "mu": 0.8},
+        {"name": "b", "type": "box", "center": [0, 2.0, z_centre], "size": [1, 1, 0.15],
+         "mu": 0.8}]})  # 0.4: a shelf above the sole's height; -0.075: flush with the ground
+    ground = [p for p in env.contact_patches() if p.base_name in ("ground", "")
+              and p.name.startswith("ground")]
+    assert (len(ground) > 1) == cuts
+    assert bool(_on_some(ground, [0.0, 2.0, 0.0])) != cuts
+
+
+def test_model_env_json_lists_the_cut_patches():
+    out = subprocess.run([sys.executable, "-m", "pushrec_cosim.cli", "model", "env", "step15",
+                          "--json"], capture_output=True, text=True, check=True)
+    import json
+
+    d = json.loads(out.stdout)
+    ground = [p for p in d["patches"] if p["base_name"] == "ground"]
+    assert len(ground) == 4 and all(p["clipped_by"] == ["step"] for p in ground)
+    assert all(len(p["vertices"]) >= 3 and p["mu"] == 0.8 for p in d["patches"])
+    assert d["start"] == {"supports": {"left_foot": "ground#1", "right_foot": "ground#1"},
+                          "mu": 0.8}
 
 
 @pytest.mark.parametrize("n", [[0, 0, 1], [0, -0.5, np.sqrt(0.75)], [1, 0, 0], [0.6, 0, 0.8]])

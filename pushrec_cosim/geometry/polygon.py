@@ -235,6 +235,6 @@ def subtract_convex(poly: np.ndarray, a: np.ndarray, b: np.ndarray, min_area: fl
 
 
 def contains_polygon(outer: np.ndarray, inner: np.ndarray, tol: float = 1e-9) -> bool:
-    """True if every vertex of ``inner`` is in the CCW convex polygon ``outer`` (grown by ``tol``)."""
+    """True if every vertex of ``inner`` is in the CCW convex ``outer`` grown by ``tol`` (m)."""
     a, b = halfplanes_of_polygon(outer)
     return bool(np.all(np.asarray(inner) @ a.T <= b + tol))

@@ -111,8 +111,11 @@ def check_start_state(env: Environment) -> StartState:
 
 
 def _key(env: Environment, keys: dict[str, str], patch: ContactPatch, field: str) -> str:
-    """The dotted key of a patch's surface field (``position``: a plane's point or a box's
-    centre; ``normal`` of a box: its ``rpy_deg``)."""
+    """The dotted key of a field of a patch's surface.
+
+    ``position``: a plane's ``point`` or a box's ``center``; ``normal`` of a box: its
+    ``rpy_deg``.
+    """
     name = (patch.base_name or patch.name).split(".")[0]
     spec = next((s for s in env.surfaces if s.name == name), None)
     if spec is None:
@@ -174,8 +177,9 @@ def _support(env: Environment, keys: dict[str, str], limb: str, ankle: np.ndarra
                                         f"{'above' if near[0] > 0 else 'below'} it")
         key = "surface" if near is None else _key(env, keys, near[1], "position")
         raise StudySpecError(f"no surface under {where}{text}", file=env.file, key=key,
-                             fix="the VH starts with its soles on z = 0: add a ground plane through (0, 0, 0) with normal "
-                                 "(0, 0, 1) or a box whose top is there")
+                             fix="the VH starts with its soles on z = 0: add a ground "
+                                 "plane through (0, 0, 0) with normal (0, 0, 1) or a box "
+                                 "whose top is there")
     p = under[0]
     if p.normal_world[2] <= MIN_SUPPORT_NORMAL_Z:
         raise StudySpecError(

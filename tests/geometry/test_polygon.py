@@ -349,7 +349,8 @@ def test_subtract_convex_a_centred_hole_leaves_four_pieces_around_it():
         assert _inside_any(pieces, p) != in_hole
     for q in pieces:  # every piece is convex, CCW, outside the open hole
         assert signed_area(q) > 0
-        assert len(clip_by_polygon(q, hole)) < 3 or abs(signed_area(clip_by_polygon(q, hole))) < 1e-12
+        cut = clip_by_polygon(q, hole)
+        assert len(cut) < 3 or abs(signed_area(cut)) < 1e-12
 
 
 def test_subtract_convex_leaves_an_untouched_polygon_as_it_is():

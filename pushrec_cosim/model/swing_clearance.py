@@ -14,9 +14,10 @@ tilted one). A box the sole lands on (P on its top) counts: the sole must be ove
 before it comes down. 0 when nothing is in the way. Planes (a slope) are not obstacles
 here: a swing that follows the straight line to P on a plane stays above it.
 
-Pure functions of the environment and the two sole poses; the swing trajectory's apex is
-``max(default raise, swing_apex_height(...))`` (:data:`~pushrec_cosim.config.defaults.
-SWING_CLEARANCE_M` is the default raise).
+Pure functions of the environment and the two sole poses. The apex alone does not make a
+swing clear the edge: the sole must be that high while it is over the box, from
+:attr:`SwingObstacle.enter_fraction` of its horizontal travel on; a near edge is reached
+early in the step, when a raise that peaks at mid-swing is still low.
 """
 
 from __future__ import annotations
@@ -26,7 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from pushrec_cosim.config import defaults as D
-from pushrec_cosim.geometry.polygon import clip_by_polygon, convex_hull, signed_area
+from pushrec_cosim.geometry.polygon import (
+    clip_by_polygon,
+    convex_hull,
+    halfplanes_of_polygon,
+    signed_area,
+)
 from pushrec_cosim.geometry.solid import box_corners
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import BoxSpec, Environment, box_rotation
@@ -43,11 +49,17 @@ class SwingObstacle:
         name: the box's surface name.
         top_z_m: its highest point, m, world.
         height_above_start_m: ``top_z_m`` minus the start's z, m.
+        enter_fraction, exit_fraction: the part ``[enter, exit]`` of the horizontal travel
+            (0 at the start, 1 at P; the sole translated, in its start orientation) over
+            which the sole is over the box: the swing must be above ``top_z_m`` + margin
+            there (``exit_fraction = 1``: P is on the box).
     """
 
     name: str
     top_z_m: float
     height_above_start_m: float
+    enter_fraction: float = 0.0
+    exit_fraction: float = 1.0
 
 
 def swept_sole_region(start_world: np.ndarray, target_world: np.ndarray,
@@ -89,8 +101,38 @@ def swing_obstacles(environment: Environment, start_world: np.ndarray,
         if len(overlap) < 3 or abs(signed_area(overlap)) < _MIN_OVERLAP_M2:
             continue
         top = float(corners[:, 2].max())
-        out.append(SwingObstacle(s.name, top, top - z0))
+        enter, leave = _travel_over(footprint, start_world, target_world, sole_local,
+                                    start_rotation)
+        out.append(SwingObstacle(s.name, top, top - z0, enter, leave))
     return sorted(out, key=lambda o: -o.top_z_m)
+
+
+def _travel_over(footprint: np.ndarray, start_world: np.ndarray, target_world: np.ndarray,
+                 sole_local: np.ndarray | None, rotation: np.ndarray | None
+                 ) -> tuple[float, float]:
+    """``[enter, exit]`` fractions of the travel with the translated sole over the footprint.
+
+    The sole at ``start + l d`` meets the footprint ``F`` when ``start + l d`` is in
+    ``F - sole`` (Minkowski): a convex polygon, cut by the line into an interval of ``l``.
+    """
+    sole = bg.sole_rectangle_local() if sole_local is None else np.asarray(sole_local, float)
+    r2 = np.eye(2) if rotation is None else np.asarray(rotation, float)[:2, :2]
+    sole_xy = sole @ r2.T
+    grown = convex_hull((footprint[:, None, :] - sole_xy[None, :, :]).reshape(-1, 2))
+    a, b = halfplanes_of_polygon(grown)
+    p0 = np.asarray(start_world, float)[:2]
+    d = np.asarray(target_world, float)[:2] - p0
+    lo, hi = 0.0, 1.0
+    for ai, bi in zip(a, b, strict=True):  # ai . (p0 + l d) <= bi
+        rate, slack = float(ai @ d), float(bi - ai @ p0)
+        if abs(rate) < 1e-12:
+            if slack < 0.0:
+                return 1.0, 1.0  # never over it along the line (only the hull's corner)
+        elif rate > 0.0:
+            hi = min(hi, slack / rate)
+        else:
+            lo = max(lo, slack / rate)
+    return (lo, hi) if lo <= hi else (1.0, 1.0)
 
 
 def swing_apex_height(environment: Environment, start_world: np.ndarray,

@@ -63,3 +63,14 @@ def test_the_swept_region_is_the_hull_of_the_two_soles():
     yaw = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # toes to -x
     turned = swept_sole_region(LEFT, LEFT, target_rotation=yaw)
     assert turned[:, 0].min() == pytest.approx(-0.1 - bg.SOLE_TOE_M)
+
+
+def test_the_sole_is_over_the_step_from_its_toe_reaching_the_edge(step15):
+    P = np.array([-0.1, 0.672, 0.15])
+    (box,) = swing_obstacles(step15, LEFT, P)
+    # the toe (0.17 m ahead of the ankle) reaches y = 0.25 after 0.08 m of 0.672 m
+    assert box.enter_fraction == pytest.approx((0.25 - bg.SOLE_TOE_M) / 0.672)
+    assert box.exit_fraction == 1.0
+    # crossing the whole box: the heel leaves y = 1.25 at ankle y = 1.30 of 1.5 m
+    (box,) = swing_obstacles(step15, LEFT, np.array([-0.1, 1.5, 0.0]))
+    assert box.exit_fraction == pytest.approx((1.25 + bg.SOLE_HEEL_M) / 1.5)

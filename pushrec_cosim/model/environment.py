@@ -35,6 +35,7 @@ given the sole shrunk by it) and a landing error.
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 import tomllib
@@ -51,7 +52,6 @@ from pushrec_cosim.geometry.plane import PlanarPolygon, world_to_plane
 from pushrec_cosim.geometry.polygon import (
     clip_by_halfplanes,
     contains_point,
-    contains_polygon,
     halfplanes_of_polygon,
     sort_counterclockwise,
     subtract_convex,
@@ -203,20 +203,7 @@ class Environment:
         ``extent_m``: half side of a plane's square patch, m; ``clearance_m``: how far a
         patch ends from a solid standing on it, m.
         """
-        planes = [s for s in self.surfaces if isinstance(s, PlaneSpec)]
-        boxes = [s for s in self.surfaces if isinstance(s, BoxSpec)]
-        patches: list[ContactPatch] = []
-        for s in self.surfaces:
-            if isinstance(s, PlaneSpec):
-                others = [p for p in planes if p is not s]
-                patch = _plane_patch(s, others, extent_m)
-                own = [] if patch is None else [patch]
-            else:
-                own = _box_patches(s)
-            obstacles = [b for b in boxes if b is not s]
-            for p in own:
-                patches.extend(clip_by_solids(p, obstacles, clearance_m))
-        return patches
+        return list(_contact_patches(self.surfaces, float(extent_m), float(clearance_m)))
 
     def start_surface_mu(self) -> float:
         """Friction coefficient of the surface the VH starts on.
@@ -237,6 +224,32 @@ class Environment:
         names = ", ".join(p.name for p in self.contact_patches())
         raise StudySpecError(f"no surface named {name!r}", file=self.file, key="surface",
                              fix=f"use one of: {names}")
+
+
+@functools.lru_cache(maxsize=64)
+def _contact_patches(surfaces: tuple[PlaneSpec | BoxSpec, ...], extent_m: float,
+                     clearance_m: float) -> tuple[ContactPatch, ...]:
+    """The patches of :meth:`Environment.contact_patches`, computed once per environment.
+
+    Their arrays are made read-only: the same patches are handed to every caller.
+    """
+    planes = [s for s in surfaces if isinstance(s, PlaneSpec)]
+    boxes = [s for s in surfaces if isinstance(s, BoxSpec)]
+    patches: list[ContactPatch] = []
+    for s in surfaces:
+        if isinstance(s, PlaneSpec):
+            others = [p for p in planes if p is not s]
+            patch = _plane_patch(s, others, extent_m)
+            own = [] if patch is None else [patch]
+        else:
+            own = _box_patches(s)
+        obstacles = [b for b in boxes if b is not s]
+        for p in own:
+            patches.extend(clip_by_solids(p, obstacles, clearance_m))
+    for p in patches:
+        for a in (p.origin_world, p.rotation_world, p.vertices_local):
+            a.setflags(write=False)
+    return tuple(patches)
 
 
 def tangent_frame(normal: np.ndarray) -> np.ndarray:
@@ -331,10 +344,14 @@ def clip_by_solids(patch: ContactPatch, boxes: list[BoxSpec],
     if len(pieces) == 1 and not pieces[0][1]:
         return [patch]
     # a piece inside another adds nothing (the first of equal pieces is kept)
-    kept = [(q, by) for i, (q, by) in enumerate(pieces)
-            if not any(j != i and contains_polygon(r, q, 1e-9)
-                       and (j < i or not contains_polygon(q, r, 1e-9))
-                       for j, (r, _) in enumerate(pieces))]
+    hp = [halfplanes_of_polygon(q) for q, _ in pieces]
+
+    def inside(i: int, j: int) -> bool:  # piece i inside piece j
+        return bool(np.all(pieces[i][0] @ hp[j][0].T <= hp[j][1] + 1e-9))
+
+    kept = [pieces[i] for i in range(len(pieces))
+            if not any(j != i and inside(i, j) and (j < i or not inside(j, i))
+                       for j in range(len(pieces)))]
     base = patch.base_name or patch.name
     out = []
     r2 = patch.rotation_world[:, :2]

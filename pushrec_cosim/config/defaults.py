@@ -80,3 +80,5 @@ PLANT_SELF_COLLISION = True  # collisions between the VH's non-adjacent links
 SWING_LEG_CLEARANCE_M = 0.02  # swing leg footprint to the stance leg's, m (support_change)
 PLANNER_STEP_PERIOD_S = 0.05  # kinetic-energy QPs during the step
 MAX_SUPPORT_CHANGES = 2  # support changes planned in one run at most
+OBSTACLE_CLEARANCE_M = 0.03  # a patch ends this far from a solid standing on it (>= COP_MARGIN_M)
+SWING_OBSTACLE_MARGIN_M = 0.03  # the swing sole passes this far above an obstacle's edge

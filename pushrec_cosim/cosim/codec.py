@@ -91,7 +91,9 @@ def encode_command(c: SupportChangeCommand) -> dict[str, Any]:
     """The ``command_*`` values of ``c`` (the limb as its 1-based :data:`LIMBS` index)."""
     return {"command_limb": limb_index(c.limb), "command_P": c.target_position_world,
             "command_normal": c.target_normal_world, "command_lift_off": c.lift_off_s,
-            "command_step_time": c.step_time_s, "command_mu": c.mu}
+            "command_step_time": c.step_time_s, "command_mu": c.mu,
+            "command_over_z": c.over_z_m, "command_over_from": c.over_from,
+            "command_over_to": c.over_to}
 
 
 def decode_command(m: Any) -> SupportChangeCommand | None:
@@ -105,7 +107,8 @@ def decode_command(m: Any) -> SupportChangeCommand | None:
         limb=limb, target_position_world=_xyz(_vec(m, "command_P", 3)),
         target_normal_world=_xyz(_vec(m, "command_normal", 3)),
         lift_off_s=float(m["command_lift_off"]), step_time_s=float(m["command_step_time"]),
-        mu=float(m["command_mu"]))
+        mu=float(m["command_mu"]), over_z_m=float(m["command_over_z"]),
+        over_from=float(m["command_over_from"]), over_to=float(m["command_over_to"]))
 
 
 # ---------------------------------------------------------------- planner outputs

@@ -120,6 +120,18 @@ PLANT: tuple[Var, ...] = (
     Var("fall_reason", "String", "output", "why the VH has fallen (empty: not fallen)"),
 )
 
+OVER_NAMES = ("command_over_z", "command_over_from", "command_over_to")
+
+
+def _over(causality: str) -> tuple[Var, ...]:
+    """The command's obstacle clearance: a height kept over a part of the travel."""
+    return (Var("command_over_z", "Real", causality, "the swing sole stays above this "
+                "height over [from, to] of its horizontal travel (-1000: no obstacle)", "m"),
+            Var("command_over_from", "Real", causality, "start of that part of the travel "
+                "(0: lift-off, 1: P)", "1"),
+            Var("command_over_to", "Real", causality, "end of that part of the travel", "1"))
+
+
 CONTROLLER: tuple[Var, ...] = (
     RUN_JSON, PERIOD,
     Var("w_v", "Real", "parameter", "weight of the COM kinetic energy", "1",
@@ -147,6 +159,7 @@ CONTROLLER: tuple[Var, ...] = (
     Var("command_step_time", "Real", "input", "swing duration (touch-down = lift-off + "
         "step time)", "s"),
     Var("command_mu", "Real", "input", "friction coefficient of the target surface", "1"),
+    *_over("input"),
     Var("tau", "Real", "output", "joint torques for [t, t + period), Pinocchio order",
         "N.m", NTAU),
     *_established("output"),
@@ -185,6 +198,7 @@ PLANNER: tuple[Var, ...] = (
     Var("command_lift_off", "Real", "output", "lift-off time", "s"),
     Var("command_step_time", "Real", "output", "swing duration", "s"),
     Var("command_mu", "Real", "output", "friction coefficient of the target surface", "1"),
+    *_over("output"),
     Var("infeasible", "Boolean", "output", "the planner found no stabilising support change"),
     Var("infeasible_reason", "String", "output", "why the plan is infeasible (empty: it is "
         "not)"),
@@ -238,7 +252,7 @@ def connections() -> list[tuple[str, str, str, str]]:
         link("Controller", [f"{s}_established"], "Planner")
     link("Controller", _vec("tau", NTAU), "Plant")
     command = (["command_id", "command_limb", *_vec("command_P", 3), *_vec("command_normal", 3),
-                "command_lift_off", "command_step_time", "command_mu"])
+                "command_lift_off", "command_step_time", "command_mu", *OVER_NAMES])
     link("Planner", command, "Controller")
     return out
 

@@ -22,11 +22,13 @@ from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import ContactPatch, Environment
+from pushrec_cosim.model.swing_clearance import swing_obstacles
 from pushrec_cosim.simple_model.contact import ContactSurface, sole_contact
 from pushrec_cosim.simple_model.limb_choice import LimbCandidate, choose_limb
 from pushrec_cosim.simple_model.support_change import default_limb
 from pushrec_cosim.simple_model.timeline import Plan, TimelineConfig, plan_recovery
 from pushrec_cosim.wbc import SupportChangeCommand
+from pushrec_cosim.wbc.swing import target_rotation
 
 
 @dataclass(frozen=True)
@@ -146,11 +148,42 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
         target = environment.patch(plan.surface)
         # The plan's t_E - t_BR is the step time of every attempt made (successive support
         # changes add one step time each): the swing lasts until the plan's t_E.
+        over = _over_obstacles(environment, contacts, plan.limb, plan.P,
+                               np.asarray(target.normal_world, dtype=float))
         command = SupportChangeCommand(
             limb=plan.limb, target_position_world=_xyz(plan.P),
             target_normal_world=_xyz(target.normal_world),
-            lift_off_s=t_br_s, step_time_s=float(plan.t_E - plan.t_BR), mu=target.mu)
+            lift_off_s=t_br_s, step_time_s=float(plan.t_E - plan.t_BR), mu=target.mu,
+            **over)
     return OfflineResult(plan, command, time.perf_counter() - t0, None, choice)
+
+
+def _over_obstacles(environment: Environment, contacts: list[ContactSurface], limb: str,
+                    P: np.ndarray, target_normal: np.ndarray) -> dict[str, float]:
+    """The command's obstacle clearance (``over_z_m``, ``over_from``, ``over_to``).
+
+    For a swing from the limb's current sole pose to P, from
+    :func:`pushrec_cosim.model.swing_clearance.swing_obstacles`; empty without obstacles
+    (or when the limb is not in contact: a contact addition starts in the air).
+    """
+    start = next((c for c in contacts if c.name == limb), None)
+    if start is None:
+        return {}
+    R1 = target_rotation(target_normal, np.asarray(start.rotation_world, float))
+    boxes = swing_obstacles(environment, np.asarray(start.origin_world, float), P,
+                            start_rotation=np.asarray(start.rotation_world, float),
+                            target_rotation=R1)
+    if not boxes:
+        return {}
+    enter, leave = min(b.enter_fraction for b in boxes), max(b.exit_fraction for b in boxes)
+    if leave >= 1.0 - 1e-9:
+        # P is on the obstacle: the sole may come down to it once it is entirely over the
+        # top, one sole length of travel after its toe reached the edge
+        travel = float(np.linalg.norm(np.asarray(P, float)[:2] - start.origin_world[:2]))
+        sole_length = bg.SOLE_HEEL_M + bg.SOLE_TOE_M
+        leave = min(1.0, enter + sole_length / max(travel, 1e-9))
+    return {"over_z_m": max(b.top_z_m for b in boxes) + D.SWING_OBSTACLE_MARGIN_M,
+            "over_from": enter, "over_to": leave}
 
 
 def _xyz(v: np.ndarray) -> tuple[float, float, float]:

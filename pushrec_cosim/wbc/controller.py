@@ -50,11 +50,13 @@ from pushrec_cosim.wbc.qp import (
     build_relaxed_qp,
 )
 from pushrec_cosim.wbc.swing import (
+    NO_OBSTACLE,
     PDGains,
     StanceKeepOut,
     SwingTrajectory,
     around_stance,
     desired_acceleration,
+    over_obstacle,
     stance_keep_out,
     target_rotation,
 )
@@ -191,6 +193,9 @@ class SupportChangeCommand:
         target_normal_world: unit normal of the target surface.
         lift_off_s: t_BR, s; step_time_s: t_E - t_BR, s.
         mu: friction coefficient of the target surface.
+        over_z_m: the swing sole must stay above this height (m, world) over the part
+            ``[over_from, over_to]`` of its horizontal travel (obstacles on the way, from
+            the planner; :data:`NO_OBSTACLE` when there is none).
     """
 
     limb: str
@@ -199,6 +204,9 @@ class SupportChangeCommand:
     lift_off_s: float
     step_time_s: float
     mu: float
+    over_z_m: float = NO_OBSTACLE
+    over_from: float = 0.0
+    over_to: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -298,8 +306,12 @@ class WholeBodyController:
                                                     fs.rotation_world),
                     lift_off_s=cmd.lift_off_s, duration_s=cmd.step_time_s,
                     clearance_m=self.params.clearance_m)
-                self.trajectory = around_stance(self.trajectory,
-                                                self._keep_out(limb, established, terms))
+                if cmd.over_z_m > NO_OBSTACLE:
+                    self.trajectory = over_obstacle(self.trajectory, cmd.over_z_m,
+                                                    cmd.over_from, cmd.over_to)
+                else:
+                    self.trajectory = around_stance(self.trajectory,
+                                                    self._keep_out(limb, established, terms))
             contact_now = limb in established
             if not contact_now:
                 self._airborne_seen = True

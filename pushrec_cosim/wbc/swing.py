@@ -240,6 +240,55 @@ def around_stance(traj: SwingTrajectory, keep_out: StanceKeepOut | None,
     return best[1]
 
 
+#: ``over_z_m`` of a command without an obstacle on the way (m: far below any surface).
+NO_OBSTACLE = -1.0e3
+#: Raises tried over an obstacle, m (smallest first), and the stagger values (vertical
+#: displacement leading: the sole rises first, then travels).
+_OVER_RAISES = tuple(round(0.05 + 0.025 * k, 3) for k in range(15))
+
+
+def over_depth(traj: SwingTrajectory, over_z_m: float, over_from: float,
+               over_to: float) -> float:
+    """How far (m) the path dips below ``over_z_m`` where it should be above it.
+
+    Over ``[over_from, over_to]`` of its horizontal travel; <= 0: clear.
+    """
+    p = traj.positions(_CHECK_SAMPLES)
+    start = np.asarray(traj.start_position, float)[:2]
+    total = float(np.linalg.norm(np.asarray(traj.target_position, float)[:2] - start))
+    if total < 1e-9:
+        return float(over_z_m - p[:, 2].min())
+    progress = np.linalg.norm(p[:, :2] - start, axis=1) / total
+    over = (progress >= over_from - 1e-9) & (progress <= over_to + 1e-9)
+    return float(np.max(over_z_m - p[over, 2])) if over.any() else -np.inf
+
+
+def over_obstacle(traj: SwingTrajectory, over_z_m: float, over_from: float = 0.0,
+                  over_to: float = 1.0) -> SwingTrajectory:
+    """``traj`` raised and staggered (vertical first) to pass over an obstacle.
+
+    The sole stays above ``over_z_m`` (m, world) over ``[over_from, over_to]`` of its
+    horizontal travel.
+
+    The gentlest path that clears: the smallest raise (from ``traj.clearance_m``), then
+    the largest stagger; unchanged (the same object) when it is already clear; the
+    highest, most staggered one when none clears.
+    """
+    if over_depth(traj, over_z_m, over_from, over_to) <= 0.0:
+        return traj
+    best: tuple[float, SwingTrajectory] | None = None
+    for h in (r for r in _OVER_RAISES if r >= traj.clearance_m):
+        for a in _STAGGERS:
+            cand = replace(traj, clearance_m=h, stagger=a, sagittal_world=_EZ.copy())
+            depth = over_depth(cand, over_z_m, over_from, over_to)
+            if depth <= 0.0:
+                return cand
+            if best is None or depth < best[0]:
+                best = (depth, cand)
+    assert best is not None
+    return best[1]
+
+
 def stance_keep_out(position_world: np.ndarray, rotation_world: np.ndarray,
                     clearance_m: float) -> StanceKeepOut:
     """The keep-out box of a stance sole at this pose (world), for this clearance (m)."""

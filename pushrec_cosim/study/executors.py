@@ -128,7 +128,7 @@ class LocalExecutor:
         env = _forwarded_env()
         while queue and len(inflight) < self.workers:
             try:
-                fut = pool.submit(execute, run_fn, queue[0].to_json(), env)
+                fut = pool.submit(execute, run_fn, queue[0].to_json(), env, queue[0].key)
             except BrokenProcessPool:  # a worker died since the last wait
                 return
             inflight[fut] = queue.popleft()
@@ -176,16 +176,16 @@ def watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
 
 
 def _isolated_main(conn, run_fn: str, run_json: str, env: dict[str, str],
-                   parent_pid: int) -> None:
+                   parent_pid: int, key: str) -> None:
     worker_init(parent_pid)
-    conn.send(execute(run_fn, run_json, env))
+    conn.send(execute(run_fn, run_json, env, key))
     conn.close()
 
 
 def run_isolated(ctx: _Context, run_fn: str, run: ResolvedRun) -> Record:
     """Run one run in a fresh process; a dead process gives a ``worker crashed`` record."""
     parent, child = ctx.Pipe(duplex=False)
-    args = (child, run_fn, run.to_json(), _forwarded_env(), os.getpid())
+    args = (child, run_fn, run.to_json(), _forwarded_env(), os.getpid(), run.key)
     proc = ctx.Process(target=_isolated_main, args=args)
     proc.start()
     child.close()
@@ -289,7 +289,8 @@ class DaskExecutor:
         try:
             def submit(run: ResolvedRun, attempt: int):
                 key = f"pushrec-run-{run.key}" + (f"-retry{attempt}" if attempt else "")
-                return client.submit(execute, run_fn, run.to_json(), pure=False, key=key)
+                return client.submit(execute, run_fn, run.to_json(), None, run.key,
+                                     pure=False, key=key)
 
             futures = {submit(run, 0): (run, 0) for run in runs}
             pending = as_completed(list(futures))

@@ -78,16 +78,25 @@ def import_run_fn(path: str) -> Any:
     return fn
 
 
-def execute(run_fn_path: str, run_json: str, env: dict[str, str] | None = None) -> Record:
+def execute(run_fn_path: str, run_json: str, env: dict[str, str] | None = None,
+            expected_key: str | None = None) -> Record:
     """Run one resolved run (JSON) with the run function at ``run_fn_path``.
 
     ``env``: environment variables to set first (the local executor forwards the parent's
     ``PUSHREC_*`` variables: a forkserver's workers would otherwise see the environment of
-    the moment the server started).
+    the moment the server started). ``expected_key``: the run's key in the study; a worker
+    whose code gives another key (another numerics version: a remote worker with other
+    code, or the package edited while the study runs) does not run it and returns a
+    failed record under the study's key, saying why.
     """
     if env:
         os.environ.update(env)
     run = ResolvedRun.from_json(run_json)
+    if expected_key is not None and run.key != expected_key:
+        return failed(run, "worker code differs from the study's: this worker's numerics "
+                      f"version {numerics_version()} gives run key {run.key}, not "
+                      f"{expected_key}; run the study with the same code on every worker",
+                      key=expected_key)
     t0 = time.perf_counter()
     try:
         fn = import_run_fn(run_fn_path)
@@ -107,13 +116,15 @@ def execute(run_fn_path: str, run_json: str, env: dict[str, str] | None = None) 
                       wall_s=time.perf_counter() - t0)
 
 
-def failed(run: ResolvedRun, reason: str, *, wall_s: float | None = None) -> Record:
+def failed(run: ResolvedRun, reason: str, *, wall_s: float | None = None,
+           key: str | None = None) -> Record:
     """A failed record: every run field ``None``, no time series."""
-    return encode(run, "failed", " ".join(reason.split()), {}, None, wall_s=wall_s)
+    return encode(run, "failed", " ".join(reason.split()), {}, None, wall_s=wall_s, key=key)
 
 
 def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str, Any],
-           timeseries: Any, *, wall_s: float | None = None) -> Record:
+           timeseries: Any, *, wall_s: float | None = None, key: str | None = None
+           ) -> Record:
     """The Parquet bytes of a run.
 
     Its time series, and in the file's key-value metadata (``pushrec.run``) the canonical
@@ -131,14 +142,15 @@ def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str,
     if not isinstance(ts, pd.DataFrame):
         raise TypeError("RunOutcome.timeseries must be a pandas DataFrame")
     table = pa.Table.from_pandas(ts.reset_index(drop=True), preserve_index=False)
-    meta = {"format": FORMAT, "numerics": numerics_version(), "key": run.key,
+    key = run.key if key is None else key
+    meta = {"format": FORMAT, "numerics": numerics_version(), "key": key,
             "status": status, "reason": reason,
             "summary": det, "params": run.to_dict()}
     table = table.replace_schema_metadata({**(table.schema.metadata or {}),
                                            META_KEY: canonical_json(meta).encode()})
     buf = io.BytesIO()
     pq.write_table(table, buf, compression="zstd")
-    return Record(run.key, status, reason, buf.getvalue(), measured)
+    return Record(key, status, reason, buf.getvalue(), measured)
 
 
 def read_meta(path: Any) -> dict[str, Any]:

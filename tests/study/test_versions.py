@@ -48,3 +48,19 @@ def test_results_of_other_code_are_recomputed_and_counted(small_study, tmp_path,
     assert Store(out).meta(study.runs()[0].key)["format"] == RESULT_FORMAT
     again = run_study(study, out, progress=False)
     assert again["ran"] == 0 and again["recomputed"] == {}  # this code's results reused
+
+
+def test_a_worker_with_other_code_refuses_the_run(small_study, run_fn):
+    """A worker whose code gives another key (another numerics version) does not run the
+    study's run: a failed record under the study's key says why."""
+    from pushrec_cosim.study.worker import execute, read_meta
+
+    fn = run_fn("pointmass")
+    run = load_study(small_study).base_run()
+    rec = execute(fn, run.to_json(), None, "0" * 16)
+    assert rec.key == "0" * 16 and rec.status == "failed"
+    assert "worker code differs" in rec.reason and run.key in rec.reason
+    import io
+    assert read_meta(io.BytesIO(rec.parquet))["key"] == "0" * 16
+    ok = execute(fn, run.to_json(), None, run.key)
+    assert ok.key == run.key and ok.status == "done"

@@ -13,13 +13,13 @@ usage: PYTHONPATH=. python docs/measure/self_collision.py distance STUDY.toml [.
            wall time of Table III in process with self-collision on and off, interleaved,
            and the cost of the per-observe self-contact query
 
-The run loop builds its plant in pushrec_cosim.recovery.loop; the script patches that
-name (written against the tree of its commit; adapt it after the step-protocol refactor).
+The plant factory (pushrec_cosim.plant.factory) builds pushrec_cosim.plant.pybullet_plant.PyBulletPlant;
+the script replaces that class by a measuring subclass.
 """
 import json, sys, time
 import numpy as np
 
-import pushrec_cosim.recovery.loop as loop
+import pushrec_cosim.plant.pybullet_plant as loop  # the plant factory builds this class
 from pushrec_cosim.plant.pybullet_plant import PyBulletPlant, pb
 
 LEG = ("thigh", "shank", "sole")

@@ -11,6 +11,7 @@ import pytest
 from pushrec_cosim.bench.study import STAND_IN, run
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_bench_study_figures(monkeypatch):
     monkeypatch.delenv("PUSHREC_RUN_FN", raising=False)
     figs = run(repeats=1, n_runs=4)

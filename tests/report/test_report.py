@@ -25,6 +25,7 @@ def full_report(paper_like, impulse_standin, tmp_path_factory):
     return html, pdf
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_html_has_every_section_and_figure(full_report, paper_like):
     rep = parse_report(full_report[0])
     assert SECTIONS <= set(rep.sections)
@@ -44,6 +45,7 @@ def test_html_has_every_section_and_figure(full_report, paper_like):
     assert {"summary", "comparison", "impulse", "software", "parameters", "timings"} <= tables
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_comparison_table_rows(full_report):
     """Each row shows the published value, the stand-in's and the verdict that follows
     (computed by the test from the stand-in's values and the study's [reference])."""
@@ -77,6 +79,7 @@ def test_comparison_table_rows(full_report):
     assert len(summary["rows"]) == 1 + 120
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_pdf_opens_and_has_the_comparison_table(full_report):
     reader = pypdf.PdfReader(str(full_report[1]))
     assert len(reader.pages) >= 3
@@ -99,6 +102,7 @@ def test_without_weasyprint_the_html_is_written_and_the_pdf_refused(paper_like, 
     assert "comparison" in parse_report(html).sections and not pdf.exists()
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_failed_runs_appear_with_their_reasons(tmp_path, monkeypatch, capsys):
     d = make_results(PAPER / "table4.toml", tmp_path / "failed", "report.runfns:always_infeasible",
                      monkeypatch)

@@ -86,6 +86,7 @@ def test_record_is_compact(table3):
     assert "0.0000001" not in text  # rounded to 1e-6
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_landing_region_from_the_record_is_the_planners(table3):
     plan, contacts, patches, limb = table3
     rec = json.loads(json.dumps(plan.to_json()))

@@ -46,6 +46,7 @@ def test_dask_gives_the_local_results_bit_for_bit(small_study, tmp_path, run_fn,
         "PlannerInfeasible").all()
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_dask_records_a_dead_worker(small_study, tmp_path, run_fn, cluster):
     run_fn("crash")
     out = tmp_path / "r"

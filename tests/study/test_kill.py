@@ -10,6 +10,7 @@ import time
 
 import psutil
 import pyarrow.parquet as pq
+import pytest
 from study.util import cli_env, pushrec
 
 from pushrec_cosim.study import load, load_study
@@ -32,6 +33,7 @@ def _finished(runs_dir):
     return sorted(p for p in runs_dir.glob("*.parquet")) if runs_dir.is_dir() else []
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_sigkill_then_resume(tmp_path):
     study_file = tmp_path / "kill.toml"
     study_file.write_text(STUDY)

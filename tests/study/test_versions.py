@@ -4,6 +4,7 @@ code are never reused silently, and the runner says how many it recomputed and w
 from __future__ import annotations
 
 import pandas as pd
+import pytest
 
 from pushrec_cosim.config import run as run_module
 from pushrec_cosim.config.versions import RESULT_FORMAT, numerics_version
@@ -32,6 +33,7 @@ def test_the_key_changes_with_the_code_version(small_study, monkeypatch):
     assert run_module.ResolvedRun.from_json(run.to_json()).key == key_now
 
 
+@pytest.mark.slow  # end to end: the fast suite stays under a minute
 def test_results_of_other_code_are_recomputed_and_counted(small_study, tmp_path,
                                                          run_fn, monkeypatch):
     run_fn("pointmass")

@@ -13,10 +13,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pushrec_cosim.config.settings import LIMBS
+from pushrec_cosim.config.settings import FEET, LIMBS
 
 NQ, NV, NTAU = 46, 45, 39
-SOLES = ("left_foot", "right_foot")
+SOLES = FEET
 
 #: Per-element units of q and v (Pinocchio order, see :mod:`pushrec_cosim.plant.base`).
 Q_UNITS = ("m",) * 3 + ("1",) * 4 + ("rad",) * (NQ - 7)

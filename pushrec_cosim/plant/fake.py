@@ -16,11 +16,12 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
+from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
 
-_G = 9.81
-SOLES = ("left_foot", "right_foot")
+SOLES = FEET
 
 
 class FakePlant:
@@ -31,7 +32,7 @@ class FakePlant:
                  com_velocity_world: npt.ArrayLike = (0.0, 0.0, 0.0),
                  decay_time_s: float | None = None, fall_at_s: float | None = None,
                  fall_reason: str = "scripted fall", diverge_at_s: float | None = None,
-                 mass_kg: float = 79.0, soles: tuple[str, ...] = SOLES) -> None:
+                 mass_kg: float = VH_MASS_KG, soles: tuple[str, ...] = SOLES) -> None:
         if not time_step_s > 0:
             raise StudySpecError(f"must be > 0 s, got {time_step_s!r}", key="plant.time_step")
         self.time_step_s = float(time_step_s)
@@ -79,7 +80,7 @@ class FakePlant:
         if self.diverge_at_s is not None and t >= self.diverge_at_s - 1e-9:
             raise PlantDiverged(f"plant state diverged at t={t:.3f} s (scripted)")
         com, vel = self._com(t)
-        fz = self.mass_kg * _G / len(self.soles)
+        fz = self.mass_kg * GRAVITY_MPS2 / len(self.soles)
         fallen = self.fall_at_s is not None and t >= self.fall_at_s - 1e-9
         return PlantObservation(
             time_s=t, q=self.q.copy(), v=self.v.copy(), com_world=com, com_velocity_world=vel,

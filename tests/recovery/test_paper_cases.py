@@ -200,11 +200,9 @@ def test_two_runs_give_identical_time_series(tables):
     assert again.summary["P"] == res.summary["P"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 5: pushed at the pelvis, Table III steps onto "
-                   "the slope but falls at about 1.9 s (the COM, drifted 5 cm sideways during "
-                   "the swing, leaves the support; the successive step does not save it); the "
-                   "shipped studies push the thorax")
 def test_pelvis_pushed_table3_recovers():
+    """Pushed at the pelvis, Table III steps onto the slope and recovers (it fell at about
+    1.9 s before the arms' rest abduction and self-collision; docs/controller.md)."""
     res = run_recovery(load_study(REPO / "studies/paper/pelvis/table3.toml").base_run())
     assert res.plans[0]["surface"] == "slope"
     assert res.summary["recovered"], res.summary["fall_reason"]

@@ -115,52 +115,47 @@ def _t(ts: pd.DataFrame) -> np.ndarray | None:
     return None
 
 
-def com_velocity(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
-    """COM velocity components over time (PNG data URI), None without the columns."""
+def _time_plot(ts: pd.DataFrame, events: dict[str, float],
+               series: list[tuple[str, str]], ylabel: str) -> str | None:
+    """Columns of ``ts`` over time with the event markers (PNG data URI).
+
+    None without a time column, series or two samples. ``series``: (column, legend label).
+    """
     t = _t(ts)
-    cols = [c for c in ("com_vx", "com_vy", "com_vz") if c in ts]
-    if t is None or not cols or len(ts) < 2:
+    if t is None or not series or len(ts) < 2:
         return None
     fig, ax = new_figure(5.0, 2.6)
-    for c in cols:
-        ax.plot(t, ts[c], label=c.replace("com_v", "v_"))
+    for column, label in series:
+        ax.plot(t, ts[column], label=label)
     _mark_events(ax, events)
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("COM velocity (m/s)")
+    ax.set_ylabel(ylabel)
     ax.legend(loc="best")
     return to_data_uri(fig)
+
+
+def com_velocity(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
+    """COM velocity components over time (PNG data URI), None without the columns."""
+    cols = [c for c in ("com_vx", "com_vy", "com_vz") if c in ts]
+    return _time_plot(ts, events, [(c, c.replace("com_v", "v_")) for c in cols],
+                      "COM velocity (m/s)")
 
 
 def energies(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
     """E_KCOM and E_KINT over time (PNG data URI), None without the columns."""
-    t = _t(ts)
-    if t is None or "e_kcom" not in ts or len(ts) < 2:
+    if "e_kcom" not in ts:
         return None
-    fig, ax = new_figure(5.0, 2.6)
-    ax.plot(t, ts["e_kcom"], label="E_KCOM")
-    if "e_kint" in ts:
-        ax.plot(t, ts["e_kint"], label="E_KINT")
-    _mark_events(ax, events)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("kinetic energy (J)")
-    ax.legend(loc="best")
-    return to_data_uri(fig)
+    series = [(c, label) for c, label in (("e_kcom", "E_KCOM"), ("e_kint", "E_KINT"))
+              if c in ts]
+    return _time_plot(ts, events, series, "kinetic energy (J)")
 
 
 def normal_forces(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
     """Normal contact force of each limb over time (PNG data URI), None without them."""
-    t = _t(ts)
     cols = [c for c in ts.columns if c.endswith("_fz")]
-    if t is None or not cols or len(ts) < 2:
-        return None
-    fig, ax = new_figure(5.0, 2.6)
-    for c in cols:
-        ax.plot(t, ts[c], label=c.removesuffix("_fz").replace("_", " "))
-    _mark_events(ax, events)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("normal force (N)")
-    ax.legend(loc="best")
-    return to_data_uri(fig)
+    return _time_plot(ts, events,
+                      [(c, c.removesuffix("_fz").replace("_", " ")) for c in cols],
+                      "normal force (N)")
 
 
 def torque_envelope(ts: pd.DataFrame, joint_names: list[str] | None,

@@ -52,18 +52,15 @@ def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
     blocks: list[np.ndarray] = []
     rhs: list[np.ndarray] = []
     cones = []
-    if A_eq is not None and len(A_eq):
-        if b_eq is None:
-            raise ValueError("solve_qp: A_eq given without b_eq")
-        blocks.append(A_eq)
-        rhs.append(b_eq)
-        cones.append(clarabel.ZeroConeT(len(A_eq)))
-    if A_ub is not None and len(A_ub):
-        if b_ub is None:
-            raise ValueError("solve_qp: A_ub given without b_ub")
-        blocks.append(A_ub)
-        rhs.append(b_ub)
-        cones.append(clarabel.NonnegativeConeT(len(A_ub)))
+    for name, A_k, b_k, cone in (("A_eq", A_eq, b_eq, clarabel.ZeroConeT),
+                                 ("A_ub", A_ub, b_ub, clarabel.NonnegativeConeT)):
+        if A_k is None or not len(A_k):
+            continue
+        if b_k is None:
+            raise ValueError(f"solve_qp: {name} given without its right-hand side")
+        blocks.append(A_k)
+        rhs.append(b_k)
+        cones.append(cone(len(A_k)))
     A = sp.csc_matrix(np.vstack(blocks))
     b = np.concatenate(rhs).astype(float)
     Pm = sp.csc_matrix((n, n)) if P is None else sp.triu(sp.csc_matrix(P), format="csc")

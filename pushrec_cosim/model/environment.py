@@ -25,12 +25,8 @@ footprint's corners. A patch left whole keeps its name (``ground``, ``slope``,
 the footprint edges), each recording its :attr:`ContactPatch.base_name` and the solids
 that cut it (:attr:`ContactPatch.clipped_by`).
 
-Why the footprint is not grown by the sole's extent: a piece is where the whole sole must
-lie (the planner insets each patch by the sole polygon about the ankle), so a sole on a
-piece cannot overlap the footprint; growing it by the sole as well would keep the ankle a
-sole's length further away (no step in front of a box 0.25 m ahead). The clearance covers
-what the sole may overhang the planned polygon: the controller's COP margin (the planner is
-given the sole shrunk by it) and a landing error.
+The footprint is grown by the clearance only, not by the sole: the planner already keeps
+the whole sole inside a piece (why, and what the clearance covers: ``docs/studies.md``).
 """
 
 from __future__ import annotations

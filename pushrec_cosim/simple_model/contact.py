@@ -27,10 +27,8 @@ sufficient condition ``|tau_z| + mu ||tau_t|| <= alpha mu f_z`` (since
 :func:`.wrench_cone.torsion_length` of the polygon (0.110 m for the VH's sole), ``inf``
 drops the rows. This model is not the exact cone: with a tilted contact it admits
 wrenches the corners cannot give (and without torsion rows its static region can be
-unbounded); it is kept to compare with the paper's formulation.
-
-Every row is homogeneous except the ``f_max`` row, so without ``f_max`` the set is a cone.
-The derivation: ``docs/planner.md``.
+unbounded); it is kept to compare with the paper's formulation. The derivation:
+``docs/planner.md``.
 """
 
 from __future__ import annotations

@@ -16,20 +16,13 @@ patch such that, with the closed forms of :mod:`.dynamics`:
 * no overlap with the stance sole: the new sole lies beyond one edge of the nearest stance
   sole (separating axis on the horizontal projections, with a ``clearance``): one
   candidate problem per edge;
-* the swing leg does not pass through the stance leg (:func:`separating_halfplanes`,
-  ``LimbSpec.swing_leg_clearance_m``): the swing leg's footprint (sole widened to the
-  shank) at P, grown by the clearance, stays out of the stance leg's corridor (its
-  footprint along the stance sole), and may cross the stance foot's sagittal line only
-  entirely in front of its toe or behind its heel. The allowed set is the union of three
-  half-planes on P (medial side, in front, behind), one candidate problem each; they
-  replace the stance-edge half-planes, which they imply.
+* the swing leg does not pass through the stance leg (:func:`separating_halfplanes`): a
+  crossover only entirely in front of the stance toe or behind its heel; three half-planes
+  on P, one candidate problem each (they replace the stance-edge half-planes).
 
-Choice of P (``SupportChangeConfig.nominal``, default ``"mid_range"``): the feasible P form
-a region; the rule takes the centre of the feasible range along the push direction (the
-feasible P nearest the midpoint of the feasible P nearest the capture point at t_E and the
-one farthest along the push): the largest margin to both ends, hence the most robust to
-the gap between this simple model and the whole body. The other rules and their distances
-to the paper's P: ``docs/planner.md``.
+Choice of P (``SupportChangeConfig.nominal``, default ``"mid_range"``): the centre of the
+feasible range along the push direction, the largest margin to both ends. The other rules
+and the swing-leg rule's geometry: ``docs/planner.md``.
 
 Solving: one cached CasADi NLP per (patch, edge) candidate, by SQP (DAQP QPs, restarted
 when it stalls), IPOPT as fallback; candidates visited in the order of a lower bound of

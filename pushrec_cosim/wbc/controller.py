@@ -67,37 +67,19 @@ __all__ = ["ControllerInputError", "ControllerParams", "ControlOutput", "Support
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Whole-body controller parameters ([method] keys in brackets; why: docs/controller.md).
+    """Whole-body controller parameters (why each departs from the paper: docs/controller.md).
+
+    The study's ``[method]`` period, weights and gains, and every ``[method.controller]``
+    setting under the same name (units and meaning:
+    :class:`pushrec_cosim.config.settings.ControllerSettings`; :meth:`from_run` maps a
+    resolved run), plus:
 
     Attributes:
         period_s: control period, s [controller_period].
-        w_v, w_omega: weights of E_KCOM and E_KINT [w_v, w_omega].
-        w_t: swing tracking weight, J/(m/s^2)^2.
-        rotation_weight: weight of rotation vs translation tracking errors, m^2.
-        gains: PD gains of eq. (6).
-        clearance_m: mid-swing raise of the swing sole, m.
-        swing_leg_clearance_m: the swing path keeps the swing leg's footprint this far from
-            the stance leg's (:func:`pushrec_cosim.wbc.swing.around_stance`), m; None:
-            straight paths only.
-        mu: friction coefficient of the initial contacts.
-        friction_fraction: fraction of a surface's friction coefficient (``mu``, the
-            command's ``mu``) the QP's pyramids use; the closed loop's planner uses it too.
-        solver: ``"daqp"``, ``"proxsuite"`` or ``"clarabel"`` (default: daqp if installed).
-        reg_vdot, reg_force: QP regularisation (:class:`QPWeights`; ``reg_force`` 1e-8
-            J/N^2, not 1e-10: DAQP cycled on the degenerate ray variables).
-        accel_cap: cap of joint-limit acceleration bounds, rad/s^2.
-        touchdown_min_phase: a swing-sole contact before this fraction of the step time
-            (a toe or heel strike) is not a touch-down yet.
-        midpoint_tracking: evaluate the PD law (6) at mid-period (desired state at
-            t + period/2, current state extrapolated): half the zero-order-hold delay.
-        touchdown_depth_m: the swing target is this far below P along the normal, m, so the
-            sole presses on the surface at the end of the step (else it hovers).
-        cop_margin_m: the COP of an established sole stays this far inside its edges, m.
-        contact_velocity_gain: ``k_c``, 1/s: ``J_c vdot + Jdot_c v = -k_c J_c v`` for an
-            established contact (the paper's zero acceleration at rest; a slipping contact
-            is brought back to rest).
-        energy_horizon_s: ``h_E``, s: energies minimised at ``v + h_E vdot`` (None: period).
-        min_normal_force_N: lower bound of every established contact's normal force, N.
+        gains: PD gains of eq. (6) [method.gains].
+        mu: friction coefficient of the initial contacts (the environment's, in a run).
+        swing_leg_clearance_m: None: straight swing paths only.
+        energy_horizon_s: None: the control period.
         relaxation: penalties of the relaxed QP solved when the QP is infeasible.
     """
 

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from helpers.paper import state_after_push
+from helpers.polygons import assert_same_polygon
 
 from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model.body_geometry import sole_rectangle_local
@@ -24,12 +25,6 @@ from pushrec_cosim.simple_model.timeline import TimelineConfig, plan_recovery
 
 M = 79.0
 
-
-def _same_polygon(a: np.ndarray, b: np.ndarray, tol: float) -> None:
-    """Same vertices up to ``tol`` (m), in any starting order."""
-    assert len(a) == len(b), (a, b)
-    for p in a:
-        assert np.min(np.linalg.norm(b - p, axis=1)) <= tol, (p, b)
 
 
 @pytest.fixture(scope="module")
@@ -70,12 +65,12 @@ def test_recorded_regions_are_those_of_the_recorded_contacts(table3):
     before = rec["static_regions"]["before"]
     assert before["bounded"]
     want = solve_static_region(list(contacts.values()), M).vertices
-    _same_polygon(np.array(before["vertices"]), want, 2e-6)
+    assert_same_polygon(np.array(before["vertices"]), want, 2e-6)
     after = rec["static_regions"]["after"]
     want = solve_static_region([contacts["right_foot"],
                                 ContactSurface.from_json(rec["new_contact"])], M).vertices
     assert after["bounded"]
-    _same_polygon(np.array(after["vertices"]), want, 1e-5)
+    assert_same_polygon(np.array(after["vertices"]), want, 1e-5)
     assert rec["fall_indicator"]["X_bd"] is not None
     assert plan.timings["static_regions_s"] > 0.0
 

@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from helpers.polygons import assert_same_polygon
 from scipy.optimize import linprog
 
 from pushrec_cosim.errors import StaticRegionUnbounded
@@ -25,11 +26,6 @@ from pushrec_cosim.simple_model.static_region import (
 
 M = 79.0
 
-
-def _same_polygon(a: np.ndarray, b: np.ndarray, tol: float) -> None:
-    assert len(a) == len(b), (a, b)
-    for p in a:
-        assert np.min(np.linalg.norm(b - p, axis=1)) <= tol, (p, b)
 
 
 def brute_force_static(contacts, com_xy, mass=M, g0=9.81) -> bool:
@@ -56,13 +52,13 @@ def brute_force_static(contacts, com_xy, mass=M, g0=9.81) -> bool:
 def test_two_level_soles_give_their_convex_hull():
     v = static_region(table1_contacts(M), M)
     hull = np.array([[-0.145, -0.05], [0.145, -0.05], [0.145, 0.17], [-0.145, 0.17]])
-    _same_polygon(v, hull, 1e-6)
+    assert_same_polygon(v, hull, 1e-6)
 
 
 def test_one_sole_gives_its_rectangle():
     right = table1_contacts(M)[1]
     v = static_region([right], M)
-    _same_polygon(v, right.vertices_world[:, :2], 1e-6)
+    assert_same_polygon(v, right.vertices_world[:, :2], 1e-6)
 
 
 def test_sole_plus_slope_contact_agrees_with_brute_force():
@@ -208,8 +204,8 @@ def test_level_soles_give_the_hull_of_their_corners(seed):
     contacts = _random_contacts(rng, ["level"] * (2 + seed % 3))
     hull = convex_hull(np.vstack([c.vertices_world[:, :2] for c in contacts]))
     v = static_region(contacts, M)
-    _same_polygon(v, hull, 1e-9)
-    _same_polygon(hull, v, 1e-9)
+    assert_same_polygon(v, hull, 1e-9)
+    assert_same_polygon(hull, v, 1e-9)
 
 
 def test_torsion_model_near_vertical_hand_is_larger_than_exact():

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from pushrec_cosim.config.outcomes import outcome_of
+
 if TYPE_CHECKING:
     from pushrec_cosim.config.run import ResolvedRun
 
@@ -33,7 +35,7 @@ class RunMonitor:
         self.duration_s = run.scenario.duration
         self._since: float | None = None
         self.summary: dict = {
-            "recovered": False, "fall_reason": None, "support_change": False, "limb": None,
+            "recovered": False, "outcome": None, "fall_reason": None, "support_change": False, "limb": None,
             "P": None, "touchdown_position": None, "com_after_push": None,
             "com_vel_after_push": None, "t_BR": push.onset + run.method.reflex_time,
             "t_E": None, "final_com": None, "time_to_stop_s": None, "offline_time_s": 0.0}
@@ -76,7 +78,8 @@ class RunMonitor:
 
         ``t`` in s, ``com`` (m) and ``com_vel`` (m/s) world, ``wall_s`` the run's wall time
         (s). Recovered means no end reason and a full stop; a run that has neither gets the
-        reason "no full stop within ...".
+        reason "no full stop within ...". ``outcome`` is the class of the end reason
+        (:mod:`pushrec_cosim.config.outcomes`).
         """
         s = self.summary
         s["final_com"] = [float(x) for x in com]
@@ -84,6 +87,7 @@ class RunMonitor:
         if s["fall_reason"] is None and not s["recovered"]:
             s["fall_reason"] = (f"no full stop within {self.duration_s} s "
                                 f"(COM speed {np.linalg.norm(com_vel):.3f} m/s)")
+        s["outcome"] = outcome_of(s["recovered"], s["fall_reason"])
         s["wall_time_s"] = wall_s
         s["real_time_factor"] = t / wall_s if wall_s > 0 else None
         return s

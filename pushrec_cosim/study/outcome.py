@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 #: The ``pushrec run`` summary fields (DESIGN.md), in display order.
-RUN_FIELDS = ("recovered", "fall_reason", "support_change", "limb", "P",
+RUN_FIELDS = ("recovered", "outcome", "fall_reason", "support_change", "limb", "P",
               "touchdown_position", "com_after_push", "com_vel_after_push", "t_BR", "t_E",
               "final_com", "time_to_stop_s", "offline_time_s", "wall_time_s",
               "real_time_factor")

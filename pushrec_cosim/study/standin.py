@@ -125,7 +125,10 @@ def simulate(run: ResolvedRun) -> RunOutcome:
     wall = time.perf_counter() - t0
     touchdown = [step_to[0], step_to[1], 0.0] if step_to else None
     summary = {
-        "recovered": fallen_reason is None, "fall_reason": fallen_reason,
+        "recovered": fallen_reason is None,
+        "outcome": "recovered" if fallen_reason is None
+        else "not_stopped" if fallen_reason == "not_stopped" else "fell",
+        "fall_reason": fallen_reason,
         "support_change": step_to is not None, "limb": limb if step_to else None,
         "P": touchdown, "touchdown_position": touchdown if t_e is not None and
         (fallen_reason is None or t >= t_e) else None,

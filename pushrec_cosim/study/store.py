@@ -29,6 +29,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Literal, overload
 
+from pushrec_cosim.config.outcomes import FAILED
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study.outcome import MEASURED_FIELDS, RUN_FIELDS
 from pushrec_cosim.study.worker import Record, read_meta
@@ -163,6 +164,8 @@ class Store:
             measured = self.measured(key)
             for f in RUN_FIELDS:
                 row[f] = measured.get(f) if f in MEASURED_FIELDS else summary.get(f)
+            if meta["status"] == "failed":
+                row["outcome"] = FAILED
             row.update({k: v for k, v in summary.items() if k not in RUN_FIELDS})
             row.update({k: v for k, v in entry["params"].items() if k not in row})
             rows.append(row)

@@ -35,7 +35,8 @@ class RunMonitor:
         self.duration_s = run.scenario.duration
         self._since: float | None = None
         self.summary: dict = {
-            "recovered": False, "outcome": None, "fall_reason": None, "support_change": False, "limb": None,
+            "recovered": False, "outcome": None, "fall_reason": None, "support_change": False,
+            "limb": None,
             "P": None, "touchdown_position": None, "com_after_push": None,
             "com_vel_after_push": None, "t_BR": push.onset + run.method.reflex_time,
             "t_E": None, "final_com": None, "time_to_stop_s": None, "offline_time_s": 0.0}

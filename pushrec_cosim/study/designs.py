@@ -5,6 +5,9 @@ Factors are numeric keys of ``[scenario]``, ``[method]`` or ``[plant]`` (see
 :func:`pushrec_cosim.study.schema.numeric_keys`), each given as a list of values or a
 range ``{low, high, levels}`` (``levels`` evenly spaced values, both ends included).
 
+Names vary too, for the keys of :data:`CATEGORICAL_KEYS` (a list of names, e.g. the push
+link or the environment), in every design but ``latin_hypercube``.
+
 * ``list``: the i-th point takes the i-th value of every factor (lists of equal length).
 * ``full_factorial``: every combination, in the order the factors are written, the last
   factor varying fastest.
@@ -28,6 +31,10 @@ from pushrec_cosim.study.schema import DesignFile, FactorRange, non_numeric_keys
 
 Point = dict[str, Any]
 
+#: Non-numeric keys a grid design may vary by name (each value checked as the run's own).
+CATEGORICAL_KEYS = ("scenario.environment", "scenario.push.link", "method.limb",
+                    "method.reaction")
+
 
 def expand_design(design: DesignFile | None, base: Mapping[str, Any], *,
                   file: str | None = None) -> list[Point]:
@@ -42,12 +49,23 @@ def expand_design(design: DesignFile | None, base: Mapping[str, Any], *,
         return [{}]
     types = numeric_keys()
     others = non_numeric_keys()
-    for key in design.factors:
+    for key, spec in design.factors.items():
         where = f"design.factors.{key}"
+        words = isinstance(spec, list) and all(isinstance(v, str) for v in spec)
+        if key in CATEGORICAL_KEYS:
+            if not words or design.type == "latin_hypercube":
+                raise StudySpecError("a categorical factor is a list of names in a list, "
+                                     "full_factorial or one_at_a_time design", file=file,
+                                     key=where, fix='e.g. ["pelvis", "thorax"]')
+            continue
         if key in others:
-            raise StudySpecError("is not a numeric field: factors vary numbers only",
+            raise StudySpecError("is not a numeric field: factors vary numbers, and names "
+                                 "only for " + ", ".join(CATEGORICAL_KEYS),
                                  file=file, key=where,
                                  fix="numeric keys: " + ", ".join(types))
+        if words:
+            raise StudySpecError("a numeric factor takes numbers, got names", file=file,
+                                 key=where, fix="give numbers, e.g. [0.1, 0.2]")
         if key not in types:
             raise StudySpecError("unknown factor key", file=file, key=where,
                                  fix="use a dotted key among: " + ", ".join(types))
@@ -59,10 +77,13 @@ def expand_design(design: DesignFile | None, base: Mapping[str, Any], *,
     expand = {"list": _list, "full_factorial": _full_factorial,
               "latin_hypercube": _latin_hypercube, "one_at_a_time": _one_at_a_time}
     points = expand[design.type](design, base, file)
-    return [{k: _typed(v, types[k], file, k) for k, v in p.items()} for p in points]
+    return [{k: _typed(v, types.get(k, str), file, k) for k, v in p.items()}
+            for p in points]
 
 
 def _typed(v: Any, kind: type, file: str | None, key: str) -> Any:
+    if kind is str:
+        return v
     if kind is int:
         if isinstance(v, float) and not v.is_integer():
             raise StudySpecError(f"integer field, got {v!r}", file=file,
@@ -71,7 +92,7 @@ def _typed(v: Any, kind: type, file: str | None, key: str) -> Any:
     return float(v)
 
 
-def _values(design: DesignFile, key: str, file: str | None) -> list[float]:
+def _values(design: DesignFile, key: str, file: str | None) -> list[Any]:
     spec = design.factors[key]
     if isinstance(spec, FactorRange):
         if spec.levels is None:
@@ -129,6 +150,7 @@ def _one_at_a_time(design: DesignFile, base: Mapping[str, Any],
     points: list[Point] = [{}]
     for key in design.factors:
         for v in _values(design, key, file):
-            if base.get(key) is None or float(v) != float(base[key]):
+            if base.get(key) is None or (v != base[key] if isinstance(v, str)
+                                         else float(v) != float(base[key])):
                 points.append({key: v})
     return points

@@ -169,7 +169,7 @@ def _factor_kind(v: object) -> str:
 #: A factor: a non-empty list of values, or a range table (discriminated by the input type
 #: so that errors speak of the form the user wrote).
 FactorValues = Annotated[
-    Annotated[Annotated[list[float], Field(min_length=1)], Tag("list")]
+    Annotated[Annotated[list[float] | list[str], Field(min_length=1)], Tag("list")]
     | Annotated[FactorRange, Tag("range")],
     Discriminator(_factor_kind)]
 

@@ -143,6 +143,24 @@ def test_list_one_at_a_time_and_ranges():
     assert [r.method.h_pst for r in s.runs()] == [2, 4, 5]
 
 
+def test_names_vary_for_categorical_keys_only():
+    s = _design({"type": "full_factorial", "factors": {
+        "scenario.push.link": ["pelvis", "thorax"], "method.w_v": [1.0, 2.0]}})
+    assert [(r.scenario.push.link, r.method.w_v) for r in s.runs()] == [
+        ("pelvis", 1.0), ("pelvis", 2.0), ("thorax", 1.0), ("thorax", 2.0)]
+    s = _design({"type": "one_at_a_time", "factors": {"method.limb": ["auto", "left_foot"]}})
+    assert [r.method.limb for r in s.runs()] == ["left_foot", "auto"]  # base first
+    for factors in ({"scenario.push.link": [1.0]}, {"method.w_v": ["a"]},
+                    {"scenario.duration": ["long"]}):
+        with pytest.raises(StudySpecError):
+            _design({"type": "full_factorial", "factors": factors})
+    with pytest.raises(StudySpecError, match="categorical"):
+        _design({"type": "latin_hypercube", "n": 2, "seed": 1,
+                 "factors": {"scenario.push.link": ["pelvis"]}})
+    with pytest.raises(StudySpecError):  # each name is checked as the run's own value
+        _design({"type": "list", "factors": {"method.limb": ["left_toe"]}})
+
+
 def test_duplicate_points_run_once():
     s = _design({"type": "list", "factors": {"method.w_v": [1.0, 2.0, 1.0]}})
     assert len(s.runs()) == 2 and len({r.key for r in s.runs()}) == 2

@@ -154,6 +154,7 @@ def encode_controller_output(out: ControllerOutput) -> dict[str, Any]:
     for s in SOLES:
         values[f"{s}_established"] = s in out.established
     values["e_kcom"], values["e_kint"] = float(out.e_kcom_J), float(out.e_kint_J)
+    values["qp_flags"] = int(out.qp_flags)
     return values
 
 
@@ -162,4 +163,5 @@ def decode_controller_output(m: Any) -> ControllerOutput:
     return ControllerOutput(
         tau=_vec(m, "tau", NTAU),
         established=frozenset(s for s in SOLES if m[f"{s}_established"]),
-        e_kcom_J=float(m["e_kcom"]), e_kint_J=float(m["e_kint"]), sole_positions_world={})
+        e_kcom_J=float(m["e_kcom"]), e_kint_J=float(m["e_kint"]), sole_positions_world={},
+        qp_flags=int(m["qp_flags"]))

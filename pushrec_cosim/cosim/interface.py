@@ -165,6 +165,9 @@ CONTROLLER: tuple[Var, ...] = (
     *_established("output"),
     Var("e_kcom", "Real", "output", "COM kinetic energy", "J"),
     Var("e_kint", "Real", "output", "internal kinetic energy", "J"),
+    Var("qp_flags", "Integer", "output", "what the step's QP gave up, bits: 1 joint-limit "
+        "slack, 2 relaxed (hard QP infeasible), 4 COP margin, 8 minimum normal force, "
+        "16 contact acceleration (0: the hard problem held)"),
 )
 
 PLANNER: tuple[Var, ...] = (

@@ -36,7 +36,9 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
 from pushrec_cosim.errors import ControllerQPFailed, PlantDiverged
+from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.plant.base import PlantObservation, steps_per_period
+from pushrec_cosim.recovery.diagnostics import diagnose
 from pushrec_cosim.recovery.log import RunLog
 from pushrec_cosim.recovery.monitor import RunMonitor
 from pushrec_cosim.recovery.roles import (
@@ -162,7 +164,7 @@ class RunSession:
     def controlled(self, obs: PlantObservation, out: ControllerOutput) -> bool:
         """Step 5: log t; False (the run ended) at the end of the duration or stop."""
         self.established = out.established
-        self.log.append(obs, out.e_kcom_J, out.e_kint_J, out.tau)
+        self.log.append(obs, out.e_kcom_J, out.e_kint_J, out.tau, out.qp_flags)
         return not ((self.stop_early and self.monitor.stopped)
                     or obs.time_s >= self.run.scenario.duration - 1e-9)
 
@@ -174,7 +176,9 @@ class RunSession:
                ) -> RecoveryResult:
         """The run's result: the summary at ``last``, the log's frame and ``plans``."""
         summary = self.finish(last.time_s, last.com_world, last.com_velocity_world, wall_s)
-        return RecoveryResult(summary, self.log.frame(), plans)
+        frame = self.log.frame()
+        summary["diagnostics"] = diagnose(frame, build_vh(), self.log.limbs)
+        return RecoveryResult(summary, frame, plans)
 
 
 def run_steps(run: ResolvedRun, plant: PlantRole, planner: PlannerRole,

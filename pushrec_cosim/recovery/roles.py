@@ -51,6 +51,30 @@ class ControllerOutput:
     e_kcom_J: float
     e_kint_J: float
     sole_positions_world: dict[str, np.ndarray]
+    #: what the QP of this step gave up (:data:`QP_FLAGS` bits; 0: the hard problem held)
+    qp_flags: int = 0
+
+
+#: Bits of :attr:`ControllerOutput.qp_flags`: the joint-limit bounds used slack; the hard QP
+#: was infeasible and its relaxed form (:mod:`pushrec_cosim.wbc.qp.relax`) gave up the
+#: COP margin, the minimum normal force or the contact acceleration.
+QP_FLAGS = {"joint_limit_slack": 1, "relaxed": 2, "cop_margin_N": 4,
+            "min_normal_force_N": 8, "contact_acceleration": 16}
+
+
+def qp_flags(joint_limit_slack: dict, relaxed: bool, relaxation: dict) -> int:
+    """The :data:`QP_FLAGS` bits of one step's QP result."""
+    bits = QP_FLAGS["joint_limit_slack"] if joint_limit_slack else 0
+    if relaxed:
+        bits |= QP_FLAGS["relaxed"]
+    for key in relaxation:
+        bits |= QP_FLAGS.get(key, 0)
+    return bits
+
+
+def qp_flag_names(bits: int) -> list[str]:
+    """The names of the :data:`QP_FLAGS` set in ``bits``."""
+    return [name for name, bit in QP_FLAGS.items() if bits & bit]
 
 
 class ControllerUnit:
@@ -79,7 +103,9 @@ class ControllerUnit:
         _, e_kcom, e_kint = kinetic_energies(out.terms, np.asarray(v, dtype=float))
         soles = {lb: out.terms.frames[f].position_world.copy()
                  for lb, f in self.sole_frames.items()}
-        return ControllerOutput(out.tau, frozenset(out.contacts), e_kcom, e_kint, soles)
+        r = out.result
+        flags = qp_flags(r.joint_limit_slack, out.relaxed, r.relaxation)
+        return ControllerOutput(out.tau, frozenset(out.contacts), e_kcom, e_kint, soles, flags)
 
 
 @dataclass

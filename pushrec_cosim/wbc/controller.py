@@ -205,6 +205,7 @@ class ControlOutput:
     contacts: tuple[str, ...]
     tracking: bool
     step_time_s: float
+    relaxed: bool = False  # the hard QP was infeasible: this is the relaxed problem's answer
 
 
 class WholeBodyController:
@@ -361,6 +362,7 @@ class WholeBodyController:
         problem = build(self.limits, self.params.min_normal_force_N)
         t1 = time.perf_counter()
         self.stats["steps"] += 1
+        relaxed_now = False
         try:
             result = self.solver.solve(problem, build_time_s=t1 - t0)
         except ControllerQPFailed as exc:
@@ -375,6 +377,7 @@ class WholeBodyController:
                 min_normal_force_N=self.params.min_normal_force_N,
                 relaxation=self.params.relaxation)
             self.stats["relaxed_steps"] += 1
+            relaxed_now = True
             try:
                 result = self.solver.solve(relaxed, build_time_s=time.perf_counter() - t0)
             except ControllerQPFailed as exc2:
@@ -389,4 +392,4 @@ class WholeBodyController:
                                           max(result.joint_limit_slack.values()))
         return ControlOutput(tau=result.tau, result=result, terms=terms,
                              contacts=tuple(contacts), tracking=swing is not None,
-                             step_time_s=time.perf_counter() - t0)
+                             step_time_s=time.perf_counter() - t0, relaxed=relaxed_now)

@@ -66,7 +66,8 @@ def diagnose(frame: pd.DataFrame, vh: VirtualHuman, limbs: tuple[str, ...]) -> d
                                for ti, n in sorted(hits)[:MAX_LISTED]]
     out["joints_at_limit"] = len(hits)
     out.update(_soles(frame, t, vh, limbs))
-    flags = frame["qp_flags"].to_numpy().astype(int) if "qp_flags" in frame else np.zeros(0)
+    flags: np.ndarray = (frame["qp_flags"].to_numpy().astype(np.int64) if "qp_flags" in frame
+                         else np.zeros(0, np.int64))
     relaxed = np.flatnonzero(flags & QP_FLAGS["relaxed"])
     slack = np.flatnonzero(flags & QP_FLAGS["joint_limit_slack"])
     out["relaxed_steps"] = int(len(relaxed))
@@ -86,9 +87,9 @@ def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman,
     fids = {lb: model.getFrameId(vh.sole_frames[lb]) for lb in limbs}
     q_all = frame[[f"q_{i}" for i in range(model.nq)]].to_numpy()
     w, heel, toe = bg.SOLE_HALF_WIDTH_M, bg.SOLE_HEEL_M, bg.SOLE_TOE_M
-    peak = (0.0, None, None)
+    peak: tuple[float, str | None, float | None] = (0.0, None, None)
     edge: tuple[float, str] | None = None
-    tilt = (0.0, None, None)
+    tilt: tuple[float, str | None, float | None] = (0.0, None, None)
     start: dict[str, np.ndarray | None] = dict.fromkeys(limbs)
     wrench = {lb: frame[[f"{lb}_{c}" for c in ("fx", "fy", "fz", "tx", "ty", "tz")]]
               .to_numpy() for lb in limbs}
@@ -104,9 +105,10 @@ def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman,
             if fl[2] <= LOADED_N or not contact[lb][k]:
                 start[lb] = None
                 continue
-            if start[lb] is None:
-                start[lb] = R.copy()
-            angle = float(np.linalg.norm(pin.log3(start[lb].T @ R)))
+            R0 = start[lb]
+            if R0 is None:
+                R0 = start[lb] = R.copy()
+            angle = float(np.linalg.norm(pin.log3(R0.T @ R)))
             if angle > tilt[0]:
                 tilt = (angle, lb, float(t[k]))
             # centre of pressure in the sole frame (sole plane z = 0): x across, y along

@@ -79,6 +79,8 @@ PLANT_SELF_COLLISION = True  # collisions between the VH's non-adjacent links
 # --- the planner (simple model) -----------------------------------------------------------
 SWING_LEG_CLEARANCE_M = 0.02  # swing leg footprint to the stance leg's, m (support_change)
 PLANNER_STEP_PERIOD_S = 0.05  # kinetic-energy QPs during the step
-MAX_SUPPORT_CHANGES = 2  # support changes planned in one run at most
+MAX_SUPPORT_CHANGES = 2  # successive touch-down attempts within one plan (timeline)
+MAX_STEPS = 3  # support changes commanded in one run at most (re-planning included)
+REPLAN_PERIOD_S = 0.05  # the fall indicator watches the measured state this often, s
 OBSTACLE_CLEARANCE_M = 0.03  # a patch ends this far from a solid standing on it (>= COP_MARGIN_M)
 SWING_OBSTACLE_MARGIN_M = 0.03  # the swing sole passes this far above an obstacle's edge

@@ -81,6 +81,11 @@ class ResolvedMethod(_Resolved):
     reaction: Literal["contact_change", "contact_addition"]
     limb: str
     horizon_rounding: str
+    max_steps: int = Field(default=D.MAX_STEPS, description="support changes commanded in "
+                           "one run at most, re-planning included")
+    replan_period: float = Field(default=D.REPLAN_PERIOD_S, description="s, how often the "
+                                 "fall indicator checks the measured state when no step is "
+                                 "under way (0: never; plans only at t_BR and after a step)")
     planner_step: float = Field(description="s, one planner horizon step on the controller "
                                 "clock: planner_step_periods x controller_period")
     planner_step_periods: int

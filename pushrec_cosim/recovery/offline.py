@@ -115,6 +115,11 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
         patches = [dataclasses.replace(p, mu=friction_fraction * p.mu) for p in patches]
 
     def plan_for(name: str) -> LimbCandidate:
+        if config.reaction == "contact_change" and name not in {c.name for c in contacts}:
+            names = ", ".join(c.name for c in contacts) or "none"
+            return LimbCandidate(name, None, f"planner infeasible (limb_not_in_contact): "
+                                 f"{name} not in contact at t={t_br_s:.2f} s, so it cannot "
+                                 f"change its contact (in contact: {names})")
         try:
             limb_spec = dataclasses.replace(default_limb(name, mass_kg),
                                             swing_leg_clearance_m=swing_leg_clearance_m)

@@ -16,13 +16,13 @@ imports pybullet or FMI code.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 import pinocchio as pin
 
-from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
@@ -33,6 +33,7 @@ from pushrec_cosim.recovery.offline import (
     effective_sole_local,
     plan_at_t_br,
 )
+from pushrec_cosim.simple_model.fall_indicator import solve_fall_indicator
 from pushrec_cosim.simple_model.timeline import TimelineConfig
 from pushrec_cosim.wbc import (
     ControllerParams,
@@ -134,6 +135,12 @@ class PlannerUnit:
     is planned: a foot off the ground is added (contact addition), else the foot with the
     smaller normal force changes contact (the paper's "body applying minimum contact
     force"). ``stopped`` (from the run monitor) cancels pending successive changes.
+
+    Re-planning from the measured state: while no step is under way (the plan at t_BR or
+    after a touch-down said "no step"), the fall indicator runs on the measured state
+    every ``method.replan_period``; when it says "fall" a support change is planned from
+    that state (the paper's successive support change, Section II-B), up to
+    ``method.max_steps`` commanded steps in all.
     """
 
     def __init__(self, run: ResolvedRun, vh: VirtualHuman) -> None:
@@ -150,6 +157,7 @@ class PlannerUnit:
         self.friction_fraction = settings.friction_fraction
         self.t_br = run.scenario.push.onset + run.method.reflex_time
         self.next_plan_s: float | None = self.t_br
+        self.next_watch_s: float | None = None  # the fall indicator on the measured state
         self.n_changes = 0
         self.out = PlannerOutput()
         self.plans: list[dict] = []
@@ -174,7 +182,7 @@ class PlannerUnit:
         """
         o = self.out
         if stopped:
-            self.next_plan_s = None
+            self.next_plan_s = self.next_watch_s = None
         if o.swing_limb is not None and not o.landed and o.swing_limb not in established:
             self._released = True  # the controller has let the swing limb go
         if o.swing_limb is not None and not o.landed and self._released \
@@ -183,18 +191,18 @@ class PlannerUnit:
             if self.n_changes == 1:
                 o.touchdown_position = self.sole_poses(q)[o.swing_limb][0]
                 o.touchdown_time_s = t
-            if self.n_changes < D.MAX_SUPPORT_CHANGES and not stopped:
+            if self.n_changes < self.run.method.max_steps and not stopped:
                 self.next_plan_s = t + self.run.method.effective_post_step_time
         if self.next_plan_s is None or t < self.next_plan_s - 1e-9:
-            return o
-        self.next_plan_s = None
+            if self.next_watch_s is None or t < self.next_watch_s - 1e-9 \
+                    or not self._falling(t, q, com, com_vel, in_contact):
+                return o
+        self.next_plan_s = self.next_watch_s = None
         if self.n_changes == 0:
             limb, reaction = self.run.method.limb, self.run.method.reaction
         else:
             limb, reaction = self._successive_limb(in_contact, sole_fz)
-        contacts = current_contacts(self.sole_poses(q), in_contact,
-                                    self.env.contact_patches(), self.mass_kg, self.sole_local,
-                                    self.friction_fraction)
+        contacts = self._contacts(q, in_contact)
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
                            contacts, self.env, limb, TimelineConfig.from_run(self.run, reaction),
                            self.mass_kg, self.sole_local, self.friction_fraction,
@@ -208,7 +216,28 @@ class PlannerUnit:
             o.command, o.command_id = off.command, o.command_id + 1
             o.swing_limb, o.landed = off.command.limb, False
             self._released = False
+        elif self.n_changes < self.run.method.max_steps and self.run.method.replan_period > 0:
+            self.next_watch_s = t + self.run.method.replan_period  # "no step": keep watching
         return o
+
+    def _contacts(self, q: np.ndarray, in_contact: dict[str, bool]) -> list:
+        """The simple model's contacts: the soles in contact at their poses at ``q``."""
+        return current_contacts(self.sole_poses(q), in_contact, self.env.contact_patches(),
+                                self.mass_kg, self.sole_local, self.friction_fraction)
+
+    def _falling(self, t: float, q: np.ndarray, com: np.ndarray, com_vel: np.ndarray,
+                 in_contact: dict[str, bool]) -> bool:
+        """The fall indicator on the measured state at ``t`` says "fall" (else: watch on)."""
+        self.next_watch_s = t + self.run.method.replan_period
+        contacts = self._contacts(q, in_contact)
+        if not contacts:
+            return True  # airborne: the plan says why it cannot recover
+        t0 = time.perf_counter()
+        fi = solve_fall_indicator(contacts, self.mass_kg, np.asarray(com, dtype=float),
+                                  np.asarray(com_vel, dtype=float),
+                                  TimelineConfig.from_run(self.run).fall_indicator)
+        self.out.offline_time_s += time.perf_counter() - t0
+        return bool(fi.support_change)
 
     @staticmethod
     def _successive_limb(in_contact: dict[str, bool], sole_fz: dict[str, float]

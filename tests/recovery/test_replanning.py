@@ -1,0 +1,67 @@
+"""Re-planning from the measured state: a "no step" decision is watched, a fall re-planned."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pushrec_cosim.model.pinocchio_model import load_pinocchio
+from pushrec_cosim.model.posture import initial_configuration
+from pushrec_cosim.model.vh import build_vh
+from pushrec_cosim.recovery.roles import PlannerUnit
+from pushrec_cosim.study import parse_study
+
+SOLES = {"left_foot": True, "right_foot": True}
+FZ = {"left_foot": 390.0, "right_foot": 390.0}
+
+
+def _unit(**method):
+    study = parse_study({"study": {"name": "r"}, "scenario": {
+        "push": {"force": [0.0, 100.0, 0.0]}}, "method": {"limb": "auto", **method}})
+    vh = build_vh()
+    return PlannerUnit(study.runs()[0], vh), vh
+
+
+def _state(vh):
+    model, _ = load_pinocchio(vh)
+    data = model.createData()
+    q = initial_configuration(vh)
+    pin.centerOfMass(model, data, q)
+    return q, data.com[0].copy()
+
+
+def test_a_quiet_state_is_watched_and_a_fall_later_gets_a_step():
+    unit, vh = _unit()
+    q, com = _state(vh)
+    still = np.zeros(3)
+    out = unit.step(0.1, q, com, still, SOLES, FZ, frozenset(SOLES), False)
+    assert out.command is None and out.infeasible_reason is None  # t_BR: no step needed
+    assert len(unit.plans) == 1 and unit.next_watch_s == pytest.approx(0.15)
+    out = unit.step(0.15, q, com, still, SOLES, FZ, frozenset(SOLES), False)
+    assert out.command is None and len(unit.plans) == 1  # watched: still no fall, no record
+    falling = np.array([0.0, 0.9, 0.0])  # 0.9 m/s forward: beyond what the soles can stop
+    out = unit.step(0.18, q, com, falling, SOLES, FZ, frozenset(SOLES), False)
+    assert out.command is None  # between two watches nothing is checked
+    out = unit.step(0.2, q, com, falling, SOLES, FZ, frozenset(SOLES), False)
+    assert out.command is not None and out.command.lift_off_s == 0.2
+    assert len(unit.plans) == 2 and unit.plans[1]["support_change"]
+
+
+def test_no_watch_when_disabled_or_stopped():
+    unit, vh = _unit(replan_period=0.0)
+    q, com = _state(vh)
+    unit.step(0.1, q, com, np.zeros(3), SOLES, FZ, frozenset(SOLES), False)
+    out = unit.step(0.2, q, com, np.array([0.0, 0.9, 0.0]), SOLES, FZ, frozenset(SOLES), False)
+    assert out.command is None and unit.next_watch_s is None
+    unit, _ = _unit()
+    unit.step(0.1, q, com, np.zeros(3), SOLES, FZ, frozenset(SOLES), False)
+    out = unit.step(0.2, q, com, np.array([0.0, 0.9, 0.0]), SOLES, FZ, frozenset(SOLES), True)
+    assert out.command is None  # a full stop ends the watch
+
+
+def test_a_fixed_limb_not_in_contact_is_named_as_such():
+    unit, vh = _unit(limb="left_foot")
+    q, com = _state(vh)
+    out = unit.step(0.1, q, com, np.array([0.0, 0.9, 0.0]),
+                    {"left_foot": False, "right_foot": True}, FZ, frozenset(SOLES), False)
+    assert out.infeasible_reason.startswith(
+        "planner infeasible (limb_not_in_contact): left_foot not in contact at t=0.10 s")

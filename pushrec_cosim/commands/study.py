@@ -33,6 +33,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     st.add_argument("dir", help="results folder of a `pushrec study run`")
     st.add_argument("--json", action="store_true", help="one JSON object on stdout")
     st.set_defaults(func=run_status)
+    rb = ssub.add_parser("robustness", help="the robustness benchmark's summary of a results "
+                         "folder (studies/benchmarks/push_grid.toml)")
+    rb.add_argument("dir", help="results folder of a push-grid study")
+    rb.add_argument("--against", metavar="REF_DIR",
+                    help="also the share of outcomes that agree with this folder's grid")
+    rb.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    rb.set_defaults(func=run_robustness)
 
 
 def run_run(args: argparse.Namespace) -> int:
@@ -71,3 +78,55 @@ def run_status(args: argparse.Namespace) -> int:
     for f in st["failed_runs"]:
         print(f"  failed {f['key']} {f['point']}: {f['reason']}")
     return 0
+
+
+def run_robustness(args: argparse.Namespace) -> int:
+    """``pushrec study robustness``: per direction and push link, the recovered impulses."""
+    from pushrec_cosim.study.robustness import agreement, robustness_summary
+
+    df = _grid(args.dir, "dir")
+    summary = robustness_summary(df)
+    if args.against:
+        summary["agreement"] = agreement(df, _grid(args.against, "--against"))
+    if args.json:
+        print_json(summary)
+        return 0
+    print(f"{args.dir}: {summary['runs']} runs: " + ", ".join(
+        f"{n} {o}" for o, n in summary["outcomes"].items() if n))
+    print(f"{'link':8} {'dir':>5}  {'recovered (N s)':32} {'largest':>7} {'bound':>6} "
+          f"{'ratio':>5} {'breaks':>6}")
+    for r in summary["table"]:
+        rec = ",".join(f"{x:g}" for x in r["recovered_Ns"]) or "-"
+        print(f"{r['link']:8} {r['direction_deg']:5g}  {rec:32} {r['largest_recovered_Ns']:7g} "
+              f"{r['bound_Ns']:6g} {r['ratio']:5.2f} {r['violations']:6d}"
+              + (f"  below: {'; '.join(r['failed_below'])}" if r["failed_below"] else ""))
+    c = summary["checks"]
+    print(f"feasible runs recovered: {summary['feasible_recovered']} of "
+          f"{summary['feasible_runs']} ({100 * summary['recovered_share_of_feasible']:.1f} %); "
+          f"monotonicity breaks: {summary['violations']}; smallest largest/bound: "
+          f"{summary['min_bound_ratio']:.2f}")
+    print("checks: " + ", ".join(f"{k} {'ok' if v else 'MISS'}" for k, v in c.items()))
+    if "agreement" in summary:
+        a = summary["agreement"]
+        print(f"agreement with {args.against}: {a['agree']} of {a['points']} "
+              f"({100 * a['share']:.1f} %)")
+    return 0
+
+
+def _grid(folder: str, key: str):
+    """The results of a push-grid study folder (refused: not a results folder, no runs)."""
+    from pathlib import Path
+
+    from pushrec_cosim.errors import StudySpecError
+    from pushrec_cosim.study import load
+
+    if not (Path(folder) / "study.json").is_file():
+        raise StudySpecError("is not a results folder (no study.json)", file=folder, key=key,
+                             fix="give the --out folder of `pushrec study run`")
+    df = load(folder)
+    need = ("scenario.push.direction_deg", "scenario.push.magnitude")
+    if len(df) == 0 or any(c not in df for c in need):
+        raise StudySpecError("has no finished runs of a push grid (direction and magnitude "
+                             "factors)", file=folder, key=key,
+                             fix="run studies/benchmarks/push_grid.toml into it")
+    return df

@@ -99,7 +99,7 @@ ARM: tuple[JointLimit, ...] = (
     JointLimit("clavicle_elevation", Y, -10.0, 40.0, 80.0),
     JointLimit("clavicle_protraction", NZ, -15.0, 25.0, 60.0),
     JointLimit("shoulder_flexion", X, -60.0, 180.0, 100.0),
-    JointLimit("shoulder_abduction", Y, -30.0, 180.0, 100.0),
+    JointLimit("shoulder_abduction", Y, -30.0, 80.0, 100.0),
     JointLimit("shoulder_rotation", NZ, -90.0, 70.0, 60.0),
     JointLimit("elbow", X, -5.0, 150.0, 80.0),
     JointLimit("forearm_pronation", NZ, -80.0, 80.0, 15.0),

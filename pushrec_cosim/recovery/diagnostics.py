@@ -9,8 +9,9 @@ they are the same for every master that logs one. Each names a failure class:
   of a bound (at most :data:`MAX_LISTED` joints, earliest first);
 * ``cop_edge_t_s`` (limb): the first time a loaded sole's centre of pressure came within
   :data:`COP_EDGE_M` of the sole's edge (the sole about to roll);
-* ``max_sole_tilt_deg`` (limb, time): the largest rotation of a loaded sole from its pose at
-  the start of that contact (a sole rolling on an edge tilts; a flat one does not);
+* ``max_sole_tilt_deg`` (limb, time): the largest angle between a loaded sole's normal and
+  the normal of the environment patch under it (a sole rolling on an edge tilts; a flat
+  one does not);
 * ``first_qp_relaxation_t_s`` and ``first_qp_relaxation``: the first step whose hard QP was
   infeasible and what its relaxed form gave up (:data:`~.roles.QP_FLAGS`);
   ``first_joint_slack_t_s``: the first step whose joint-limit bounds used slack;
@@ -19,6 +20,7 @@ they are the same for every master that logs one. Each names a failure class:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -31,6 +33,7 @@ from pushrec_cosim.recovery.roles import QP_FLAGS, qp_flag_names
 if TYPE_CHECKING:
     import pandas as pd
 
+    from pushrec_cosim.model.environment import ContactPatch
     from pushrec_cosim.model.vh import VirtualHuman
 
 #: A joint this close to a bound (rad) counts as at its limit.
@@ -47,8 +50,13 @@ def _round(x: float, nd: int = 4) -> float:
     return float(round(float(x), nd))
 
 
-def diagnose(frame: pd.DataFrame, vh: VirtualHuman, limbs: tuple[str, ...]) -> dict[str, Any]:
-    """The diagnostics of one run (module docstring) from its log ``frame``."""
+def diagnose(frame: pd.DataFrame, vh: VirtualHuman, limbs: tuple[str, ...],
+             patches: Sequence[ContactPatch] = ()) -> dict[str, Any]:
+    """The diagnostics of one run (module docstring) from its log ``frame``.
+
+    ``patches``: the environment's contact patches (the sole tilt is measured against the
+    nearest one's normal; none given: against the world vertical).
+    """
     out: dict[str, Any] = {}
     if frame is None or len(frame) == 0:
         return out
@@ -65,7 +73,7 @@ def diagnose(frame: pd.DataFrame, vh: VirtualHuman, limbs: tuple[str, ...]) -> d
     out["joint_limit_hits"] = [{"joint": n, "t_s": _round(ti)}
                                for ti, n in sorted(hits)[:MAX_LISTED]]
     out["joints_at_limit"] = len(hits)
-    out.update(_soles(frame, t, vh, limbs))
+    out.update(_soles(frame, t, vh, limbs, patches))
     flags: np.ndarray = (frame["qp_flags"].to_numpy().astype(np.int64) if "qp_flags" in frame
                          else np.zeros(0, np.int64))
     relaxed = np.flatnonzero(flags & QP_FLAGS["relaxed"])
@@ -79,8 +87,8 @@ def diagnose(frame: pd.DataFrame, vh: VirtualHuman, limbs: tuple[str, ...]) -> d
     return out
 
 
-def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman,
-           limbs: tuple[str, ...]) -> dict[str, Any]:
+def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman, limbs: tuple[str, ...],
+           patches: Sequence[ContactPatch]) -> dict[str, Any]:
     """Peak sole force, COP-at-edge time and sole tilt (module docstring)."""
     model, _ = load_pinocchio(vh)
     data = model.createData()
@@ -90,7 +98,6 @@ def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman,
     peak: tuple[float, str | None, float | None] = (0.0, None, None)
     edge: tuple[float, str] | None = None
     tilt: tuple[float, str | None, float | None] = (0.0, None, None)
-    start: dict[str, np.ndarray | None] = dict.fromkeys(limbs)
     wrench = {lb: frame[[f"{lb}_{c}" for c in ("fx", "fy", "fz", "tx", "ty", "tz")]]
               .to_numpy() for lb in limbs}
     contact = {lb: frame[f"{lb}_contact"].to_numpy() > 0.5 for lb in limbs}
@@ -103,12 +110,11 @@ def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman,
             if np.linalg.norm(f) > peak[0]:
                 peak = (float(np.linalg.norm(f)), lb, float(t[k]))
             if fl[2] <= LOADED_N or not contact[lb][k]:
-                start[lb] = None
                 continue
-            R0 = start[lb]
-            if R0 is None:
-                R0 = start[lb] = R.copy()
-            angle = float(np.linalg.norm(pin.log3(R0.T @ R)))
+            p = data.oMf[fids[lb]].translation
+            normal = (np.asarray(min(patches, key=lambda s: abs(s.signed_distance(p)))
+                                 .normal_world, float) if patches else np.array([0, 0, 1.0]))
+            angle = float(np.arccos(np.clip(R[:, 2] @ normal, -1.0, 1.0)))
             if angle > tilt[0]:
                 tilt = (angle, lb, float(t[k]))
             # centre of pressure in the sole frame (sole plane z = 0): x across, y along

@@ -177,7 +177,8 @@ class RunSession:
         """The run's result: the summary at ``last``, the log's frame and ``plans``."""
         summary = self.finish(last.time_s, last.com_world, last.com_velocity_world, wall_s)
         frame = self.log.frame()
-        summary["diagnostics"] = diagnose(frame, build_vh(), self.log.limbs)
+        summary["diagnostics"] = diagnose(frame, build_vh(), self.log.limbs,
+                                          self.run.environment().contact_patches())
         return RecoveryResult(summary, frame, plans)
 
 

@@ -9,3 +9,4 @@ def fmu_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("fmus")
     build_all(out)
     return out
+

@@ -1,13 +1,11 @@
 """PushRecovery.ssp in OSP libcosim (libcosimpy): an external, Jacobi-type master."""
 
-import json
-import subprocess
 import sys
-import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.libcosim import run_libcosim
 
 from pushrec_cosim.cosim import run_fmu
 from pushrec_cosim.cosim.ssp import MASTER_INPUTS, system_structure, unconnected_inputs
@@ -49,17 +47,8 @@ def table4_runs(fmu_dir, tmp_path_factory):
     """(FMPy result, libcosim summary) of Table IV; libcosim at the SSP's own step."""
     import libcosimpy  # noqa: F401  (the dev extra: CI installs it, a missing one fails)
 
-    folder = tmp_path_factory.mktemp("ssp")
-    with zipfile.ZipFile(fmu_dir / "PushRecovery.ssp") as z:
-        z.extractall(folder)
     run = table4()
-    (folder / "run.json").write_text(run.to_json())
-    p = subprocess.run([sys.executable, "-m", "pushrec_cosim.cosim.libcosim", str(folder),
-                        str(folder / "run.json")], capture_output=True, text=True, timeout=900)
-    lines = [x for x in p.stdout.splitlines() if x.startswith("LIBCOSIM ")]
-    assert lines, f"libcosim run gave no summary (exit {p.returncode}): {p.stderr[-1500:]}"
-    summary = json.loads(lines[-1].removeprefix("LIBCOSIM "))
-    summary["stderr_tail"] = p.stderr[-1500:]  # the units' logged reasons, if any
+    summary = run_libcosim(fmu_dir, run, tmp_path_factory.mktemp("ssp"))
     return run_fmu(run, fmu_dir=fmu_dir), summary
 
 

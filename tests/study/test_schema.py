@@ -225,14 +225,15 @@ def test_gain_defaults_are_the_controllers():
     assert Gains().model_dump() == asdict(PDGains())
 
 
+@pytest.mark.parametrize("link", ["pelvis", "abdomen"])
 @pytest.mark.parametrize("table", [3, 4, 5])
-def test_pelvis_variants_differ_from_the_paper_studies_only_in_the_push_link(table):
+def test_push_point_variants_differ_from_the_paper_studies_only_in_the_push_link(table, link):
     paper = SWEEPS.parent / "paper"
     base = load_study(paper / f"table{table}.toml")
-    var = load_study(paper / "pelvis" / f"table{table}.toml")
+    var = load_study(paper / link / f"table{table}.toml")
     assert base.base_run().scenario.push.link == "thorax"
-    assert var.base_run().scenario.push.link == "pelvis"
-    push = base.base_run().scenario.push.model_copy(update={"link": "pelvis"})
+    assert var.base_run().scenario.push.link == link
+    push = base.base_run().scenario.push.model_copy(update={"link": link})
     scen = base.base_run().scenario.model_copy(update={"push": push})
     assert base.base_run().model_copy(update={"scenario": scen}) == var.base_run()
     assert var.reference == base.reference

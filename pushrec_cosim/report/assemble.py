@@ -23,6 +23,7 @@ from pushrec_cosim.report import figures_sweep as fs
 from pushrec_cosim.report.comparison import compare_results
 from pushrec_cosim.report.data import StudyResults, is_missing
 from pushrec_cosim.report.environment_info import platform_info, software_versions
+from pushrec_cosim.study.robustness import robustness_summary
 
 #: Studies with at most this many runs get the per-run figures.
 MAX_DETAILED_RUNS = 4
@@ -72,6 +73,9 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
                   for c, u in fs.success_maps(df, s.factors)]
         sweep += [{"id": "response-curve", "caption": c, "uri": u}
                   for c, u in fs.response_curves(df, s.factors)]
+    robustness = None
+    if {"scenario.push.direction_deg", "scenario.push.magnitude"} <= set(s.factors):
+        robustness = robustness_summary(df)
     status = df["status"].value_counts().to_dict()
     params = s.index.get("runs", [{}])[0].get("params", {}) if s.index.get("runs") else {}
     return {
@@ -85,7 +89,7 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
         "comparison": [r.to_json() for r in rows],
         "comparison_ok": all(r.ok for r in rows) if rows else None,
         "detailed": detailed, "runs": runs,
-        "sweep_figures": sweep, "impulse_table": impulse,
+        "sweep_figures": sweep, "impulse_table": impulse, "robustness": robustness,
         "parameters": sorted((k, _fmt(v)) for k, v in params.items()
                              if k not in s.factors),
         "timings": _timings(df, time.perf_counter() - t0),

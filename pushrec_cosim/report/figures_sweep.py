@@ -41,6 +41,11 @@ def _label(factor: str) -> str:
     return factor.split(".", 1)[-1]
 
 
+def _tick(v: object) -> str:
+    """A factor level as a tick label (numbers compact, names as they are)."""
+    return f"{v:g}" if isinstance(v, int | float) else str(v)
+
+
 def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
     """[(caption, data URI)] one per pair of factors."""
     out = []
@@ -51,9 +56,9 @@ def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
         im = ax.imshow(tab.to_numpy(dtype=float), origin="lower", aspect="auto",
                        cmap="RdYlGn", vmin=0.0, vmax=1.0, interpolation="nearest")
         ax.set_xticks(range(len(tab.columns)))
-        ax.set_xticklabels([f"{v:g}" for v in tab.columns], rotation=90)
+        ax.set_xticklabels([_tick(v) for v in tab.columns], rotation=90)
         ax.set_yticks(range(len(tab.index)))
-        ax.set_yticklabels([f"{v:g}" for v in tab.index])
+        ax.set_yticklabels([_tick(v) for v in tab.index])
         ax.set_xlabel(_label(fx))
         ax.set_ylabel(_label(fy))
         ax.grid(False)
@@ -92,19 +97,27 @@ def impulse_polar(df: pd.DataFrame) -> tuple[str, str, pd.DataFrame] | None:
         return None
     from pushrec_cosim.study.analysis import impulse_table
 
-    tab = impulse_table(df)
-    if tab.empty:
+    link = "scenario.push.link"
+    groups = (list(df.groupby(link, sort=True)) if link in df and df[link].nunique() > 1
+              else [(None, df)])
+    tabs = [(name, impulse_table(g)) for name, g in groups]
+    tabs = [(name, t) for name, t in tabs if not t.empty]
+    if not tabs:
         return None
-    th = np.radians(tab["direction_deg"].to_numpy(dtype=float))
-    r = tab["max_recovered_impulse_Ns"].to_numpy(dtype=float)
-    rf = tab["min_failed_impulse_Ns"].to_numpy(dtype=float)
     fig, ax = new_figure(4.2, 4.2, subplot_kw={"projection": "polar"})
     ax.set_theta_zero_location("N")  # 0 deg = forward (+y), counter-clockwise: 90 = left
-    closed = np.append(th, th[:1])
-    ax.plot(closed, np.append(np.nan_to_num(r), np.nan_to_num(r[:1])), "o-",
-            color="tab:green", label="largest recovered")
-    if np.isfinite(rf).any():
-        ax.plot(th, rf, "x", color="tab:red", label="smallest not recovered")
+    for i, (name, tab) in enumerate(tabs):
+        th = np.radians(tab["direction_deg"].to_numpy(dtype=float))
+        r = tab["max_recovered_impulse_Ns"].to_numpy(dtype=float)
+        rf = tab["min_failed_impulse_Ns"].to_numpy(dtype=float)
+        closed = np.append(th, th[:1])
+        suffix = "" if name is None else f" ({name})"
+        ax.plot(closed, np.append(np.nan_to_num(r), np.nan_to_num(r[:1])), "o-",
+                color=f"C{2 + i}", label="largest recovered" + suffix)
+        if np.isfinite(rf).any():
+            ax.plot(th, rf, "x", color=f"C{2 + i}", label="smallest not recovered" + suffix)
+    tab = pd.concat([t.assign(link=name) if name is not None else t for name, t in tabs],
+                    ignore_index=True)
     ax.set_title("recoverable impulse per direction (N s)")
     ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.15), frameon=False)
     return ("largest recoverable impulse per push direction (0 deg: forward, 90 deg: left)",

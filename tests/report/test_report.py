@@ -77,6 +77,9 @@ def test_comparison_table_rows(full_report):
     summary = [t for t in rep.tables if t.get("class") == "summary"
                and t.get("data-study") == "sweep-impulse"][0]
     assert len(summary["rows"]) == 1 + 120
+    robust = [t for t in rep.tables if t.get("class") == "robustness"
+              and t.get("data-study") == "sweep-impulse"][0]
+    assert len(robust["rows"]) == 1 + 8  # one row per push link (thorax) and direction
 
 
 @pytest.mark.slow  # end to end: the fast suite stays under a minute

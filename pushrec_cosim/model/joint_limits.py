@@ -16,7 +16,14 @@ Panjabi (1990); knee and elbow get 5 deg of hyperextension so that 0 deg is not 
 bound. Torque limits (N m, symmetric, the larger direction, rounded): lower limb after
 Anderson, Madigan & Nussbaum (2007), upper limb of the order of Holzbaur, Murray & Delp
 (2005); trunk, neck and shoulder girdle are engineering choices of the same order. Full
-references: :data:`JOINT_LIMITS_SOURCES` and ``docs/model.md``.
+references: :data:`JOINT_LIMITS_SOURCES` and ``docs/model.md``. Shoulder abduction stops
+at 80 deg: the flexion-abduction-rotation chain is singular at 90 deg (flexion and rotation
+axes aligned, only massless links between them), where the joint rates are unbounded.
+
+Passive joint damping (N m s/rad, the last column): the order of magnitude of the viscous
+damping measured in human joints, from about 0.05 at the wrist and forearm to 1 at the hip
+and trunk; written in the URDF, applied by the plant at every physics step and included in
+the controller's dynamics (``docs/model.md``).
 
 Joint speed bound (``VELOCITY_LIMIT_RAD_S``, 15 rad/s, every joint): written in the URDF
 and enforced by the whole-body controller as a soft velocity damper (the simulator does
@@ -45,13 +52,14 @@ VELOCITY_LIMIT_RAD_S = JOINT_SPEED_MAX_RAD_S
 
 @dataclass(frozen=True)
 class JointLimit:
-    """One revolute joint: axis (left side / central), range in degrees, torque in N m."""
+    """One revolute joint: axis (left side / central), range (deg), torque (N m), damping."""
 
     name: str
     axis: tuple[float, float, float]
     lower_deg: float
     upper_deg: float
     effort_Nm: float
+    damping_Nms_rad: float = 0.0  # passive viscous damping of the joint, N m s/rad
 
     @property
     def lower_rad(self) -> float:
@@ -69,42 +77,42 @@ NX, NY, NZ = (-1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0)
 
 #: Leg joints, hip to ankle (prefix ``left_`` / ``right_``).
 LEG: tuple[JointLimit, ...] = (
-    JointLimit("hip_flexion", X, -30.0, 120.0, 250.0),
-    JointLimit("hip_adduction", NY, -45.0, 30.0, 150.0),
-    JointLimit("hip_rotation", NZ, -45.0, 45.0, 80.0),
-    JointLimit("knee", NX, -5.0, 135.0, 250.0),
-    JointLimit("ankle_flexion", X, -50.0, 20.0, 200.0),     # dorsiflexion > 0
-    JointLimit("ankle_inversion", NY, -15.0, 35.0, 60.0),
+    JointLimit("hip_flexion", X, -30.0, 120.0, 250.0, 1.0),
+    JointLimit("hip_adduction", NY, -45.0, 30.0, 150.0, 1.0),
+    JointLimit("hip_rotation", NZ, -45.0, 45.0, 80.0, 0.5),
+    JointLimit("knee", NX, -5.0, 135.0, 250.0, 0.5),
+    JointLimit("ankle_flexion", X, -50.0, 20.0, 200.0, 0.5),     # dorsiflexion > 0
+    JointLimit("ankle_inversion", NY, -15.0, 35.0, 60.0, 0.5),
 )
 
 #: Spine joints, pelvis to thorax (no prefix).
 SPINE: tuple[JointLimit, ...] = (
-    JointLimit("lumbar_flexion", NX, -15.0, 50.0, 250.0),
-    JointLimit("lumbar_lateral_bending", Y, -20.0, 20.0, 200.0),
-    JointLimit("lumbar_rotation", Z, -10.0, 10.0, 100.0),
-    JointLimit("thoracic_flexion", NX, -10.0, 30.0, 200.0),
-    JointLimit("thoracic_lateral_bending", Y, -15.0, 15.0, 150.0),
-    JointLimit("thoracic_rotation", Z, -35.0, 35.0, 80.0),
+    JointLimit("lumbar_flexion", NX, -15.0, 50.0, 250.0, 1.0),
+    JointLimit("lumbar_lateral_bending", Y, -20.0, 20.0, 200.0, 1.0),
+    JointLimit("lumbar_rotation", Z, -10.0, 10.0, 100.0, 1.0),
+    JointLimit("thoracic_flexion", NX, -10.0, 30.0, 200.0, 1.0),
+    JointLimit("thoracic_lateral_bending", Y, -15.0, 15.0, 150.0, 1.0),
+    JointLimit("thoracic_rotation", Z, -35.0, 35.0, 80.0, 1.0),
 )
 
 #: Neck joints, thorax to head (no prefix).
 NECK: tuple[JointLimit, ...] = (
-    JointLimit("neck_flexion", NX, -45.0, 45.0, 40.0),
-    JointLimit("neck_lateral_bending", Y, -45.0, 45.0, 40.0),
-    JointLimit("neck_rotation", Z, -60.0, 60.0, 20.0),
+    JointLimit("neck_flexion", NX, -45.0, 45.0, 40.0, 0.2),
+    JointLimit("neck_lateral_bending", Y, -45.0, 45.0, 40.0, 0.2),
+    JointLimit("neck_rotation", Z, -60.0, 60.0, 20.0, 0.2),
 )
 
 #: Arm joints, sternoclavicular to wrist (prefix ``left_`` / ``right_``).
 ARM: tuple[JointLimit, ...] = (
-    JointLimit("clavicle_elevation", Y, -10.0, 40.0, 80.0),
-    JointLimit("clavicle_protraction", NZ, -15.0, 25.0, 60.0),
-    JointLimit("shoulder_flexion", X, -60.0, 180.0, 100.0),
-    JointLimit("shoulder_abduction", Y, -30.0, 80.0, 100.0),
-    JointLimit("shoulder_rotation", NZ, -90.0, 70.0, 60.0),
-    JointLimit("elbow", X, -5.0, 150.0, 80.0),
-    JointLimit("forearm_pronation", NZ, -80.0, 80.0, 15.0),
-    JointLimit("wrist_flexion", NY, -70.0, 80.0, 20.0),
-    JointLimit("wrist_deviation", X, -30.0, 20.0, 20.0),     # radial deviation > 0
+    JointLimit("clavicle_elevation", Y, -10.0, 40.0, 80.0, 0.3),
+    JointLimit("clavicle_protraction", NZ, -15.0, 25.0, 60.0, 0.3),
+    JointLimit("shoulder_flexion", X, -60.0, 180.0, 100.0, 0.3),
+    JointLimit("shoulder_abduction", Y, -30.0, 80.0, 100.0, 0.3),
+    JointLimit("shoulder_rotation", NZ, -90.0, 70.0, 60.0, 0.2),
+    JointLimit("elbow", X, -5.0, 150.0, 80.0, 0.2),
+    JointLimit("forearm_pronation", NZ, -80.0, 80.0, 15.0, 0.05),
+    JointLimit("wrist_flexion", NY, -70.0, 80.0, 20.0, 0.05),
+    JointLimit("wrist_deviation", X, -30.0, 20.0, 20.0, 0.05),     # radial deviation > 0
 )
 
 
@@ -115,4 +123,4 @@ def sided(limit: JointLimit, side: str) -> JointLimit:
     ax, ay, az = limit.axis
     axis = limit.axis if side == "left" else (ax, -ay + 0.0, -az + 0.0)
     return JointLimit(f"{side}_{limit.name}", axis, limit.lower_deg, limit.upper_deg,
-                      limit.effort_Nm)
+                      limit.effort_Nm, limit.damping_Nms_rad)

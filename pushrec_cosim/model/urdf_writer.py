@@ -3,7 +3,7 @@
 Deterministic: floats are written with Python's shortest round-trip ``repr`` (so the
 engines read back exactly the built numbers) and links/joints in the tree's
 depth-first order. Every link gets an explicit ``<inertial>``; every revolute joint an
-axis, limits (rad, N m, rad/s) and zero damping and friction.
+axis, limits (rad, N m, rad/s), passive damping (N m s/rad) and zero friction.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def urdf_text(tree: VHTree, robot_name: str = "pushrec_vh") -> str:
             lines += [f'    <axis xyz="{_vec(lim.axis)}"/>',
                       f'    <limit lower="{_f(lim.lower_rad)}" upper="{_f(lim.upper_rad)}" '
                       f'effort="{_f(lim.effort_Nm)}" velocity="{_f(VELOCITY_LIMIT_RAD_S)}"/>',
-                      '    <dynamics damping="0" friction="0"/>']
+                      f'    <dynamics damping="{_f(lim.damping_Nms_rad)}" friction="0"/>']
         lines.append("  </joint>")
     lines.append("</robot>")
     return "\n".join(lines) + "\n"

@@ -88,6 +88,7 @@ class VirtualHuman:
     lower_rad: np.ndarray
     upper_rad: np.ndarray
     effort_Nm: np.ndarray
+    damping_Nms_rad: np.ndarray
     link_masses_kg: dict[str, float]
     sole_frames: dict[str, str]
     sole_positions_world_m: dict[str, np.ndarray]
@@ -157,6 +158,7 @@ def _from_tree(tree: VHTree) -> VirtualHuman:
         lower_rad=np.array([lim.lower_rad for lim in limits]),
         upper_rad=np.array([lim.upper_rad for lim in limits]),
         effort_Nm=np.array([lim.effort_Nm for lim in limits]),
+        damping_Nms_rad=np.array([lim.damping_Nms_rad for lim in limits]),
         link_masses_kg=masses, sole_frames=soles, sole_positions_world_m=sole_pos,
         limbs=limbs, standing_base_position_m=tree.link("pelvis").origin_world.copy(),
         standing_base_quaternion_xyzw=np.array([0.0, 0.0, 0.0, 1.0]),

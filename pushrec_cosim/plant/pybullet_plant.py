@@ -5,7 +5,8 @@ Choices that matter for fidelity (each one is a PyBullet default we override):
 * inertias come from the URDF (``URDF_USE_INERTIA_FROM_FILE``); otherwise PyBullet
   recomputes them from the collision shapes;
 * every joint's velocity motor is disabled (it would act as a strong brake), so the 39
-  joints are purely torque driven; link linear/angular damping and joint damping are 0;
+  joints are purely torque driven; link linear/angular damping is 0, each joint has the
+  VH's passive damping (``VirtualHuman.damping_Nms_rad``, the URDF's);
 * torques and the push are re-applied before every internal step (PyBullet clears
   external forces and torque commands after each ``stepSimulation``: a torque sent once
   acts for one step only, checked in tests/plant);
@@ -126,8 +127,10 @@ class PyBulletPlant:
         self.link_index = {n: i for i, n in self.link_names.items()}
         # Pinocchio order -> PyBullet joint indices.
         self.joint_ids = [joint_index[n] for n in self.vh.joint_names]
+        damping = dict(zip(self.joint_ids, self.vh.damping_Nms_rad, strict=True))
         for link in self.link_names:
-            pb.changeDynamics(b, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+            pb.changeDynamics(b, link, linearDamping=0.0, angularDamping=0.0,
+                              jointDamping=float(damping.get(link, 0.0)),
                               lateralFriction=1.0, restitution=0.0,
                               maxJointVelocity=MAX_JOINT_VELOCITY_RAD_S, physicsClientId=c)
         pb.setJointMotorControlArray(b, self.joint_ids, pb.VELOCITY_CONTROL,

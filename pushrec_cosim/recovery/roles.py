@@ -140,7 +140,8 @@ class PlannerUnit:
     after a touch-down said "no step"), the fall indicator runs on the measured state
     every ``method.replan_period``; when it says "fall" a support change is planned from
     that state (the paper's successive support change, Section II-B), up to
-    ``method.max_steps`` commanded steps in all.
+    ``method.max_steps`` commanded steps in all; a foot then off the ground is added, as
+    after a step.
     """
 
     def __init__(self, run: ResolvedRun, vh: VirtualHuman) -> None:
@@ -198,9 +199,10 @@ class PlannerUnit:
                     or not self._falling(t, q, com, com_vel, in_contact):
                 return o
         self.next_plan_s = self.next_watch_s = None
-        if self.n_changes == 0:
+        lifted = [lb for lb in FEET if lb in in_contact and not in_contact[lb]]
+        if self.n_changes == 0 and not (lifted and self.plans):
             limb, reaction = self.run.method.limb, self.run.method.reaction
-        else:
+        else:  # after a step, or re-planning with a foot off the ground: add that foot
             limb, reaction = self._successive_limb(in_contact, sole_fz)
         contacts = self._contacts(q, in_contact)
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),

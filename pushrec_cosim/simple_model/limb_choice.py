@@ -92,7 +92,8 @@ def choose_limb(limbs: Sequence[str], plan_for: Callable[[str], LimbCandidate]
     if not ranked:
         reason = "; ".join(f"{c.limb}: {c.reason}" for c in candidates)
         record.update(chosen=None, runner_up=None)
-        return LimbCandidate("auto", None, f"no limb has a stabilising plan ({reason})"), record
+        return LimbCandidate("auto", None, "planner infeasible (no_limb): no limb has a "
+                             f"stabilising plan ({reason})"), record
     record.update(chosen=ranked[0].limb,
                   runner_up=ranked[1].limb if len(ranked) > 1 else None)
     return ranked[0], record

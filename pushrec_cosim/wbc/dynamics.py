@@ -173,6 +173,7 @@ class DynamicsComputer:
         M = M.copy()
         np.copyto(M, M.T, where=self._lower)         # symmetric
         h = pin.nonLinearEffects(model, data, q, v).copy()
+        h += model.damping * v  # the joints' passive damping (the URDF's; the plant's too)
         pin.ccrba(model, data, q, v)                 # centroidal map, momentum and COM
         hg = data.hg.vector.copy()
         M_v, M_w = energy_matrices(M, self.mass_kg)

@@ -75,9 +75,11 @@ def test_pybullet_joint_order_and_base_frame(vh, bullet):
     assert tuple(movable) == vh.joint_names
     dyn = p.getDynamicsInfo(body, -1, physicsClientId=cid)
     assert tuple(dyn[3]) == (0.0, 0.0, 0.0) and tuple(dyn[4]) == (0.0, 0.0, 0.0, 1.0)
-    for i in range(len(names)):
+    damping = dict(zip(vh.joint_names, vh.damping_Nms_rad, strict=True))
+    for i, name in enumerate(names):
         d = p.getJointInfo(body, i, physicsClientId=cid)
-        assert d[6] == 0.0 and d[7] == 0.0            # damping, friction
+        # the URDF's passive damping (fixed joints: none), no friction
+        assert d[6] == pytest.approx(damping.get(d[1].decode(), 0.0)) and d[7] == 0.0
 
 
 def test_total_and_link_masses(vh, pin_model, bullet):

@@ -57,7 +57,8 @@ def test_dynamics_match_rnea(test_model):
     q, v = _random_state(model, rng)
     a = rng.normal(size=model.nv)
     t = dc.compute(q, v)
-    tau = pin.rnea(model, model.createData(), q, v, a)
+    # the equation of motion with the joints' passive damping: M a + h = rnea + D v
+    tau = pin.rnea(model, model.createData(), q, v, a) + model.damping * v
     np.testing.assert_allclose(t.M @ a + t.h, tau, atol=1e-9 * np.abs(tau).max())
 
 

@@ -50,8 +50,11 @@ FALL_PELVIS_HEIGHT_M = 0.6
 #: PyBullet silently clamps joint rates to 100 rad/s; lift the clamp far above human rates
 #: so that it never shapes the motion (a divergence is reported instead, see observe()).
 MAX_JOINT_VELOCITY_RAD_S = 1e4
-#: A generalised velocity beyond this (rad/s or m/s) is reported as a diverged plant.
-DIVERGED_SPEED = 1e3
+#: Speeds beyond any human body's are a diverged plant, not a motion (joint rates and the
+#: pelvis's angular rate, rad/s; the pelvis's linear speed, m/s): the fastest human joint
+#: rates (a pitcher's shoulder) stay below 100 rad/s, a sprinter below 12 m/s.
+DIVERGED_JOINT_SPEED_RAD_S = 100.0
+DIVERGED_LINEAR_SPEED_M_S = 20.0
 #: Two of the VH's links interpenetrating deeper than this (m) is a fall. PyBullet's
 #: contact solver lets a loaded contact sink: the soles into the floor by up to 0.4 mm in
 #: Table IV and 3.4 mm at Table III's touch-down on the slope (docs/model.md); 5 mm is
@@ -291,12 +294,19 @@ class PyBulletPlant:
         js = pb.getJointStates(b, self.joint_ids, physicsClientId=c)
         q = np.concatenate([pos, orn, [s[0] for s in js]])
         v = np.concatenate([rot.T @ v_origin, rot.T @ omega, [s[1] for s in js]])
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))) \
-                or np.abs(v).max() > DIVERGED_SPEED:
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise PlantDiverged(f"plant state diverged at t={self._time_s:.3f} s (not finite)")
+        k = int(np.argmax(np.abs(v[3:])))
+        if np.abs(v[:3]).max() > DIVERGED_LINEAR_SPEED_M_S \
+                or abs(v[3 + k]) > DIVERGED_JOINT_SPEED_RAD_S:
+            what = ("the pelvis's linear speed" if np.abs(v[:3]).max() > DIVERGED_LINEAR_SPEED_M_S
+                    else "the pelvis's angular rate" if k < 3
+                    else f"{self.vh.joint_names[k - 3]}'s rate")
             raise PlantDiverged(
-                f"plant state diverged at t={self._time_s:.3f} s (max |v| = "
-                f"{np.abs(v).max():.3g} > {DIVERGED_SPEED:g} rad/s or m/s: the motion went "
-                "unstable, see the run's time series)")
+                f"plant state diverged at t={self._time_s:.3f} s: {what} beyond a human "
+                f"body's (joint rates > {DIVERGED_JOINT_SPEED_RAD_S:g} rad/s or pelvis > "
+                f"{DIVERGED_LINEAR_SPEED_M_S:g} m/s; max joint rate {np.abs(v[6:]).max():.3g} "
+                "rad/s)")
         # one call for every link's COM state and frame origin (computeForwardKinematics=0:
         # the poses of the last step, as getLinkState gives them)
         states = pb.getLinkStates(b, self._link_ids, computeLinkVelocity=1, physicsClientId=c)

@@ -169,3 +169,27 @@ def test_solver_iterations_reach_the_engine(env1):
         with PyBulletPlant(env1, solver_iterations=n) as plant:
             params = pb.getPhysicsEngineParameters(physicsClientId=plant._cid)
             assert params["numSolverIterations"] == n
+
+
+@pytest.mark.parametrize("index, speed, what", [(6 + 20, 150.0, "rate beyond a human body's"),
+                                                (0, 25.0, "pelvis's linear speed"),
+                                                (4, 120.0, "pelvis's angular rate")])
+def test_speeds_beyond_a_human_bodys_are_a_diverged_plant(env1, index, speed, what):
+    from pushrec_cosim.errors import PlantDiverged
+    from pushrec_cosim.model.vh import build_vh
+
+    plant = PyBulletPlant(env1, self_collision=False)
+    try:
+        q = plant.observe().q.copy()
+        v = np.zeros(45)
+        v[index] = 50.0 if index >= 6 else 5.0  # fast, but a body's: not diverged
+        plant.reset(q, v)
+        plant.observe()
+        v[index] = speed
+        plant.reset(q, v)
+        with pytest.raises(PlantDiverged, match=what) as exc:
+            plant.observe()
+        if index >= 6:
+            assert build_vh().joint_names[index - 6] in str(exc.value)
+    finally:
+        plant.close()

@@ -76,7 +76,7 @@ def test_pybullet_joint_order_and_base_frame(vh, bullet):
     dyn = p.getDynamicsInfo(body, -1, physicsClientId=cid)
     assert tuple(dyn[3]) == (0.0, 0.0, 0.0) and tuple(dyn[4]) == (0.0, 0.0, 0.0, 1.0)
     damping = dict(zip(vh.joint_names, vh.damping_Nms_rad, strict=True))
-    for i, name in enumerate(names):
+    for i in range(len(names)):
         d = p.getJointInfo(body, i, physicsClientId=cid)
         # the URDF's passive damping (fixed joints: none), no friction
         assert d[6] == pytest.approx(damping.get(d[1].decode(), 0.0)) and d[7] == 0.0

@@ -17,8 +17,9 @@ bound. Torque limits (N m, symmetric, the larger direction, rounded): lower limb
 Anderson, Madigan & Nussbaum (2007), upper limb of the order of Holzbaur, Murray & Delp
 (2005); trunk, neck and shoulder girdle are engineering choices of the same order. Full
 references: :data:`JOINT_LIMITS_SOURCES` and ``docs/model.md``. Shoulder abduction stops
-at 80 deg: the flexion-abduction-rotation chain is singular at 90 deg (flexion and rotation
-axes aligned, only massless links between them), where the joint rates are unbounded.
+at 60 deg: the flexion-abduction-rotation chain is singular at 90 deg (flexion and rotation
+axes aligned, only massless links between them), where the joint rates are unbounded, and
+within 10 deg of it the plant's integration of the damped joints is not stable.
 
 Passive joint damping (N m s/rad, the last column): the order of magnitude of the viscous
 damping measured in human joints, from about 0.05 at the wrist and forearm to 1 at the hip
@@ -107,7 +108,7 @@ ARM: tuple[JointLimit, ...] = (
     JointLimit("clavicle_elevation", Y, -10.0, 40.0, 80.0, 0.3),
     JointLimit("clavicle_protraction", NZ, -15.0, 25.0, 60.0, 0.3),
     JointLimit("shoulder_flexion", X, -60.0, 180.0, 100.0, 0.3),
-    JointLimit("shoulder_abduction", Y, -30.0, 80.0, 100.0, 0.3),
+    JointLimit("shoulder_abduction", Y, -30.0, 60.0, 100.0, 0.3),
     JointLimit("shoulder_rotation", NZ, -90.0, 70.0, 60.0, 0.2),
     JointLimit("elbow", X, -5.0, 150.0, 80.0, 0.2),
     JointLimit("forearm_pronation", NZ, -80.0, 80.0, 15.0, 0.05),

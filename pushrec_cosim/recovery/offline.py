@@ -97,7 +97,8 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
                  ) -> OfflineResult:
     """Run the simple-model timeline from the state at t_BR; never raises on infeasibility.
 
-    ``limb = "auto"`` plans a change of each foot in contact and picks one
+    ``limb = "auto"`` plans a change of each foot in contact (an addition of each foot off
+    the ground) and picks one
     (:mod:`pushrec_cosim.simple_model.limb_choice`; the record is ``limb_choice``).
 
     ``friction_fraction``: the new contact's patches get this fraction of their friction
@@ -114,8 +115,13 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
     if friction_fraction != 1.0:
         patches = [dataclasses.replace(p, mu=friction_fraction * p.mu) for p in patches]
 
+    in_contact = {c.name for c in contacts}
+
     def plan_for(name: str) -> LimbCandidate:
-        if config.reaction == "contact_change" and name not in {c.name for c in contacts}:
+        cfg = config
+        if limb == AUTO_LIMB and name not in in_contact:  # a foot off the ground: put it down
+            cfg = dataclasses.replace(config, reaction="contact_addition")
+        if cfg.reaction == "contact_change" and name not in in_contact:
             names = ", ".join(c.name for c in contacts) or "none"
             return LimbCandidate(name, None, f"planner infeasible (limb_not_in_contact): "
                                  f"{name} not in contact at t={t_br_s:.2f} s, so it cannot "
@@ -131,15 +137,13 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
                 limb_spec = dataclasses.replace(limb_spec, sole_local=sole,
                                                 clearance_m=limb_spec.clearance_m + 2 * margin)
             return LimbCandidate(name, plan_recovery(contacts, mass_kg, com_world,
-                                                     com_vel_world, patches, limb_spec,
-                                                     config))
+                                                     com_vel_world, patches, limb_spec, cfg))
         except PlannerInfeasible as exc:
             return LimbCandidate(name, None, f"planner infeasible ({exc.reason}): {exc}")
 
     choice = None
     if limb == AUTO_LIMB:
-        feet = [c.name for c in contacts if c.name in FEET]
-        chosen, choice = choose_limb(feet, plan_for)
+        chosen, choice = choose_limb(list(FEET), plan_for)
     else:
         chosen = plan_for(limb)
     if chosen.plan is None:

@@ -1,7 +1,7 @@
 """Automatic limb choice (``method.limb = "auto"``).
 
-A contact change of each foot in contact is planned and one is picked by a stated
-criterion.
+A contact change of each foot in contact (a contact addition of each foot off the ground)
+is planned and one is picked by a stated criterion.
 
 Criterion (:data:`CRITERION`): among the feasible plans, the largest static margin, the
 distance of the planned final COM (the end of the predicted trajectory, t_F) inside the

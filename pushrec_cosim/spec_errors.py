@@ -8,6 +8,7 @@ allowed, so the CLI can print it on one line and exit 2.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from pathlib import Path
 
 from pydantic import BaseModel, ValidationError
 
@@ -100,3 +101,42 @@ def pydantic_error_to_spec_error(exc: ValidationError, *, file: str | None,
 def _short(value: object, limit: int = 80) -> str:
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+#: The UTF-8 byte order mark some editors put at the start of a file.
+UTF8_BOM = b"\xef\xbb\xbf"
+
+
+def read_toml(path: str | Path, what: str) -> dict:
+    """The TOML mapping of ``path`` (a study or environment file); one-line errors.
+
+    A UTF-8 byte order mark is skipped. A missing file, a folder, an unreadable file, a
+    file that is not UTF-8 text or not valid TOML raise :class:`StudySpecError` naming
+    ``what`` (``"study file"``) and the file.
+    """
+    import tomllib
+
+    p = Path(path)
+    if p.is_dir():
+        raise StudySpecError(f"is a folder, not a {what}", file=str(p),
+                             fix=f"give the path of a {what} (.toml)")
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise StudySpecError(f"{what} not found", file=str(p),
+                             fix=f"give the path of a {what} (.toml)") from None
+    except OSError as exc:
+        raise StudySpecError(f"cannot read the {what}: {exc.strerror or exc}", file=str(p),
+                             fix="check the path and its permissions") from None
+    try:
+        text = raw.removeprefix(UTF8_BOM).decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise StudySpecError(f"not a UTF-8 text file (byte {exc.start})", file=str(p),
+                             fix="save it as UTF-8 text") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise StudySpecError(f"not valid TOML: {exc}", file=str(p),
+                             fix="see https://toml.io for the syntax") from None
+    except RecursionError:  # deeply nested arrays
+        raise StudySpecError("not valid TOML: nested too deeply", file=str(p)) from None

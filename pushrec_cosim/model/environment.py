@@ -12,7 +12,9 @@ takes its :meth:`Environment.contact_patches`: bounded, convex, planar patches w
 limb may land (the planner puts the *whole* sole inside one). A plane's patch is a large
 square (``extent_m``) clipped by every other plane's solid, so on Env2 the ground patch ends
 where the slope rises (y = 0.5 m) and the slope patch starts there. A box gives its top and
-its four side faces (the planner offers feet only the faces whose normal points up).
+its four side faces, named by the box axis of their outward normal (``step.y_minus`` faces
+-y: towards a VH behind a box ahead of it; the planner offers feet only the faces whose
+normal points up).
 
 Solids standing on a patch are cut out of it: the footprint, seen along the patch normal, of
 the part of each other box that lies less than a sole box's height above the patch
@@ -34,13 +36,19 @@ from __future__ import annotations
 import functools
 import math
 import sys
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+)
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.errors import StudySpecError
@@ -54,7 +62,7 @@ from pushrec_cosim.geometry.polygon import (
 )
 from pushrec_cosim.geometry.solid import box_slab_footprint
 from pushrec_cosim.model.body_geometry import ANKLE_HEIGHT_M
-from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
+from pushrec_cosim.spec_errors import pydantic_error_to_spec_error, read_toml
 
 
 def environments_dir(package_file: str | Path = __file__, prefix: str | Path = sys.prefix
@@ -85,21 +93,31 @@ _CLIP_FLUSH_M = 1e-3
 #: Pieces of a cut patch smaller than this are dropped, m^2.
 _MIN_PIECE_AREA_M2 = 1e-6
 
-Vec3 = tuple[float, float, float]
+def _list_to_tuple(v: object) -> object:
+    return tuple(v) if isinstance(v, list) else v
+
+
+#: The largest coordinate or length an environment may give, m (an environment spans metres).
+MAX_EXTENT_M = 1000.0
+_Coord = Annotated[float, Field(ge=-MAX_EXTENT_M, le=MAX_EXTENT_M)]
+#: Strict types (a string is not a number, ``true`` is not 1), TOML arrays as tuples.
+Vec3 = Annotated[tuple[_Coord, _Coord, _Coord], BeforeValidator(_list_to_tuple)]
+_SurfaceName = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_-]*$", max_length=64)]
+_Mu = Annotated[float, Field(ge=0.0, le=10.0, description="Coulomb friction coefficient")]
 
 
 class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
 
 class PlaneSpec(_Spec):
     """A ``plane`` surface of an environment file: the half-space below the plane."""
 
-    name: str
+    name: _SurfaceName
     type: Literal["plane"]
     point: Vec3 = Field(description="a point of the plane, m, world frame")
     normal: Vec3 = Field(description="unit outward normal, world frame")
-    mu: float = Field(ge=0.0, description="Coulomb friction coefficient")
+    mu: _Mu
 
     @field_validator("normal")
     @classmethod
@@ -117,12 +135,12 @@ class PlaneSpec(_Spec):
 class BoxSpec(_Spec):
     """A ``box`` surface of an environment file: a solid box (step, platform, wall)."""
 
-    name: str
+    name: _SurfaceName
     type: Literal["box"]
     center: Vec3 = Field(description="box centre, m, world frame")
     size: Vec3 = Field(description="full edge lengths along the box axes, m")
     rpy_deg: Vec3 = Field(default=(0.0, 0.0, 0.0), description="roll, pitch, yaw, degrees")
-    mu: float = Field(ge=0.0)
+    mu: _Mu
 
     @field_validator("size")
     @classmethod
@@ -136,7 +154,7 @@ SurfaceSpec = Annotated[PlaneSpec | BoxSpec, Field(discriminator="type")]
 
 
 class _EnvHeader(_Spec):
-    name: str
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$", max_length=100)
     description: str = ""
 
 
@@ -290,8 +308,10 @@ def box_rotation(rpy_deg: Vec3) -> np.ndarray:
     ])
 
 
-_FACES = {"top": (2, 1.0), "front": (1, 1.0), "back": (1, -1.0),
-          "right": (0, 1.0), "left": (0, -1.0)}
+#: A box's faces, named by the box axis their outward normal points along: an unrotated
+#: box ahead of the VH shows it ``y_minus`` (normal -y), the face beyond is ``y_plus``.
+_FACES = {"top": (2, 1.0), "y_plus": (1, 1.0), "y_minus": (1, -1.0),
+          "x_plus": (0, 1.0), "x_minus": (0, -1.0)}
 
 
 def _box_patches(s: BoxSpec) -> list[ContactPatch]:
@@ -388,10 +408,7 @@ def load_environment(name_or_path: str | Path, check_start: bool = True) -> Envi
         shipped = ", ".join(sorted(x.stem for x in ENVIRONMENTS_DIR.glob("*.toml")))
         raise StudySpecError(f"environment {str(name_or_path)!r} not found", file=str(p),
                              fix=f"give a TOML path or one of: {shipped}")
-    try:
-        data = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise StudySpecError(f"not valid TOML: {exc}", file=str(p)) from None
+    data = read_toml(p, "environment file")
     env = parse_environment(data, file=str(p))
     if check_start:
         from pushrec_cosim.model.start_state import check_start_state

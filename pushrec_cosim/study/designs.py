@@ -14,13 +14,17 @@ range ``{low, high, levels}`` (``levels`` evenly spaced values, both ends includ
   Integer factors are rounded to the nearest integer.
 * ``one_at_a_time``: the base point first, then each factor's values in turn, the other
   factors at their base values (a value equal to the base value is not repeated).
+
+:func:`design_size` counts the points without making them (a cap is checked first);
+:func:`iter_design` makes them one at a time, so a large design needs little memory.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 import random
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 from pushrec_cosim.errors import StudySpecError
@@ -29,17 +33,8 @@ from pushrec_cosim.study.schema import DesignFile, FactorRange, non_numeric_keys
 Point = dict[str, Any]
 
 
-def expand_design(design: DesignFile | None, base: Mapping[str, Any], *,
-                  file: str | None = None) -> list[Point]:
-    """Design points of ``design`` (``[{}]``: the base run alone when there is no design).
-
-    Args:
-        design: the validated ``[design]`` table.
-        base: the base study's flat parameters (for one_at_a_time and type checks).
-        file: the study file, for error messages.
-    """
-    if design is None:
-        return [{}]
+def check_design(design: DesignFile, *, file: str | None = None) -> None:
+    """Refuse factors that are not numeric run keys, and ``n``/``seed`` outside LHS."""
     types = numeric_keys()
     others = non_numeric_keys()
     for key in design.factors:
@@ -56,10 +51,83 @@ def expand_design(design: DesignFile | None, base: Mapping[str, Any], *,
             if getattr(design, name) is not None:
                 raise StudySpecError(f"{name} is only used by latin_hypercube designs",
                                      file=file, key=f"design.{name}", fix="remove it")
+
+
+def design_size(design: DesignFile | None, *, file: str | None = None) -> int:
+    """The number of points of ``design`` (before duplicates are dropped), not made.
+
+    Refuses the same inputs as :func:`iter_design` would (ranges without levels, unequal
+    list lengths, LHS without n and seed).
+    """
+    if design is None:
+        return 1
+    check_design(design, file=file)
+    if design.type == "latin_hypercube":
+        _lhs_columns_ok(design, file)
+        return int(design.n)  # type: ignore[arg-type]
+    lengths = {k: _n_values(design, k, file) for k in design.factors}
+    if design.type == "list":
+        _equal_lengths(lengths, file)
+        return next(iter(lengths.values()))
+    if design.type == "full_factorial":
+        return math.prod(lengths.values())
+    return 1 + sum(lengths.values())  # one_at_a_time (at most)
+
+
+def expand_design(design: DesignFile | None, base: Mapping[str, Any], *,
+                  file: str | None = None) -> list[Point]:
+    """Design points of ``design`` as a list (see :func:`iter_design`)."""
+    return list(iter_design(design, base, file=file))
+
+
+def iter_design(design: DesignFile | None, base: Mapping[str, Any], *,
+                file: str | None = None) -> Iterator[Point]:
+    """Design points of ``design``, one at a time (``{}``: the base run alone, no design).
+
+    Args:
+        design: the validated ``[design]`` table.
+        base: the base study's flat parameters (for one_at_a_time and type checks).
+        file: the study file, for error messages.
+    """
+    if design is None:
+        yield {}
+        return
+    design_size(design, file=file)  # every design-level error before the first point
+    types = numeric_keys()
     expand = {"list": _list, "full_factorial": _full_factorial,
               "latin_hypercube": _latin_hypercube, "one_at_a_time": _one_at_a_time}
-    points = expand[design.type](design, base, file)
-    return [{k: _typed(v, types[k], file, k) for k, v in p.items()} for p in points]
+    for p in expand[design.type](design, base, file):
+        yield {k: _typed(v, types[k], file, k) for k, v in p.items()}
+
+
+def _n_values(design: DesignFile, key: str, file: str | None) -> int:
+    spec = design.factors[key]
+    if isinstance(spec, FactorRange):
+        if spec.levels is None:
+            raise StudySpecError(f"a range in a {design.type} design needs levels",
+                                 file=file, key=f"design.factors.{key}",
+                                 fix="add levels = N (N >= 2) or give a list of values")
+        return spec.levels
+    return len(spec)
+
+
+def _equal_lengths(lengths: dict[str, int], file: str | None) -> None:
+    if len(set(lengths.values())) != 1:
+        key = next(k for k, n in lengths.items() if n != next(iter(lengths.values())))
+        raise StudySpecError("a list design needs lists of equal length, got lengths "
+                             + ", ".join(f"{k}: {n}" for k, n in lengths.items()),
+                             file=file, key=f"design.factors.{key}")
+
+
+def _lhs_columns_ok(design: DesignFile, file: str | None) -> None:
+    if design.n is None or design.seed is None:
+        missing = "n" if design.n is None else "seed"
+        raise StudySpecError("missing key: latin_hypercube needs n and seed", file=file,
+                             key=f"design.{missing}", fix="e.g. n = 20, seed = 1")
+    for key, spec in design.factors.items():
+        if not isinstance(spec, FactorRange) or spec.levels is not None:
+            raise StudySpecError("latin_hypercube factors are ranges {low, high} without "
+                                 "levels", file=file, key=f"design.factors.{key}")
 
 
 def _typed(v: Any, kind: type, file: str | None, key: str) -> Any:
@@ -83,38 +151,31 @@ def _values(design: DesignFile, key: str, file: str | None) -> list[float]:
     return list(spec)
 
 
-def _list(design: DesignFile, base: Mapping[str, Any], file: str | None) -> list[Point]:
+def _list(design: DesignFile, base: Mapping[str, Any], file: str | None
+          ) -> Iterator[Point]:
     columns = {k: _values(design, k, file) for k in design.factors}
-    lengths = {k: len(v) for k, v in columns.items()}
-    if len(set(lengths.values())) != 1:
-        key = next(k for k, n in lengths.items() if n != next(iter(lengths.values())))
-        raise StudySpecError("a list design needs lists of equal length, got lengths "
-                             + ", ".join(f"{k}: {n}" for k, n in lengths.items()),
-                             file=file, key=f"design.factors.{key}")
-    n = next(iter(lengths.values()))
-    return [{k: v[i] for k, v in columns.items()} for i in range(n)]
+    _equal_lengths({k: len(v) for k, v in columns.items()}, file)
+    n = len(next(iter(columns.values())))
+    for i in range(n):
+        yield {k: v[i] for k, v in columns.items()}
 
 
 def _full_factorial(design: DesignFile, base: Mapping[str, Any],
-                    file: str | None) -> list[Point]:
+                    file: str | None) -> Iterator[Point]:
     keys = list(design.factors)
     columns = [_values(design, k, file) for k in keys]
-    return [dict(zip(keys, combo, strict=True)) for combo in itertools.product(*columns)]
+    for combo in itertools.product(*columns):
+        yield dict(zip(keys, combo, strict=True))
 
 
 def _latin_hypercube(design: DesignFile, base: Mapping[str, Any],
                      file: str | None) -> list[Point]:
-    if design.n is None or design.seed is None:
-        missing = "n" if design.n is None else "seed"
-        raise StudySpecError("missing key: latin_hypercube needs n and seed", file=file,
-                             key=f"design.{missing}", fix="e.g. n = 20, seed = 1")
+    _lhs_columns_ok(design, file)
     rng = random.Random(design.seed)
-    n = design.n
+    n = int(design.n)  # type: ignore[arg-type]
     columns: dict[str, list[float]] = {}
     for key, spec in design.factors.items():
-        if not isinstance(spec, FactorRange) or spec.levels is not None:
-            raise StudySpecError("latin_hypercube factors are ranges {low, high} without "
-                                 "levels", file=file, key=f"design.factors.{key}")
+        assert isinstance(spec, FactorRange)
         strata = list(range(n))
         rng.shuffle(strata)
         columns[key] = [spec.low + (spec.high - spec.low) * (s + rng.random()) / n

@@ -59,9 +59,8 @@ class EnvironmentCache:
         return self._cache[name_or_path]
 
     def _load(self, name_or_path: str, file: str | None) -> tuple[str, dict[str, Any]]:
-        import tomllib
-
         from pushrec_cosim.model.environment import ENVIRONMENTS_DIR, load_environment
+        from pushrec_cosim.spec_errors import read_toml
 
         p = Path(name_or_path)
         if self.study_dir is not None and not p.is_absolute() and (p.suffix == ".toml"
@@ -81,7 +80,7 @@ class EnvironmentCache:
             # the environment file's own message (its file, key and fix), under the study's
             raise StudySpecError(str(exc), file=file, key="scenario.environment") from None
         assert env.file is not None  # load_environment records the file it read
-        return env.name, tomllib.loads(Path(env.file).read_text())
+        return env.name, read_toml(env.file, "environment file")
 
 
 def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> ResolvedRun:

@@ -2,15 +2,17 @@
 
 ``load_study(path)`` reads the TOML, validates it against :mod:`~pushrec_cosim.study.schema`
 (types, unknown keys), checks the cross-field rules (:mod:`~pushrec_cosim.study.resolve`)
-on the base study and on every design point, and returns a frozen :class:`Study`. Any
-problem raises :class:`~pushrec_cosim.errors.StudySpecError` naming the file, the dotted key,
+on the base study and on every design point, and returns a frozen :class:`Study`. A design
+larger than ``max_runs`` (:data:`DEFAULT_MAX_RUNS`) is refused before any point is made;
+one larger than :data:`IN_MEMORY_RUNS` is validated point by point and made again, one
+point at a time, whenever its runs are iterated. Any problem raises :class:`~pushrec_cosim.errors.StudySpecError` naming the file, the dotted key,
 the bad value and what is allowed; nothing is written anywhere.
 """
 
 from __future__ import annotations
 
 import os
-import tomllib
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,8 +21,8 @@ from pydantic import ValidationError
 
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import StudySpecError
-from pushrec_cosim.spec_errors import pydantic_error_to_spec_error
-from pushrec_cosim.study.designs import Point, expand_design
+from pushrec_cosim.spec_errors import pydantic_error_to_spec_error, read_toml
+from pushrec_cosim.study.designs import Point, design_size, iter_design
 from pushrec_cosim.study.outcome import RUN_FIELDS
 from pushrec_cosim.study.resolve import EnvironmentCache, resolve_run
 from pushrec_cosim.study.schema import RunFile, StudyFile
@@ -35,6 +37,13 @@ _SKIP = ("list", "range")  # discriminator tags of a factor: not user keys
 _FIX = "see the schema in pushrec_cosim/study/schema.py"
 
 
+#: Designs with more runs are refused unless the caller raises the cap (``--max-runs``).
+DEFAULT_MAX_RUNS = 10_000
+#: Designs up to this many runs are kept in memory; larger ones are made again each time
+#: they are iterated (memory stays bounded, a point costs about 1 ms to resolve).
+IN_MEMORY_RUNS = 10_000
+
+
 @dataclass(frozen=True)
 class Study:
     """A validated study. Build it with :func:`load_study`.
@@ -42,15 +51,15 @@ class Study:
     Attributes:
         file: the study file (or ``None`` when built from a mapping).
         spec: the validated file content (defaults filled in).
-        points: the design points (``{dotted key: value}``), one per run, in design order.
-        reference: ``{run field: {"value": ..., "tol": ...}}``.
+        n_runs: the number of distinct runs (design points repeating a run dropped).
     """
 
     file: str | None
     spec: StudyFile
-    points: tuple[Point, ...]
-    _runs: tuple[ResolvedRun, ...] = field(repr=False)
+    n_runs: int
     _base: ResolvedRun = field(repr=False)
+    _source: _Design = field(repr=False)
+    _kept: tuple[tuple[Point, ResolvedRun], ...] | None = field(repr=False)
 
     @property
     def name(self) -> str:
@@ -67,13 +76,25 @@ class Study:
         """The ``[reference]`` as plain mappings: field -> ``{value, tol}``."""
         return {k: v.model_dump() for k, v in self.spec.reference.items()}
 
+    @property
+    def points(self) -> tuple[Point, ...]:
+        """The design points (``{dotted key: value}``), one per run, in design order."""
+        return tuple(p for p, _ in self.iter_runs())
+
     def base_run(self) -> ResolvedRun:
         """The base study without any design point applied."""
         return self._base
 
     def runs(self) -> list[ResolvedRun]:
         """One run per design point (a point repeating an earlier run is dropped)."""
-        return list(self._runs)
+        return [r for _, r in self.iter_runs()]
+
+    def iter_runs(self) -> Iterator[tuple[Point, ResolvedRun]]:
+        """(design point, run) pairs in design order, made one at a time for a large design."""
+        if self._kept is not None:
+            yield from self._kept
+        else:
+            yield from self._source.unique()
 
     def to_toml(self) -> str:
         """The resolved study as TOML (loads back to the same runs).
@@ -94,23 +115,44 @@ class Study:
         return os.environ.get(RUN_FN_ENV) or self.spec.study.run_fn or DEFAULT_RUN_FN
 
 
-def load_study(path: str | Path) -> Study:
-    """Read, validate and expand a study file (see the module docstring)."""
+@dataclass
+class _Design:
+    """Makes a study's design points and resolves them (again on each iteration)."""
+
+    spec: StudyFile
+    run_part: dict[str, Any]
+    base_flat: dict[str, Any]
+    base_run: ResolvedRun
+    envs: EnvironmentCache
+    file: str | None
+
+    def unique(self) -> Iterator[tuple[Point, ResolvedRun]]:
+        seen: set[str] = set()
+        points = iter_design(self.spec.design, self.base_flat, file=self.file)
+        for i, point in enumerate(points):
+            run = self.base_run if not point else _apply(self.run_part, point, i, self.envs,
+                                                         self.file)
+            if run.key not in seen:
+                seen.add(run.key)
+                yield point, run
+
+
+def load_study(path: str | Path, *, max_runs: int | None = DEFAULT_MAX_RUNS,
+               base_only: bool = False) -> Study:
+    """Read, validate and expand a study file (see the module docstring).
+
+    ``max_runs``: refuse a design with more runs (``None``: no cap). ``base_only``: check
+    the ``[design]`` table but do not make its points (``pushrec run``).
+    """
+    data = read_toml(path, "study file")
     p = Path(path)
-    if not p.is_file():
-        raise StudySpecError("study file not found", file=str(p),
-                             fix="give the path of a study TOML file")
-    try:
-        data = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise StudySpecError(f"not valid TOML: {exc}", file=str(p)) from None
-    except UnicodeDecodeError:
-        raise StudySpecError("not a UTF-8 text file", file=str(p)) from None
-    return parse_study(data, file=str(p), study_dir=p.parent)
+    return parse_study(data, file=str(p), study_dir=p.parent, max_runs=max_runs,
+                       base_only=base_only)
 
 
 def parse_study(data: dict[str, Any], *, file: str | None = None,
-                study_dir: Path | None = None) -> Study:
+                study_dir: Path | None = None, max_runs: int | None = DEFAULT_MAX_RUNS,
+                base_only: bool = False) -> Study:
     """Validate a parsed study mapping (see :func:`load_study`)."""
     try:
         spec = StudyFile.model_validate(data)
@@ -121,21 +163,24 @@ def parse_study(data: dict[str, Any], *, file: str | None = None,
         if name not in RUN_FIELDS:
             raise StudySpecError("not a run field", file=file, key=f"reference.{name}",
                                  fix="use one of: " + ", ".join(RUN_FIELDS))
+    size = design_size(spec.design, file=file)  # counted, not made: a cap costs nothing
+    if max_runs is not None and size > max_runs and not base_only:
+        raise StudySpecError(
+            f"the design has {size} runs, more than the limit of {max_runs}", file=file,
+            key="design", fix=f"make the design smaller, or raise the limit with "
+                              f"--max-runs {size} (each run takes seconds to minutes)")
     envs = EnvironmentCache(study_dir)
     base_run = resolve_run(spec, envs, file=file)
     run_part = {k: data.get(k, {}) for k in ("scenario", "method", "plant")}
     base_flat = _flatten(RunFile.model_validate(run_part).model_dump())
-    points = expand_design(spec.design, base_flat, file=file)
-    runs: list[ResolvedRun] = []
-    kept: list[Point] = []
-    seen: set[str] = set()
-    for i, point in enumerate(points):
-        run = base_run if not point else _apply(run_part, point, i, envs, file)
-        if run.key not in seen:
-            seen.add(run.key)
-            runs.append(run)
-            kept.append(point)
-    return Study(file, spec, tuple(kept), tuple(runs), base_run)
+    source = _Design(spec, run_part, base_flat, base_run, envs, file)
+    if base_only:
+        return Study(file, spec, 1, base_run, source, (({}, base_run),))
+    if size <= IN_MEMORY_RUNS:
+        kept = tuple(source.unique())
+        return Study(file, spec, len(kept), base_run, source, kept)
+    n = sum(1 for _ in source.unique())  # every point validated before any work
+    return Study(file, spec, n, base_run, source, None)
 
 
 def _apply(run_part: dict[str, Any], point: Point, index: int, envs: EnvironmentCache,

@@ -64,11 +64,11 @@ def test_env2_ground_ends_where_the_slope_starts():
 def test_boxes_give_top_and_side_patches():
     env = load_environment("step15")
     names = {p.name for p in env.contact_patches()}
-    assert {"step.top", "step.back", "step.front", "step.left", "step.right"} <= names
+    assert {"step.top", "step.y_minus", "step.y_plus", "step.x_minus", "step.x_plus"} <= names
     top = env.patch("step.top")
     assert top.contains([0.0, 0.9, 0.15]) and not top.contains([0.0, 0.2, 0.15])
     assert top.clipped_by == () and top.base_name == ""
-    np.testing.assert_allclose(env.patch("step.back").normal_world, [0, -1, 0], atol=1e-12)
+    np.testing.assert_allclose(env.patch("step.y_minus").normal_world, [0, -1, 0], atol=1e-12)
 
 
 def test_the_paper_environments_keep_their_uncut_patch_names():
@@ -124,7 +124,7 @@ def test_solids_cut_box_tops_and_side_faces_too():
     assert _on_some(tops, [0.9, 0.9, 0.15])
     # the ground is cut by both solids; the wall's faces above the step are kept
     assert set(by["ground#1"]) <= {"step", "wall"} and "wall.top" in by
-    walls = [p for p in env.contact_patches() if p.base_name == "wall.left"]
+    walls = [p for p in env.contact_patches() if p.base_name == "wall.x_minus"]
     assert _on_some(walls, [0.6, 0.9, 1.0]) and not _on_some(walls, [0.6, 0.9, 0.1])
 
 

@@ -5,8 +5,9 @@
 on the base study and on every design point, and returns a frozen :class:`Study`. A design
 larger than ``max_runs`` (:data:`DEFAULT_MAX_RUNS`) is refused before any point is made;
 one larger than :data:`IN_MEMORY_RUNS` is validated point by point and made again, one
-point at a time, whenever its runs are iterated. Any problem raises :class:`~pushrec_cosim.errors.StudySpecError` naming the file, the dotted key,
-the bad value and what is allowed; nothing is written anywhere.
+point at a time, whenever its runs are iterated. Any problem raises
+:class:`~pushrec_cosim.errors.StudySpecError` naming the file, the dotted key, the bad value
+and what is allowed; nothing is written anywhere.
 """
 
 from __future__ import annotations

@@ -4,9 +4,12 @@
 :mod:`pushrec_cosim.study`). A fall, an infeasible plan or a failed QP is part of the
 outcome (``recovered: false`` with a ``fall_reason``), never an exception.
 
-The backend is ``$PUSHREC_BACKEND``: ``fmu`` (default: the FMPy master over the three
-FMUs, :func:`pushrec_cosim.cosim.run_fmu`) or ``inprocess`` (the plain loop,
-:func:`pushrec_cosim.recovery.run_recovery`); both give the same trajectories.
+The backend is ``fmu`` (default: the FMPy master over the three FMUs,
+:func:`pushrec_cosim.cosim.run_fmu`) or ``inprocess`` (the plain loop,
+:func:`pushrec_cosim.recovery.run_recovery`); both give the same trajectories. A study
+resolves it once in the parent process (``$PUSHREC_BACKEND``,
+:mod:`pushrec_cosim.study.options`) and passes it with every run: this function reads no
+environment variable.
 """
 
 from __future__ import annotations
@@ -21,10 +24,10 @@ def run(resolved: ResolvedRun, *, backend: str | None = None,
         fmu_dir: str | os.PathLike | None = None) -> RunOutcome:
     """One push-recovery run (plant, controller and planner; backend: module docstring).
 
-    ``backend`` (default ``$PUSHREC_BACKEND``, else ``fmu``) and ``fmu_dir`` (the FMUs'
-    folder, default a cache built on first use) are for ``pushrec run``.
+    ``backend`` (default ``fmu``) and ``fmu_dir`` (the FMUs' folder, default a cache built
+    on first use).
     """
-    backend = backend or os.environ.get("PUSHREC_BACKEND", "fmu")
+    backend = backend or "fmu"
     if backend == "inprocess":
         from pushrec_cosim.recovery import run_recovery
 
@@ -36,7 +39,7 @@ def run(resolved: ResolvedRun, *, backend: str | None = None,
     else:
         from pushrec_cosim.errors import StudySpecError
 
-        raise StudySpecError(f"unknown backend {backend!r}", key="PUSHREC_BACKEND",
+        raise StudySpecError(f"unknown backend {backend!r}", key="backend",
                              fix="use fmu or inprocess")
     return RunOutcome(summary={**result.summary, "plans": result.plans},
                       timeseries=result.timeseries)

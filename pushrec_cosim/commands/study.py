@@ -3,7 +3,10 @@
 The run function is ``PUSHREC_RUN_FN`` (``module:function``) if set, else the study's
 ``[study] run_fn``, else ``pushrec_cosim.run:run``. Progress goes to stderr; ``--json``
 prints one object on stdout. Exit 0 when the study ran (failed runs are results), 2 on
-bad input (one line naming the file and key; nothing is written).
+bad input (one line naming the file and key; nothing is written). A design of more than
+``--max-runs`` runs (default 10,000) is refused before anything is made; a results folder
+holding another study is refused unless ``--force``. Summaries count outcomes (recovered,
+fell, ..., failed: :mod:`pushrec_cosim.study.summary`).
 """
 
 from __future__ import annotations
@@ -11,6 +14,15 @@ from __future__ import annotations
 import argparse
 
 from pushrec_cosim.cli import print_json
+from pushrec_cosim.config.defaults import MAX_RUNS as DEFAULT_MAX_RUNS
+
+
+def check_count(n: int, flag: str) -> None:
+    """Refuse a count flag below 1 (one line, exit 2)."""
+    from pushrec_cosim.errors import StudySpecError
+
+    if n < 1:
+        raise StudySpecError(f"must be >= 1, got {n}", key=flag)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,6 +39,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                      help="recycle a local worker process after this many runs (default 20)")
     run.add_argument("--retry-failed", action="store_true",
                      help="run again the runs recorded as failed")
+    run.add_argument("--max-runs", type=int, default=DEFAULT_MAX_RUNS, metavar="N",
+                     help=f"refuse a design of more than N runs (default {DEFAULT_MAX_RUNS})")
+    run.add_argument("--force", action="store_true",
+                     help="write into a folder that holds another study's results")
     run.add_argument("--json", action="store_true", help="one JSON object on stdout")
     run.set_defaults(func=run_run)
     st = ssub.add_parser("status", help="done / failed / pending runs of a results folder")
@@ -38,18 +54,20 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run_run(args: argparse.Namespace) -> int:
     """``pushrec study run``: run every pending run of the study into its results folder."""
     from pushrec_cosim.study.study import load_study
+    from pushrec_cosim.study.summary import format_counts
 
-    study = load_study(args.file)  # validates everything before anything is written
+    check_count(args.max_runs, "--max-runs")
+    study = load_study(args.file, max_runs=args.max_runs)  # everything, before any write
     from pushrec_cosim.study.runner import run_study
 
     out = args.out or f"results/{study.name}"
     result = run_study(study, out, executor=args.executor, workers=args.workers,
                        scheduler=args.scheduler, max_runs_per_worker=args.max_runs_per_worker,
-                       retry_failed=args.retry_failed)
+                       retry_failed=args.retry_failed, force=args.force)
     if args.json:
         print_json(result)
     else:
-        print(f"{result['study']}: {result['done']} done, {result['failed']} failed, "
+        print(f"{result['study']}: {format_counts(result['outcomes'])}; "
               f"{result['pending']} pending of {result['total']} "
               f"({result['ran']} ran, {result['skipped']} already finished) -> "
               f"{result['results']}")
@@ -66,7 +84,9 @@ def run_status(args: argparse.Namespace) -> int:
     if args.json:
         print_json(st)
         return 0
-    print(f"{st['study']} ({st['dir']}): {st['done']} done, {st['failed']} failed, "
+    from pushrec_cosim.study.summary import format_counts
+
+    print(f"{st['study']} ({st['dir']}): {format_counts(st['outcomes'])}; "
           f"{st['pending']} pending of {st['total']}")
     for f in st["failed_runs"]:
         print(f"  failed {f['key']} {f['point']}: {f['reason']}")

@@ -71,6 +71,9 @@ RELAX_ACCEL_WEIGHT = 1e5
 RELAX_ROTATION_LENGTH_M = 0.1
 RELAX_QUAD_WEIGHT = 1e-3
 
+# --- [design] ----------------------------------------------------------------------------
+MAX_RUNS = 10_000  # a design of more runs is refused unless `--max-runs` raises the cap
+
 # --- [plant] ------------------------------------------------------------------------------
 PLANT_TIME_STEP_S = 0.001
 PLANT_SOLVER_ITERATIONS = 20

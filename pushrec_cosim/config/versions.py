@@ -14,7 +14,7 @@ import hashlib
 from functools import cache
 from pathlib import Path
 
-RESULT_FORMAT = 2
+RESULT_FORMAT = 3  # 3: summaries on the controller clock, without float noise
 
 _PACKAGE_DIR = Path(__file__).resolve().parents[1]
 #: The subpackages whose code decides a run's outcome.

@@ -211,7 +211,7 @@ def ensure_fmus(fmu_dir: Path | str | None = None) -> Path:
     ``<tmp>/pushrec_cosim/fmus-<digest of the bundled sources>``, built once (atomically:
     a temporary folder renamed), so an edited source gets new FMUs.
     """
-    fmu_dir = fmu_dir or os.environ.get("PUSHREC_FMU_DIR")
+    fmu_dir = fmu_dir or os.environ.get("PUSHREC_FMU_DIR") or None  # empty: unset
     if fmu_dir is not None:
         return Path(fmu_dir)
     cache = cache_dir() / f"fmus-{sources_digest()}"

@@ -31,10 +31,10 @@ import signal
 import sys
 import time
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import StudySpecError
@@ -53,8 +53,9 @@ class Executor(Protocol):
     def start(self) -> None:
         """Connect / check resources (before anything is written)."""
 
-    def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
-        """Run ``runs`` with ``run_fn`` (``module:function``); yield records as they finish."""
+    def run(self, run_fn: str, runs: Iterable[ResolvedRun],
+            options: dict[str, Any] | None = None) -> Iterator[Record]:
+        """Run ``runs`` with ``run_fn(run, **options)``; yield records as they finish."""
 
     def close(self) -> None:
         """Release what :meth:`start` acquired."""
@@ -89,9 +90,14 @@ class LocalExecutor:
         """Nothing to release: :meth:`run` shuts its pools down."""
         pass
 
-    def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
-        """Run ``runs`` in pools of worker processes; yields each record as it finishes."""
-        queue = deque(runs)
+    def run(self, run_fn: str, runs: Iterable[ResolvedRun],
+            options: dict[str, Any] | None = None) -> Iterator[Record]:
+        """Run ``runs`` in pools of worker processes; yields each record as it finishes.
+
+        ``runs`` is consumed as workers free up (a large design is never held in memory).
+        """
+        queue = _Queue(runs)
+        task = (run_fn, dict(options or {}))
         while queue:
             suspects: list[ResolvedRun] = []
             pool = ProcessPoolExecutor(self.workers, mp_context=self.ctx,
@@ -99,7 +105,7 @@ class LocalExecutor:
                                        initializer=worker_init, initargs=(os.getpid(),))
             inflight: dict = {}
             try:
-                self._fill(pool, queue, inflight, run_fn)
+                self._fill(pool, queue, inflight, task)
                 if not inflight:  # broken before anything ran: isolate the next run
                     suspects.append(queue.popleft())
                 while inflight:
@@ -112,7 +118,7 @@ class LocalExecutor:
                         except BrokenProcessPool:
                             suspects.append(run)
                     if not suspects:  # refill idle workers before the caller stores records
-                        self._fill(pool, queue, inflight, run_fn)
+                        self._fill(pool, queue, inflight, task)
                     yield from records
                     if suspects:
                         suspects.extend(inflight.values())
@@ -120,22 +126,57 @@ class LocalExecutor:
             finally:
                 pool.shutdown(wait=not suspects, cancel_futures=True)
             for run in suspects:
-                yield run_isolated(self.ctx, run_fn, run)
+                yield run_isolated(self.ctx, run_fn, run, task[1])
 
-    def _fill(self, pool: ProcessPoolExecutor, queue: deque, inflight: dict,
-              run_fn: str) -> None:
+    def _fill(self, pool: ProcessPoolExecutor, queue: _Queue, inflight: dict,
+              task: tuple[str, dict[str, Any]]) -> None:
         """Submit queued runs until ``workers`` are in flight (stop if the pool broke)."""
         env = _forwarded_env()
+        run_fn, options = task
         while queue and len(inflight) < self.workers:
+            run = queue.peek()
             try:
-                fut = pool.submit(execute, run_fn, queue[0].to_json(), env, queue[0].key)
+                fut = pool.submit(execute, run_fn, run.to_json(), env, run.key, options)
             except BrokenProcessPool:  # a worker died since the last wait
                 return
-            inflight[fut] = queue.popleft()
+            inflight[fut] = queue.pop()
+
+
+class _Queue:
+    """The runs still to submit: an iterator with one run of look-ahead."""
+
+    def __init__(self, runs: Iterable[ResolvedRun]) -> None:
+        self._it = iter(runs)
+        self._next: deque[ResolvedRun] = deque()
+
+    def __bool__(self) -> bool:
+        if not self._next:
+            nxt = next(self._it, None)
+            if nxt is None:
+                return False
+            self._next.append(nxt)
+        return True
+
+    def peek(self) -> ResolvedRun:
+        assert self
+        return self._next[0]
+
+    def pop(self) -> ResolvedRun:
+        assert self
+        return self._next.popleft()
+
+    def popleft(self) -> ResolvedRun:
+        return self.pop()
+
+
+#: Variables the parent resolves into the run's options: not forwarded to workers.
+_RESOLVED_ENV = ("PUSHREC_BACKEND", "PUSHREC_FMU_DIR", "PUSHREC_RUN_FN")
 
 
 def _forwarded_env() -> dict[str, str]:
-    return {k: v for k, v in os.environ.items() if k.startswith("PUSHREC_")}
+    """The parent's ``PUSHREC_*`` variables (test hooks) but those resolved into options."""
+    return {k: v for k, v in os.environ.items()
+            if k.startswith("PUSHREC_") and k not in _RESOLVED_ENV}
 
 
 def worker_init(parent_pid: int) -> None:
@@ -176,16 +217,18 @@ def watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
 
 
 def _isolated_main(conn, run_fn: str, run_json: str, env: dict[str, str],
-                   parent_pid: int, key: str) -> None:
+                   parent_pid: int, key: str, options: dict[str, Any]) -> None:
     worker_init(parent_pid)
-    conn.send(execute(run_fn, run_json, env, key))
+    conn.send(execute(run_fn, run_json, env, key, options))
     conn.close()
 
 
-def run_isolated(ctx: _Context, run_fn: str, run: ResolvedRun) -> Record:
+def run_isolated(ctx: _Context, run_fn: str, run: ResolvedRun,
+                 options: dict[str, Any] | None = None) -> Record:
     """Run one run in a fresh process; a dead process gives a ``worker crashed`` record."""
     parent, child = ctx.Pipe(duplex=False)
-    args = (child, run_fn, run.to_json(), _forwarded_env(), os.getpid(), run.key)
+    args = (child, run_fn, run.to_json(), _forwarded_env(), os.getpid(), run.key,
+            dict(options or {}))
     proc = ctx.Process(target=_isolated_main, args=args)
     proc.start()
     child.close()
@@ -280,8 +323,13 @@ class DaskExecutor:
                                  fix="give tcp://HOST:PORT of a running `dask scheduler`, "
                                      "or leave it out for a local cluster") from None
 
-    def run(self, run_fn: str, runs: list[ResolvedRun]) -> Iterator[Record]:
-        """Submit ``runs`` to the Dask cluster; yields each record as it finishes."""
+    def run(self, run_fn: str, runs: Iterable[ResolvedRun],
+            options: dict[str, Any] | None = None) -> Iterator[Record]:
+        """Submit ``runs`` to the Dask cluster; yields each record as it finishes.
+
+        The options travel with each task (the workers' environment is not read).
+        """
+        opts = dict(options or {})
         from distributed import KilledWorker, as_completed
 
         self.start()
@@ -289,7 +337,7 @@ class DaskExecutor:
         try:
             def submit(run: ResolvedRun, attempt: int):
                 key = f"pushrec-run-{run.key}" + (f"-retry{attempt}" if attempt else "")
-                return client.submit(execute, run_fn, run.to_json(), None, run.key,
+                return client.submit(execute, run_fn, run.to_json(), None, run.key, opts,
                                      pure=False, key=key)
 
             futures = {submit(run, 0): (run, 0) for run in runs}

@@ -126,6 +126,8 @@ def simulate(run: ResolvedRun) -> RunOutcome:
     touchdown = [step_to[0], step_to[1], 0.0] if step_to else None
     summary = {
         "recovered": fallen_reason is None, "fall_reason": fallen_reason,
+        "outcome": "recovered" if fallen_reason is None else (
+            "not_stopped" if fallen_reason == "not_stopped" else "fell"),
         "support_change": step_to is not None, "limb": limb if step_to else None,
         "P": touchdown, "touchdown_position": touchdown if t_e is not None and
         (fallen_reason is None or t >= t_e) else None,

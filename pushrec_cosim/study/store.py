@@ -3,8 +3,9 @@
 Layout of ``DIR``::
 
     study.toml            the resolved study (every default written out), for people
-    study.json            the run index: study name, run function, factors, and for each
-                          design point its key, factor values and resolved parameters
+    study.json            the run index: study name, run function, what made it
+                          (``made_by``), factors, and each design point's key and factor
+                          values (a run's parameters are in its result file)
     runs/<key>.parquet    one run: time series; key, parameters, status, reason and the
                           deterministic summary as JSON in the key-value metadata
                           ("pushrec.run"). Identical bytes for identical runs.
@@ -24,13 +25,14 @@ from __future__ import annotations
 import fcntl
 import json
 import os
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Literal, overload
 
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study.outcome import MEASURED_FIELDS, RUN_FIELDS
+from pushrec_cosim.study.summary import count, outcome_of
 from pushrec_cosim.study.worker import Record, read_meta
 
 INDEX = "study.json"
@@ -71,8 +73,13 @@ class Store:
                 tmp.unlink(missing_ok=True)
             yield
 
-    def write_index(self, index: dict[str, Any], study_toml: str) -> None:
-        """Write ``study.json`` and ``study.toml`` (refused over another run function's results)."""
+    def write_index(self, index: dict[str, Any], study_toml: str,
+                    runs: Iterable[dict[str, Any]] | None = None) -> None:
+        """Write ``study.json`` and ``study.toml`` (refused over another run function's results).
+
+        ``runs``: the index's run entries, written one by one (a large design is never held
+        in memory); default ``index["runs"]``.
+        """
         old = self.read_index(missing_ok=True)
         if old is not None and old.get("run_fn") != index["run_fn"]:
             raise StudySpecError(
@@ -81,7 +88,18 @@ class Store:
                 fix="use another --out folder (results of different run functions must "
                     "not mix)")
         write_atomic(self.root / "study.toml", study_toml.encode())
-        write_atomic(self.root / INDEX, (json.dumps(index, indent=1) + "\n").encode())
+        header = {k: v for k, v in index.items() if k != "runs"}
+        entries = index.get("runs", []) if runs is None else runs
+        path = self.root / INDEX
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        with open(tmp, "w") as f:
+            f.write(json.dumps(header, indent=1)[:-2] + ',\n "runs": [')
+            for i, entry in enumerate(entries):
+                f.write(("\n  " if i == 0 else ",\n  ") + json.dumps(entry))
+            f.write("\n ]\n}\n")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
 
     def write(self, record: Record) -> None:
         """Store one run: timing sidecar first, then the Parquet file (the commit)."""
@@ -105,7 +123,15 @@ class Store:
             raise StudySpecError("not a study results folder (no study.json)",
                                  file=str(self.root),
                                  fix="give the --out folder of a `pushrec study run`")
-        return json.loads(p.read_text())
+        try:
+            index = json.loads(p.read_text())
+            if not isinstance(index, dict) or not isinstance(index.get("runs"), list):
+                raise ValueError("no run list")
+        except (OSError, ValueError) as exc:
+            raise StudySpecError(f"study.json cannot be read: {exc}", file=str(p),
+                                 fix="run the study again into this folder with --force, "
+                                     "or give another folder") from None
+        return index
 
     def path(self, key: str) -> Path:
         """The result file of run ``key``."""
@@ -129,11 +155,16 @@ class Store:
             return dict.fromkeys(MEASURED_FIELDS)
 
     def status(self) -> dict[str, Any]:
-        """Counts of done / failed / pending runs of the study in this folder."""
+        """Counts of done / failed / pending runs and of outcomes, of this folder's study.
+
+        ``outcomes``: ``{outcome: n}`` over the finished runs
+        (:mod:`pushrec_cosim.study.summary`; a failed record counts as ``failed``).
+        """
         index = self.read_index()
         finished = self.finished()
         counts = {"done": 0, "failed": 0, "pending": 0}
         failed: list[dict[str, Any]] = []
+        outcomes: list[str] = []
         for entry in index["runs"]:
             key = entry["key"]
             if key not in finished:
@@ -141,10 +172,11 @@ class Store:
                 continue
             meta = self.meta(key)
             counts[meta["status"]] += 1
+            outcomes.append(outcome_of(meta["status"], meta.get("summary")))
             if meta["status"] == "failed":
                 failed.append({"key": key, "point": entry["point"], "reason": meta["reason"]})
         return {"study": index["name"], "dir": str(self.root), "total": len(index["runs"]),
-                **counts, "failed_runs": failed}
+                **counts, "outcomes": count(outcomes), "failed_runs": failed}
 
     def rows(self) -> list[dict[str, Any]]:
         """One row per finished run of the index (see :func:`pushrec_cosim.study.load`)."""
@@ -158,12 +190,27 @@ class Store:
             meta = self.meta(key)
             row: dict[str, Any] = {"key": key, "point": i, "status": meta["status"],
                                    "reason": meta["reason"]}
-            row.update({f: entry["params"].get(f) for f in index["factors"]})
+            params = entry.get("params") or flat_params(meta.get("params") or {})
+            row.update({f: params.get(f) for f in index["factors"]})
             summary = meta["summary"]
             measured = self.measured(key)
             for f in RUN_FIELDS:
                 row[f] = measured.get(f) if f in MEASURED_FIELDS else summary.get(f)
-            row.update({k: v for k, v in summary.items() if k not in RUN_FIELDS})
-            row.update({k: v for k, v in entry["params"].items() if k not in row})
+            row["outcome"] = outcome_of(meta["status"], summary)  # "failed" for a failed run
+            row.update({k: v for k, v in summary.items() if k not in RUN_FIELDS and k not in row})
+            row.update({k: v for k, v in params.items() if k not in row})
             rows.append(row)
         return rows
+
+
+def flat_params(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """A run's nested parameters as ``{dotted key: value}`` (the environment spec left out)."""
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if k == "environment_spec":
+            continue
+        if isinstance(v, dict):
+            out.update(flat_params(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out

@@ -13,13 +13,14 @@ and what is allowed; nothing is written anywhere.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
+from collections.abc import Container, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from pydantic import ValidationError
 
+from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.spec_errors import pydantic_error_to_spec_error, read_toml
@@ -39,7 +40,7 @@ _FIX = "see the schema in pushrec_cosim/study/schema.py"
 
 
 #: Designs with more runs are refused unless the caller raises the cap (``--max-runs``).
-DEFAULT_MAX_RUNS = 10_000
+DEFAULT_MAX_RUNS = D.MAX_RUNS
 #: Designs up to this many runs are kept in memory; larger ones are made again each time
 #: they are iterated (memory stays bounded, a point costs about 1 ms to resolve).
 IN_MEMORY_RUNS = 10_000
@@ -90,12 +91,27 @@ class Study:
         """One run per design point (a point repeating an earlier run is dropped)."""
         return [r for _, r in self.iter_runs()]
 
-    def iter_runs(self) -> Iterator[tuple[Point, ResolvedRun]]:
-        """(design point, run) pairs in design order, made one at a time for a large design."""
+    def iter_runs(self, keys: Container[str] | None = None
+                  ) -> Iterator[tuple[Point, ResolvedRun]]:
+        """(design point, run) pairs in design order, made one at a time for a large design.
+
+        ``keys``: only the runs with these keys (a large design resolves only those).
+        """
         if self._kept is not None:
-            yield from self._kept
-        else:
-            yield from self._source.unique()
+            yield from ((p, r) for p, r in self._kept if keys is None or r.key in keys)
+            return
+        for (i, point), key in zip(self._source.kept_points(), self._source.keys,
+                                   strict=True):
+            if keys is None or key in keys:
+                yield point, self._source.resolve(i, point)
+
+    def iter_keys(self) -> Iterator[tuple[Point, str]]:
+        """(design point, run key) pairs in design order, cheap even for a large design."""
+        if self._kept is not None:
+            yield from ((p, r.key) for p, r in self._kept)
+            return
+        yield from zip((p for _, p in self._source.kept_points()), self._source.keys,
+                       strict=True)
 
     def to_toml(self) -> str:
         """The resolved study as TOML (loads back to the same runs).
@@ -127,15 +143,32 @@ class _Design:
     envs: EnvironmentCache
     file: str | None
 
+    keys: list[str] = field(default_factory=list)  # of the kept points, once validated
+    dropped: set[int] = field(default_factory=set)  # points repeating an earlier run
+
+    def resolve(self, i: int, point: Point) -> ResolvedRun:
+        return self.base_run if not point else _apply(self.run_part, point, i, self.envs,
+                                                      self.file)
+
     def unique(self) -> Iterator[tuple[Point, ResolvedRun]]:
         seen: set[str] = set()
         points = iter_design(self.spec.design, self.base_flat, file=self.file)
         for i, point in enumerate(points):
-            run = self.base_run if not point else _apply(self.run_part, point, i, self.envs,
-                                                         self.file)
+            run = self.resolve(i, point)
             if run.key not in seen:
                 seen.add(run.key)
                 yield point, run
+            else:
+                self.dropped.add(i)
+
+    def validate(self) -> int:
+        """Resolve every point once (errors before any work); keep only the keys."""
+        self.keys = [r.key for _, r in self.unique()]
+        return len(self.keys)
+
+    def kept_points(self) -> Iterator[tuple[int, Point]]:
+        points = iter_design(self.spec.design, self.base_flat, file=self.file)
+        return ((i, p) for i, p in enumerate(points) if i not in self.dropped)
 
 
 def load_study(path: str | Path, *, max_runs: int | None = DEFAULT_MAX_RUNS,
@@ -180,7 +213,7 @@ def parse_study(data: dict[str, Any], *, file: str | None = None,
     if size <= IN_MEMORY_RUNS:
         kept = tuple(source.unique())
         return Study(file, spec, len(kept), base_run, source, kept)
-    n = sum(1 for _ in source.unique())  # every point validated before any work
+    n = source.validate()  # every point resolved before any work, only its key kept
     return Study(file, spec, n, base_run, source, None)
 
 

@@ -27,6 +27,7 @@ from pushrec_cosim.config.run import ResolvedRun, canonical_json
 from pushrec_cosim.config.versions import RESULT_FORMAT, numerics_version
 from pushrec_cosim.errors import PushRecError, StudySpecError
 from pushrec_cosim.study.outcome import RunOutcome, split_summary
+from pushrec_cosim.study.summary import clean, on_clock, outcome_of
 
 #: Key of the run record in the Parquet file's key-value metadata.
 META_KEY = b"pushrec.run"
@@ -42,6 +43,7 @@ class Record:
     reason: str | None
     parquet: bytes
     measured: dict[str, Any] = field(default_factory=dict)
+    outcome: str = "failed"  # :func:`pushrec_cosim.study.summary.outcome_of`
 
 
 def resolve_run_fn(path: str) -> tuple[Any, Any]:
@@ -79,12 +81,13 @@ def import_run_fn(path: str) -> Any:
 
 
 def execute(run_fn_path: str, run_json: str, env: dict[str, str] | None = None,
-            expected_key: str | None = None) -> Record:
-    """Run one resolved run (JSON) with the run function at ``run_fn_path``.
+            expected_key: str | None = None, options: dict[str, Any] | None = None) -> Record:
+    """Run one resolved run (JSON): ``run_fn(run, **options)`` at ``run_fn_path``.
 
-    ``env``: environment variables to set first (the local executor forwards the parent's
-    ``PUSHREC_*`` variables: a forkserver's workers would otherwise see the environment of
-    the moment the server started). ``expected_key``: the run's key in the study; a worker
+    ``options``: resolved by the parent (:mod:`pushrec_cosim.study.options`), recorded in
+    the result. ``env``: test hooks' variables to set first (the local executor forwards
+    the parent's other ``PUSHREC_*`` variables; no option is read from the environment).
+    ``expected_key``: the run's key in the study; a worker
     whose code gives another key (another numerics version: a remote worker with other
     code, or the package edited while the study runs) does not run it and returns a
     failed record under the study's key, saying why.
@@ -100,44 +103,48 @@ def execute(run_fn_path: str, run_json: str, env: dict[str, str] | None = None,
     t0 = time.perf_counter()
     try:
         fn = import_run_fn(run_fn_path)
-        outcome = fn(run)
+        outcome = fn(run, **(options or {}))
         if not isinstance(outcome, RunOutcome):
             raise TypeError(f"{run_fn_path} returned {type(outcome).__name__}, "
                             "not a RunOutcome")
         return encode(run, "done", None, outcome.summary, outcome.timeseries,
-                      wall_s=time.perf_counter() - t0)
+                      wall_s=time.perf_counter() - t0, options=options)
     except PushRecError as exc:
         reason = f"{type(exc).__name__}: {getattr(exc, 'reason', None) or 'error'}: {exc}"
-        return failed(run, reason, wall_s=time.perf_counter() - t0)
+        return failed(run, reason, wall_s=time.perf_counter() - t0, options=options)
     except Exception as exc:  # a bug in the run function: record it, keep the study going
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" at {tb[-1].filename}:{tb[-1].lineno}" if tb else ""
         return failed(run, f"worker crashed: {type(exc).__name__}: {exc}{where}",
-                      wall_s=time.perf_counter() - t0)
+                      wall_s=time.perf_counter() - t0, options=options)
 
 
 def failed(run: ResolvedRun, reason: str, *, wall_s: float | None = None,
-           key: str | None = None) -> Record:
+           key: str | None = None, options: dict[str, Any] | None = None) -> Record:
     """A failed record: every run field ``None``, no time series."""
-    return encode(run, "failed", " ".join(reason.split()), {}, None, wall_s=wall_s, key=key)
+    return encode(run, "failed", " ".join(reason.split()), {}, None, wall_s=wall_s, key=key,
+                  options=options)
 
 
 def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str, Any],
-           timeseries: Any, *, wall_s: float | None = None, key: str | None = None
-           ) -> Record:
+           timeseries: Any, *, wall_s: float | None = None, key: str | None = None,
+           options: dict[str, Any] | None = None) -> Record:
     """The Parquet bytes of a run.
 
     Its time series, and in the file's key-value metadata (``pushrec.run``) the canonical
-    JSON of key, parameters, status, reason and the deterministic summary. Measured times
-    go to ``Record.measured``.
+    JSON of key, parameters, status, reason, the run function's options (if any) and the
+    deterministic summary (times on the controller clock, floats without noise:
+    :mod:`pushrec_cosim.study.summary`). Measured times go to ``Record.measured``.
     """
     import pandas as pd
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     det, measured = split_summary(summary)
+    det = clean(on_clock(det, run.method.controller_period))
+    measured = clean(measured)
     if measured.get("wall_time_s") is None and wall_s is not None and status == "failed":
-        measured["wall_time_s"] = wall_s
+        measured["wall_time_s"] = clean(wall_s)
     ts = timeseries if timeseries is not None else pd.DataFrame({"time_s": []}, dtype=float)
     if not isinstance(ts, pd.DataFrame):
         raise TypeError("RunOutcome.timeseries must be a pandas DataFrame")
@@ -146,11 +153,13 @@ def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str,
     meta = {"format": FORMAT, "numerics": numerics_version(), "key": key,
             "status": status, "reason": reason,
             "summary": det, "params": run.to_dict()}
+    if options:
+        meta["options"] = options
     table = table.replace_schema_metadata({**(table.schema.metadata or {}),
                                            META_KEY: canonical_json(meta).encode()})
     buf = io.BytesIO()
     pq.write_table(table, buf, compression="zstd")
-    return Record(key, status, reason, buf.getvalue(), measured)
+    return Record(key, status, reason, buf.getvalue(), measured, outcome_of(status, det))
 
 
 def read_meta(path: Any) -> dict[str, Any]:

@@ -113,7 +113,10 @@ def test_retry_failed(small_study, tmp_path, run_fn):
     with pytest.raises(StudySpecError, match="run function"):  # results must not mix
         run_study(load_study(small_study), out, progress=False)
     Store(out).root.joinpath("study.json").unlink()  # forget the old run function
-    result = run_study(load_study(small_study), out, retry_failed=True, progress=False)
+    with pytest.raises(StudySpecError, match="not a results folder"):
+        run_study(load_study(small_study), out, retry_failed=True, progress=False)
+    result = run_study(load_study(small_study), out, retry_failed=True, progress=False,
+                       force=True)
     assert (result["ran"], result["failed"]) == (2, 0)
 
 

@@ -3,7 +3,8 @@
 A run's outcome is its summary's ``outcome`` (one of
 :data:`pushrec_cosim.config.outcomes.OUTCOMES`); a record with status ``failed`` (an
 exception, a crashed worker) counts as ``failed``. A summary of older code without
-``outcome`` is counted from ``recovered`` and ``fall_reason``. Summaries are stored with
+``outcome`` is counted from ``recovered`` and ``fall_reason``
+(:func:`pushrec_cosim.config.outcomes.outcome_of`). Summaries are stored with
 times on the controller clock (``t_BR``, ``t_E``: whole periods, no ``0.30000000000000004``)
 and every float at 12 significant digits, far below any physical resolution.
 """
@@ -14,14 +15,11 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-try:
-    from pushrec_cosim.config.outcomes import OUTCOMES
-except ImportError:  # pragma: no cover - until the outcome contract is on this branch
-    OUTCOMES = ("recovered", "fell", "not_stopped", "diverged", "infeasible",
-                "controller_failed")
+from pushrec_cosim.config import outcomes as O
+from pushrec_cosim.config.outcomes import FAILED, OUTCOMES
 
 #: What runs are counted as, in display order: every outcome, then failed records.
-COUNTED: tuple[str, ...] = (*OUTCOMES, "failed")
+COUNTED: tuple[str, ...] = O.ALL_OUTCOMES
 #: Summary fields that are instants of the controller clock, s.
 CLOCK_FIELDS = ("t_BR", "t_E")
 _DIGITS = 12
@@ -30,20 +28,18 @@ _DIGITS = 12
 def outcome_of(status: str | None, summary: Mapping[str, Any] | None) -> str:
     """The outcome a run is counted as (see the module docstring)."""
     if status != "done" or summary is None:
-        return "failed"
+        return FAILED
     outcome = summary.get("outcome")
     if outcome in OUTCOMES:
         return str(outcome)
-    if summary.get("recovered") is True:
-        return "recovered"
-    return "not_stopped" if summary.get("fall_reason") == "not_stopped" else "fell"
+    return O.outcome_of(summary.get("recovered") is True, summary.get("fall_reason"))
 
 
 def count(outcomes: Iterable[str]) -> dict[str, int]:
     """``{outcome: n}`` for every counted outcome (zeros included), in display order."""
     out = dict.fromkeys(COUNTED, 0)
     for o in outcomes:
-        out[o if o in out else "failed"] += 1
+        out[o if o in out else FAILED] += 1
     return out
 
 

@@ -93,7 +93,7 @@ class ControllerSettings(StrictSpec):
 class PlantSettings(StrictSpec):
     """The plant (``[plant]``)."""
 
-    time_step: float = Field(default=D.PLANT_TIME_STEP_S, gt=0.0, description="s")
+    time_step: float = Field(default=D.PLANT_TIME_STEP_S, gt=0.0, le=0.1, description="s")
     solver_iterations: int = Field(default=D.PLANT_SOLVER_ITERATIONS, ge=1, le=1000,
                                    description="contact solver iterations per physics step")
     self_collision: bool = Field(default=D.PLANT_SELF_COLLISION,

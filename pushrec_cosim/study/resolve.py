@@ -15,11 +15,13 @@ Rules (each error names the file and the dotted key):
 * the recovery fits in the simulation: ``push.onset + reflex_time + step_time +
   post_step_time <= scenario.duration``.
 * ``reaction = "contact_change"`` moves a limb that is in contact: a foot.
+* ``scenario.push.link`` is a link of the VH (:func:`push_links`).
 * ``w_v + w_omega > 0``.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 from typing import Any, Protocol
@@ -114,6 +116,13 @@ def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> 
     if m.w_v + m.w_omega <= 0.0:
         raise StudySpecError("w_v and w_omega are both 0", file=file, key="method.w_omega",
                              fix="give at least one a positive weight")
+    links = push_links()
+    if sc.push.link not in links:
+        bodies = [x for x in links if not x.endswith("_link")]
+        raise StudySpecError(f"the VH has no link {sc.push.link!r}", file=file,
+                             key="scenario.push.link",
+                             fix="use a link of the VH: " + ", ".join(bodies)
+                                 + " (or a joint's *_link)")
     env_name, env_spec = envs.get(sc.environment, file)
     force = sc.push.force_world()
     # A given magnitude stays as given (the norm of the force rebuilt from it and the
@@ -140,6 +149,14 @@ def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> 
         plant=ResolvedPlant(time_step=pl.time_step, solver_iterations=pl.solver_iterations,
                             self_collision=pl.self_collision,
                             steps_per_period=n_steps))
+
+
+@functools.cache
+def push_links() -> tuple[str, ...]:
+    """The links of the VH a push may act on (every link of the generated model)."""
+    from pushrec_cosim.model.urdf_builder import build_tree
+
+    return tuple(x.name for x in build_tree().links)
 
 
 def _steps_per_period(period: float, time_step: float, file: str | None) -> int:

@@ -1,7 +1,8 @@
 """The study file schema: what a study TOML may contain, with units and defaults.
 
-Every table rejects unknown keys; numbers must be finite (``nan``/``inf`` are refused);
-types are strict (a string is not a number, ``true`` is not 1). Defaults are the paper's
+Every table rejects unknown keys; numbers must be finite (``nan``/``inf`` are refused) and
+bounded (times <= 60 s, the simulation <= 600 s, forces <= 1e5 N); types are strict (a
+string is not a number, ``true`` is not 1). Defaults are the paper's
 Table II. Times in s, forces in N, angles in deg, gains in SI. The full table with every
 default: ``docs/studies.md``.
 
@@ -59,8 +60,13 @@ def _list_to_tuple(v: object) -> object:
     return tuple(v) if isinstance(v, list) else v
 
 
-Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_list_to_tuple)]
-PositiveS = Annotated[float, Field(gt=0.0)]
+#: Upper bounds: a run simulates seconds, not years (a typo's 1e308 is refused, not run).
+MAX_SIMULATED_S = 600.0
+MAX_PHASE_S = 60.0
+MAX_FORCE_N = 1e5
+_Force = Annotated[float, Field(ge=-MAX_FORCE_N, le=MAX_FORCE_N)]
+Vec3 = Annotated[tuple[_Force, _Force, _Force], BeforeValidator(_list_to_tuple)]
+PositiveS = Annotated[float, Field(gt=0.0, le=MAX_PHASE_S)]
 
 
 DESIGN_TYPES = ("list", "full_factorial", "latin_hypercube", "one_at_a_time")
@@ -82,10 +88,12 @@ class PushFile(_Spec):
     """The push as written in the file (force vector, or magnitude + direction)."""
 
     force: Vec3 | None = Field(default=None, description="N, world frame")
-    magnitude: float | None = Field(default=None, ge=0.0, description="N")
-    direction_deg: float | None = Field(default=None, description="deg, from +y, CCW")
+    magnitude: float | None = Field(default=None, ge=0.0, le=MAX_FORCE_N, description="N")
+    direction_deg: float | None = Field(default=None, ge=-3600.0, le=3600.0,
+                                        description="deg, from +y, CCW")
     link: str = Field(default=D.PUSH_LINK, pattern=r"^[A-Za-z_]\w*$")
-    onset: float = Field(default=D.PUSH_ONSET_S, ge=0.0, description="s, t_I")
+    onset: float = Field(default=D.PUSH_ONSET_S, ge=0.0, le=MAX_SIMULATED_S,
+                         description="s, t_I")
     duration: PositiveS = Field(default=D.PUSH_DURATION_S, description="s, t_B - t_I")
 
     @model_validator(mode="after")
@@ -123,7 +131,8 @@ class ScenarioFile(_Spec):
     initial_posture: Literal[POSTURES] = D.INITIAL_POSTURE  # type: ignore[valid-type]
     initial_com_ahead_m: float = Field(default=QUIET_STANCE_COM_AHEAD_M, ge=-SOLE_HEEL_M,
                                        le=SOLE_TOE_M, description="m, standing posture")
-    duration: PositiveS = Field(default=D.SIMULATED_DURATION_S, description="s simulated")
+    duration: float = Field(default=D.SIMULATED_DURATION_S, gt=0.0, le=MAX_SIMULATED_S,
+                            description="s simulated")
     push: PushFile
 
 
@@ -139,7 +148,7 @@ class MethodFile(_Spec):
     w_t: float = Field(default=D.W_T, ge=0.0)
     gains: Gains = Gains()
     controller: ControllerSettings = ControllerSettings()
-    controller_period: PositiveS = D.CONTROLLER_PERIOD_S
+    controller_period: float = Field(default=D.CONTROLLER_PERIOD_S, gt=0.0, le=1.0)
     reaction: Literal["contact_change", "contact_addition"] = D.REACTION
     limb: Literal[(*LIMBS, AUTO_LIMB)] = D.LIMB  # type: ignore[valid-type]
     horizon_rounding: Literal["nearest", "floor", "ceil", "exact"] = D.HORIZON_ROUNDING

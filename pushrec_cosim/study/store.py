@@ -59,7 +59,12 @@ class Store:
     @contextmanager
     def locked(self) -> Iterator[None]:
         """Create the folder and hold its lock (StudySpecError if another run holds it)."""
-        self.runs_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            self.runs_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise StudySpecError(f"cannot create the results folder: {exc.strerror or exc}",
+                                 file=str(self.root), fix="give a folder you can write"
+                                 ) from None
         with open(self.root / ".lock", "w") as f:
             try:
                 fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)

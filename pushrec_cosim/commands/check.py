@@ -5,8 +5,9 @@ it into ``RESULTS/<study name>/`` (default ``results/``, git-ignored), reusing f
 runs (:func:`pushrec_cosim.study.run_study` skips them; ``--rerun`` runs them again, e.g.
 after the code changed), compare every referenced quantity with its tolerance
 (:mod:`pushrec_cosim.report.comparison`: vectors per axis, absolute tolerance), print the
-table and exit **1 on any miss**, 0 when every value is within tolerance, 2 for bad input
-(a study without ``[reference]`` is bad input). ``--html/--pdf`` also write the report of
+table and the runs' outcomes (recovered, fell, ..., failed), and exit **1 on any miss**, 0
+when every value is within tolerance, 2 for bad input (a study without ``[reference]`` is
+bad input). ``--json`` gives per study ``outcomes`` and ``failed_runs`` too. ``--html/--pdf`` also write the report of
 the checked studies (the main job: ``pushrec check --html reports/paper.html --pdf
 reports/paper.pdf``).
 """
@@ -52,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
     from pushrec_cosim.report.comparison import all_ok, compare_results, format_table
     from pushrec_cosim.report.data import read_results
     from pushrec_cosim.study import load_study, run_study
+    from pushrec_cosim.study.summary import format_counts
 
     files = args.studies or default_studies()
     if not files:
@@ -69,9 +71,10 @@ def run(args: argparse.Namespace) -> int:
         out = args.results / s.name
         if args.rerun:
             _forget(s, out)
-        run_study(s, out, workers=args.workers, progress=not args.json)
+        ran = run_study(s, out, workers=args.workers, progress=not args.json)
         dirs.append(out)
         results.append({"study": s.name, "file": str(s.file), "dir": str(out),
+                        "outcomes": ran["outcomes"], "failed_runs": ran["failed"],
                         "rows": compare_results(read_results(out))})
     rows = [r for x in results for r in x["rows"]]
     ok = all_ok(rows)
@@ -83,11 +86,14 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"ok": ok, "n_checked": len(rows), "n_miss": sum(not r.ok for r in rows),
                     "studies": [{"study": x["study"], "file": x["file"], "dir": x["dir"],
-                                 "ok": all_ok(x["rows"]),
+                                 "ok": all_ok(x["rows"]), "outcomes": x["outcomes"],
+                                 "failed_runs": x["failed_runs"],
                                  "rows": [r.to_json() for r in x["rows"]]} for x in results],
                     "report": report})
     else:
         print(format_table(rows))
+        for x in results:
+            print(f"{x['study']}: {format_counts(x['outcomes'])}")
         n_miss = sum(not r.ok for r in rows)
         print(f"\n{len(rows) - n_miss} of {len(rows)} referenced values within tolerance: "
               + ("OK" if ok else f"{n_miss} MISS"))

@@ -176,23 +176,62 @@ def main(argv: list[str]) -> None:
     ``argv``: ``SSP_DIR [RUN_JSON_FILE [STEP_S [PLANT_ENGINE]]]`` (``python -m
     pushrec_cosim.cosim.libcosim ...``).
     """
-    from pushrec_cosim.config.run import ResolvedRun
     from pushrec_cosim.study.outcome import jsonable
 
-    run = ResolvedRun.from_json(Path(argv[1]).read_text()) if len(argv) > 1 else None
-    step_s = float(argv[2]) if len(argv) > 2 and argv[2] else None
-    engine = argv[3] if len(argv) > 3 else None
-    summary = run_ssp(Path(argv[0]), run, step_s, engine)
+    ssp_dir, run, step_s, engine = parse_args(argv)
+    summary = run_ssp(ssp_dir, run, step_s, engine)
     sys.stdout.write("LIBCOSIM " + json.dumps(jsonable(summary)) + "\n")
     sys.stdout.flush()
     os._exit(0)  # skip libcosim's teardown of the Python FMUs (see the module docstring)
 
 
+USAGE = "SSP_DIR [RUN_JSON_FILE [STEP_S [PLANT_ENGINE]]]"
+
+
+def parse_args(argv: list[str]) -> tuple[Path, ResolvedRun | None, float | None, str | None]:
+    """The arguments of :func:`main`, checked (StudySpecError naming the bad one)."""
+    from pydantic import ValidationError
+
+    from pushrec_cosim.config.run import ResolvedRun
+    from pushrec_cosim.errors import StudySpecError
+
+    if not 1 <= len(argv) <= 4:
+        raise StudySpecError(f"expected {USAGE}, got {len(argv)} arguments", key="argv")
+    ssp_dir = Path(argv[0])
+    if not (ssp_dir / "SystemStructure.ssd").is_file():
+        hint = (f"unpack it first ({ssp_dir} is the archive)" if ssp_dir.is_file() else
+                f"unpack {ssp_dir / 'PushRecovery.ssp'} into a folder first"
+                if (ssp_dir / "PushRecovery.ssp").is_file() else
+                "give the folder of an unpacked PushRecovery.ssp")
+        raise StudySpecError("not an unpacked SSP (no SystemStructure.ssd)", file=str(ssp_dir),
+                             key="SSP_DIR", fix=hint)
+    run = None
+    if len(argv) > 1 and argv[1]:
+        try:
+            run = ResolvedRun.from_json(Path(argv[1]).read_text())
+        except (OSError, ValueError, ValidationError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) else "not a resolved run's JSON"
+            raise StudySpecError(f"cannot read the run: {reason}", file=argv[1],
+                                 key="RUN_JSON_FILE",
+                                 fix="give a file holding ResolvedRun.to_json()") from None
+    step_s = None
+    if len(argv) > 2 and argv[2]:
+        try:
+            step_s = float(argv[2])
+        except ValueError:
+            step_s = None
+        if step_s is None or not 0.0 < step_s < 1.0:
+            raise StudySpecError(f"not a step in s: {argv[2]!r}", key="STEP_S",
+                                 fix="give e.g. 0.001 (it must divide the controller period)")
+    return ssp_dir, run, step_s, (argv[3] if len(argv) > 3 else None)
+
+
 if __name__ == "__main__":
-    from pushrec_cosim.errors import MissingExtra
+    from pushrec_cosim.errors import PushRecError
 
     try:
         main(sys.argv[1:])
-    except MissingExtra as exc:  # one line, as the CLI does
-        sys.stderr.write(f"pushrec: {exc}\n")
+    except PushRecError as exc:  # bad arguments, a missing extra: one line, as the CLI does
+        sys.stderr.write(f"pushrec: {' '.join(str(exc).split())} (usage: python -m "
+                         f"pushrec_cosim.cosim.libcosim {USAGE})\n")
         raise SystemExit(2) from None

@@ -7,9 +7,9 @@ after the code changed), compare every referenced quantity with its tolerance
 (:mod:`pushrec_cosim.report.comparison`: vectors per axis, absolute tolerance), print the
 table and the runs' outcomes (recovered, fell, ..., failed), and exit **1 on any miss**, 0
 when every value is within tolerance, 2 for bad input (a study without ``[reference]`` is
-bad input). ``--json`` gives per study ``outcomes`` and ``failed_runs`` too. ``--html/--pdf`` also write the report of
-the checked studies (the main job: ``pushrec check --html reports/paper.html --pdf
-reports/paper.pdf``).
+bad input). ``--json`` gives per study ``outcomes`` and ``failed_runs`` too.
+``--html/--pdf`` also write the report of the checked studies (the main job: ``pushrec
+check --html reports/paper.html --pdf reports/paper.pdf``).
 """
 
 from __future__ import annotations

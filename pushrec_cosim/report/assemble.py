@@ -23,6 +23,7 @@ from pushrec_cosim.report import figures_sweep as fs
 from pushrec_cosim.report.comparison import compare_results
 from pushrec_cosim.report.data import StudyResults, is_missing
 from pushrec_cosim.report.environment_info import platform_info, software_versions
+from pushrec_cosim.study.summary import count, format_counts
 
 #: Studies with at most this many runs get the per-run figures.
 MAX_DETAILED_RUNS = 4
@@ -74,11 +75,16 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
                   for c, u in fs.response_curves(df, s.factors)]
     status = df["status"].value_counts().to_dict()
     params = s.index.get("runs", [{}])[0].get("params", {}) if s.index.get("runs") else {}
+    if not params and len(df):  # index format 2: the parameters are in the result files
+        params = {k: v for k, v in df.iloc[0].items()
+                  if str(k).startswith(("scenario.", "method.", "plant."))}
+    outcomes = count(df["outcome"]) if "outcome" in df else count([])
     return {
         "name": s.name, "description": s.description, "dir": str(s.root), "run_fn": s.run_fn,
         "factors": s.factors, "n_runs": len(df), "n_total": len(s.index.get("runs", [])),
         "n_done": int(status.get("done", 0)), "n_failed": int(status.get("failed", 0)),
         "n_recovered": int(fs.recovered_mask(df).sum()),
+        "outcomes": outcomes, "outcome_text": format_counts(outcomes),
         "summary": [_summary_row(row, s.factors) for _, row in df.iterrows()],
         "summary_headers": [h for _, h in SUMMARY_FIELDS],
         "reference": s.reference,

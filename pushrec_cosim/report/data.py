@@ -71,7 +71,7 @@ class StudyResults:
             from pushrec_cosim.study import load_study
 
             try:
-                self._study = load_study(self.root / "study.toml")
+                self._study = load_study(self.root / "study.toml", max_runs=None)
             except PushRecError:
                 self._study = None
         return self._study

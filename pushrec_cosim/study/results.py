@@ -5,7 +5,8 @@
 factors (dotted keys, e.g. ``method.step_time``), the run fields (``recovered`` ... vectors
 as lists, ``None`` where not applicable), any extra summary fields of the run function,
 and every other resolved parameter (dotted keys). ``df.attrs["factors"]`` lists the
-factors. ``load_timeseries(DIR, key)`` is one run's time series.
+factors. ``load_timeseries(DIR, key)`` is one run's time series. ``outcome`` is the run's
+outcome class (``failed`` for a failed run).
 """
 
 from __future__ import annotations
@@ -32,7 +33,20 @@ def load(root: str | Path) -> pd.DataFrame:
 
 def load_timeseries(root: str | Path, key: str) -> pd.DataFrame:
     """The time series of run ``key`` (empty for a failed run)."""
-    return pd.read_parquet(Store(root).path(key))
+    return read_parquet(Store(root).path(key))
+
+
+def read_parquet(path: str | Path) -> pd.DataFrame:
+    """A Parquet file as a DataFrame, read by pyarrow from the path.
+
+    Not ``pd.read_parquet(path)``: pandas opens a local path as a Python file object,
+    which pyarrow reads in its IO threads; one of them can still hold the file when the
+    interpreter exits and aborts it ("terminate called without an active exception",
+    exit 134; apache/arrow#34314). ``docs/results.md`` says how to read with pandas.
+    """
+    import pyarrow.parquet as pq
+
+    return pq.read_table(str(path)).to_pandas()
 
 
 def write_results(root: str | Path) -> Path:

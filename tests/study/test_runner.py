@@ -14,6 +14,7 @@ from study.util import cli_env, pushrec
 from pushrec_cosim.cli import main
 from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.study import MEASURED_FIELDS, RUN_FIELDS, load, load_study, run_study, status
+from pushrec_cosim.study.results import read_parquet
 from pushrec_cosim.study.store import Store
 
 
@@ -37,7 +38,7 @@ def test_run_status_and_load(small_study, tmp_path, run_fn):
         {300.0: True, 1500.0: False}
     assert (df["fall_reason"].notna() == ~df["recovered"].astype(bool)).all()
     assert df["wall_time_s"].gt(0).all()
-    combined = pd.read_parquet(out / "results.parquet")
+    combined = read_parquet(out / "results.parquet")
     assert list(combined["key"]) == list(df["key"]) and len(combined.columns) == len(df.columns)
     # the time series of one run
     from pushrec_cosim.study import load_timeseries
@@ -132,8 +133,8 @@ def test_two_runs_give_identical_result_files(small_study, tmp_path, run_fn):
     assert _files(a) == _files(b) and len(_files(a)) == 6
     for name in ("study.json", "study.toml"):
         assert (a / name).read_bytes() == (b / name).read_bytes()
-    ra = pd.read_parquet(a / "results.parquet").drop(columns=list(MEASURED_FIELDS))
-    rb = pd.read_parquet(b / "results.parquet").drop(columns=list(MEASURED_FIELDS))
+    ra = read_parquet(a / "results.parquet").drop(columns=list(MEASURED_FIELDS))
+    rb = read_parquet(b / "results.parquet").drop(columns=list(MEASURED_FIELDS))
     pd.testing.assert_frame_equal(ra, rb)
 
 
@@ -205,5 +206,5 @@ def test_extra_summary_fields_of_mixed_types_still_combine(small_study, tmp_path
     out = tmp_path / "r"
     run_study(load_study(small_study), out, progress=False)
     assert set(load(out)["note"]) == {1.5, "text"}
-    combined = pd.read_parquet(out / "results.parquet")  # stored as JSON text there
+    combined = read_parquet(out / "results.parquet")  # stored as JSON text there
     assert set(combined["note"]) == {"1.5", '"text"'} and len(combined) == 6

@@ -41,17 +41,17 @@ def study_index(study: Study, run_fn: str, made_by: str = MADE_BY_STUDY) -> dict
             "runs": ({"key": k, "point": p} for p, k in study.iter_keys())}
 
 
-def _stale_results(store: Store, finished: set[str], study: Study) -> dict[str, int]:
-    """Results in the folder with the parameters of a run of the study but another key.
+def _stale_results(store: Store, finished: set[str], study: Study,
+                   todo: set[str]) -> dict[str, int]:
+    """Results in the folder with the parameters of a run to do but another key.
 
     Made by another code version or result format, so the run is recomputed; counted by
     their reason.
     """
-    keys = {k for _, k in study.iter_keys()}
-    foreign = finished - keys
-    if not foreign:
+    foreign = finished - {k for _, k in study.iter_keys()}
+    if not foreign or not todo:
         return {}
-    wanted = {r.to_json() for _, r in study.iter_runs()}
+    wanted = {r.to_json() for _, r in study.iter_runs(keys=todo)}
     out: dict[str, int] = {}
     for key in foreign:
         try:
@@ -108,7 +108,7 @@ def _run(study: Study, store: Store, ex: Executor, run_fn: str, opts: dict[str, 
         todo = {k for _, k in study.iter_keys() if k not in finished or (
             retry_failed and store.meta(k)["status"] == "failed")}
         n_todo = len(todo)
-        stale = _stale_results(store, finished, study)
+        stale = _stale_results(store, finished, study, todo)
         if n_todo:
             with StudyProgress(study.name, study.n_runs, study.n_runs - n_todo,
                                enabled=progress) as bar:

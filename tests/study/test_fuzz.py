@@ -11,6 +11,7 @@ test 600 more (CI runs both).
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import subprocess
@@ -90,9 +91,9 @@ def mutated_tables(draw, seed: Path) -> str:
             del parent[last]
         elif action == "extra" and isinstance(parent, dict):
             parent[draw(st.sampled_from(["colour", "Duration", "é", "step_time "]))] = \
-                draw(ODD_VALUES)
+                copy.deepcopy(draw(ODD_VALUES))
         else:
-            parent[last] = draw(ODD_VALUES)
+            parent[last] = copy.deepcopy(draw(ODD_VALUES))  # the samples are shared
     return dumps(doc)
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from pushrec_cosim.cli import print_json
-from pushrec_cosim.commands.report import add_report_options, report_options
+from pushrec_cosim.commands.report import add_report_options, check_report_files, report_options
 
 PAPER_DIR = Path(__file__).resolve().parents[2] / "studies" / "paper"
 
@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
     from pushrec_cosim.report.comparison import all_ok, compare_results, format_table
     from pushrec_cosim.report.data import read_results
     from pushrec_cosim.study import load_study, run_study
+    from pushrec_cosim.study.outdir import MADE_BY_STUDY, check_out_dir
     from pushrec_cosim.study.summary import format_counts
 
     files = args.studies or default_studies()
@@ -65,6 +66,10 @@ def run(args: argparse.Namespace) -> int:
             raise StudySpecError("the study has no [reference] section", file=str(f),
                                  key="reference", fix="add published values and tolerances "
                                  "or leave this study out of `pushrec check`")
+    check_report_files(args)
+    for s in studies:  # every folder checked before the first study runs
+        check_out_dir(args.results / s.name, study=s.name, made_by=MADE_BY_STUDY,
+                      key="--results")
     dirs: list[Path] = []
     results: list[dict[str, Any]] = []
     for s in studies:

@@ -43,7 +43,9 @@ def host_environment() -> dict[str, str]:
 def run_build(args: argparse.Namespace) -> int:
     """``pushrec fmu build``: write and validate the FMUs and the SSP system."""
     from pushrec_cosim.cosim.fmu_build import build_all, validate_all
+    from pushrec_cosim.study.outdir import check_plain_dir
 
+    check_plain_dir(args.out, key="--out")
     paths = build_all(args.out)
     validate_all(paths)
     env = host_environment()

@@ -37,6 +37,15 @@ def add_report_options(p: argparse.ArgumentParser, required_html: bool) -> None:
                    help="do not sample the feasible landing region (faster)")
 
 
+def check_report_files(args: argparse.Namespace) -> None:
+    """Refuse ``--html``/``--pdf`` paths that cannot be written, before any work."""
+    from pushrec_cosim.study.outdir import check_out_file
+
+    for flag in ("html", "pdf"):
+        if getattr(args, flag) is not None:
+            check_out_file(getattr(args, flag), key=f"--{flag}")
+
+
 def report_options(args: argparse.Namespace) -> dict:
     """The keyword arguments of :func:`~pushrec_cosim.report.write_report` set by the options."""
     return {"keyframes": not args.no_keyframes, "landing": not args.no_landing_region,
@@ -51,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
     if args.html is None and args.pdf is None:
         raise StudySpecError("nothing to write", key="--html",
                              fix="give --html FILE and/or --pdf FILE")
+    check_report_files(args)
     out = write_report(args.dirs, html=args.html, pdf=args.pdf, **report_options(args))
     if args.json:
         print_json(out)

@@ -75,6 +75,38 @@ def check_out_dir(path: str | Path, *, study: str, made_by: str, force: bool = F
     return p
 
 
+def check_out_file(path: str | Path, *, key: str) -> Path:
+    """A file path that can be written (a report, a URDF): not a folder, its folder makable."""
+    p = Path(path)
+    if p.is_dir():
+        raise StudySpecError("is a folder, not a file", file=str(p), key=key,
+                             fix="give a file name, e.g. reports/paper.html")
+    parent = _existing_parent(p.parent) if not p.parent.exists() else p.parent
+    if not parent.is_dir():
+        raise StudySpecError(f"cannot write there: {parent} is a file", file=str(p), key=key,
+                             fix="give a path that is not under a file")
+    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise StudySpecError(f"cannot write there: {parent} is not writable", file=str(p),
+                             key=key, fix="give a path you can write")
+    return p
+
+
+def check_plain_dir(path: str | Path, *, key: str) -> Path:
+    """A folder path that can be created or written (``pushrec fmu build --out``)."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise StudySpecError("is a file, not a folder", file=str(p), key=key,
+                             fix="give a folder (it is created if missing)")
+    parent = p if p.exists() else _existing_parent(p)
+    if not parent.is_dir():
+        raise StudySpecError(f"cannot create the folder: {parent} is a file", file=str(p),
+                             key=key, fix="give a folder path that is not under a file")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise StudySpecError(f"{parent} is not writable", file=str(p), key=key,
+                             fix="give a folder you can write")
+    return p
+
+
 def rescue_dir(study: str) -> Path:
     """A folder for results that their own folder could not take (created here)."""
     from pushrec_cosim.config.paths import cache_dir

@@ -131,6 +131,15 @@ CASES: dict[str, tuple[list[str], dict[str, str], str]] = {
     "check_study_without_reference": (["check", "{small}", "--results", "{out}"], {},
                                       "[reference]"),
     "unknown_command": (["simulate"], {}, "simulate"),
+    # output files of the other commands
+    "report_html_is_a_folder": (["report", "{other_study}", "--html", "{emptydir}"], {},
+                                "is a folder"),
+    "report_pdf_under_a_file": (["report", "{other_study}", "--pdf", "{afile}/r.pdf"], {},
+                                "is a file"),
+    "check_html_under_a_file": (["check", "--results", "{out}", "--html", "{afile}/r.html"],
+                                {}, "--html"),
+    "check_results_under_a_file": (["check", "--results", "{afile}"], {}, "--results"),
+    "fmu_build_out_is_a_file": (["fmu", "build", "--out", "{afile}"], {}, "is a file"),
 }
 
 
@@ -170,7 +179,7 @@ def test_bad_input_exits_2_with_one_line(name, tmp_path, monkeypatch, capsys):
 
 def test_the_corpus_is_large_enough():
     corpus = sorted((Path(__file__).parent / "malformed").glob("*.toml"))
-    assert len(corpus) + len(CASES) >= 60 and len(CASES) >= 30
+    assert len(corpus) + len(CASES) >= 60 and len(CASES) >= 40
 
 
 @pytest.mark.parametrize("name", ["out_is_a_file", "backend_env_unknown", "run_a_sweep_file"])

@@ -112,6 +112,6 @@ def run(args: argparse.Namespace) -> int:
 def _forget(study, out: Path) -> None:
     """Remove this study's finished runs from ``out`` (``--rerun``), nothing else."""
     runs = out / "runs"
-    for r in study.runs():
-        for p in (runs / f"{r.key}.parquet", runs / f"{r.key}.timing.json"):
+    for _, key in study.iter_keys():
+        for p in (runs / f"{key}.parquet", runs / f"{key}.timing.json"):
             p.unlink(missing_ok=True)

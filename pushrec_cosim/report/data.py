@@ -81,9 +81,8 @@ class StudyResults:
         study = self.study()
         if study is None:
             return None
-        for r in study.runs():
-            if r.key == key:
-                return r
+        for _, r in study.iter_runs(keys={key}):
+            return r
         return None
 
     def environment(self, key: str):

@@ -42,14 +42,14 @@ def study_index(study: Study, run_fn: str, made_by: str = MADE_BY_STUDY) -> dict
 
 
 def _stale_results(store: Store, finished: set[str], study: Study,
-                   todo: set[str]) -> dict[str, int]:
+                   todo: _Pending) -> dict[str, int]:
     """Results in the folder with the parameters of a run to do but another key.
 
     Made by another code version or result format, so the run is recomputed; counted by
     their reason.
     """
     foreign = finished - {k for _, k in study.iter_keys()}
-    if not foreign or not todo:
+    if not foreign:
         return {}
     wanted = {r.to_json() for _, r in study.iter_runs(keys=todo)}
     out: dict[str, int] = {}
@@ -105,9 +105,8 @@ def _run(study: Study, store: Store, ex: Executor, run_fn: str, opts: dict[str, 
         index = study_index(study, run_fn)
         store.write_index(index, study.to_toml(), runs=index["runs"])
         finished = store.finished()
-        todo = {k for _, k in study.iter_keys() if k not in finished or (
-            retry_failed and store.meta(k)["status"] == "failed")}
-        n_todo = len(todo)
+        todo = _Pending(store, finished, retry_failed)
+        n_todo = sum(1 for _, k in study.iter_keys() if k in todo)
         stale = _stale_results(store, finished, study, todo)
         if n_todo:
             with StudyProgress(study.name, study.n_runs, study.n_runs - n_todo,
@@ -129,6 +128,18 @@ def _run(study: Study, store: Store, ex: Executor, run_fn: str, opts: dict[str, 
             "ran": n_todo, "skipped": study.n_runs - n_todo, "recomputed": stale,
             "done": counts["done"], "failed": counts["failed"], "pending": counts["pending"],
             "outcomes": counts["outcomes"], "results": str(results)}
+
+
+class _Pending:
+    """The runs to do, as a container of keys (no set of a large design's keys is made)."""
+
+    def __init__(self, store: Store, finished: set[str], retry_failed: bool) -> None:
+        self.store, self.finished, self.retry_failed = store, finished, retry_failed
+
+    def __contains__(self, key: object) -> bool:
+        if key not in self.finished:
+            return True
+        return self.retry_failed and self.store.meta(str(key))["status"] == "failed"
 
 
 def _store(store: Store, record: Record, study: str) -> None:

@@ -100,15 +100,15 @@ def _record(study, resolved, outcome, out: Path, options: dict):
             store.write_index(index, study.to_toml(),
                               runs=[{"key": resolved.key, "point": {}}])
         return None
-    except OSError as exc:
+    except (OSError, StudySpecError) as exc:  # disk full, permissions, the folder's lock
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
         try:
             Store(rescue_dir(study.name).parent).write(record)
             kept = f"the result is kept in {rescue_dir(study.name)}"
         except OSError:
             kept = "the result could not be kept anywhere (the summary is printed)"
-        return StudySpecError(f"cannot write the result: {exc.strerror or exc}; {kept}",
-                              file=str(out), key="--out",
-                              fix="free space or fix permissions and run it again")
+        return StudySpecError(f"cannot write the result: {why}; {kept}", file=str(out),
+                              key="--out", fix="fix the folder and run it again")
 
 
 def _fmt(v: object) -> str:

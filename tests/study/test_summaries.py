@@ -123,3 +123,31 @@ def test_libcosim_arguments(tmp_path):
     with pytest.raises(StudySpecError, match="STEP_S"):
         parse_args([str(tmp_path), "", "fast"])
     assert parse_args([str(tmp_path), "", "0.001"])[2] == 0.001
+
+
+def test_pushrec_run_prints_and_rescues_a_result_its_folder_cannot_take(
+        tmp_path, monkeypatch, capsys):
+    import pushrec_cosim.run
+    from pushrec_cosim.study import outdir, standin
+
+    monkeypatch.setattr(pushrec_cosim.run, "run", lambda r, **options: standin.run(r))
+    rescued = tmp_path / "rescued" / "base" / "runs"
+    monkeypatch.setattr(outdir, "rescue_dir", lambda study: rescued)
+    rescued.mkdir(parents=True)
+    real_write = Store.write
+
+    def write(self, record):
+        if self.root.name == "out":
+            raise OSError(28, "No space left on device")
+        real_write(self, record)
+
+    monkeypatch.setattr(Store, "write", write)
+    study = tmp_path / "base.toml"
+    study.write_text('[study]\nname = "base"\n[scenario]\nduration = 2.0\n'
+                     '[scenario.push]\nmagnitude = 300.0\ndirection_deg = 0.0\n')
+    code = main(["run", str(study), "--backend", "inprocess", "--json", "--out",
+                 str(tmp_path / "out")])
+    captured = capsys.readouterr()
+    assert code == 2 and json.loads(captured.out)["outcome"] == "recovered"
+    assert "No space left on device" in captured.err and str(rescued) in captured.err
+    assert len(list(rescued.glob("*.parquet"))) == 1

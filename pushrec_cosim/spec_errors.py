@@ -107,6 +107,14 @@ def _short(value: object, limit: int = 80) -> str:
 UTF8_BOM = b"\xef\xbb\xbf"
 
 
+def path_is(path: Path, kind: str = "exists") -> bool:
+    """``path.exists()`` / ``is_file()`` / ``is_dir()``, False where the OS refuses the name."""
+    try:
+        return bool(getattr(path, kind)())
+    except OSError:  # a name too long, ...
+        return False
+
+
 def read_toml(path: str | Path, what: str) -> dict:
     """The TOML mapping of ``path`` (a study or environment file); one-line errors.
 
@@ -117,7 +125,7 @@ def read_toml(path: str | Path, what: str) -> dict:
     import tomllib
 
     p = Path(path)
-    if p.is_dir():
+    if path_is(p, "is_dir"):
         raise StudySpecError(f"is a folder, not a {what}", file=str(p),
                              fix=f"give the path of a {what} (.toml)")
     try:

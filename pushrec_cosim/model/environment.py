@@ -62,7 +62,7 @@ from pushrec_cosim.geometry.polygon import (
 )
 from pushrec_cosim.geometry.solid import box_slab_footprint
 from pushrec_cosim.model.body_geometry import ANKLE_HEIGHT_M
-from pushrec_cosim.spec_errors import pydantic_error_to_spec_error, read_toml
+from pushrec_cosim.spec_errors import path_is, pydantic_error_to_spec_error, read_toml
 
 
 def environments_dir(package_file: str | Path = __file__, prefix: str | Path = sys.prefix
@@ -402,9 +402,9 @@ def load_environment(name_or_path: str | Path, check_start: bool = True) -> Envi
     (:func:`pushrec_cosim.model.start_state.check_start_state`).
     """
     p = Path(name_or_path)
-    if p.suffix != ".toml" and not p.exists():
+    if p.suffix != ".toml" and not path_is(p):
         p = ENVIRONMENTS_DIR / f"{name_or_path}.toml"
-    if not p.is_file():
+    if not path_is(p, "is_file"):
         shipped = ", ".join(sorted(x.stem for x in ENVIRONMENTS_DIR.glob("*.toml")))
         raise StudySpecError(f"environment {str(name_or_path)!r} not found", file=str(p),
                              fix=f"give a TOML path or one of: {shipped}")

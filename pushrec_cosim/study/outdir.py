@@ -15,6 +15,7 @@ import os
 from pathlib import Path
 
 from pushrec_cosim.errors import StudySpecError
+from pushrec_cosim.spec_errors import path_is
 
 #: ``made_by`` of a folder written by ``pushrec run --out`` (one run) and by
 #: ``pushrec study run`` (a study; also what an index without ``made_by`` is taken for).
@@ -27,12 +28,13 @@ def check_out_dir(path: str | Path, *, study: str, made_by: str, force: bool = F
     """The results folder ``path`` if ``study`` may write there (module docstring)."""
     p = Path(path)
     where = str(p)
-    if p.exists() and not p.is_dir():
+    if path_is(p) and not path_is(p, "is_dir"):
         raise StudySpecError("is a file, not a folder", file=where, key=key,
                              fix="give a folder for the results (it is created if missing)")
-    if not p.exists():
+    if not path_is(p):
         parent = _existing_parent(p)
-        if not parent.is_dir():
+        _check_names(p, parent, key)
+        if not path_is(parent, "is_dir"):
             raise StudySpecError(f"cannot create the folder: {parent} is a file", file=where,
                                  key=key, fix="give a folder path that is not under a file")
         if not os.access(parent, os.W_OK | os.X_OK):
@@ -43,7 +45,7 @@ def check_out_dir(path: str | Path, *, study: str, made_by: str, force: bool = F
         raise StudySpecError("the folder is not writable", file=where, key=key,
                              fix="give a folder you can write")
     index = p / "study.json"
-    if not index.exists():
+    if not path_is(index):
         others = [x.name for x in p.iterdir() if x.name not in (".lock", "runs")]
         if others and not force:
             raise StudySpecError(
@@ -78,14 +80,14 @@ def check_out_dir(path: str | Path, *, study: str, made_by: str, force: bool = F
 def check_out_file(path: str | Path, *, key: str) -> Path:
     """A file path that can be written (a report, a URDF): not a folder, its folder makable."""
     p = Path(path)
-    if p.is_dir():
+    if path_is(p, "is_dir"):
         raise StudySpecError("is a folder, not a file", file=str(p), key=key,
                              fix="give a file name, e.g. reports/paper.html")
-    parent = _existing_parent(p.parent) if not p.parent.exists() else p.parent
-    if not parent.is_dir():
+    parent = _existing_parent(p.parent) if not path_is(p.parent) else p.parent
+    if not path_is(parent, "is_dir"):
         raise StudySpecError(f"cannot write there: {parent} is a file", file=str(p), key=key,
                              fix="give a path that is not under a file")
-    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+    if not os.access(parent, os.W_OK | os.X_OK) or (path_is(p) and not os.access(p, os.W_OK)):
         raise StudySpecError(f"cannot write there: {parent} is not writable", file=str(p),
                              key=key, fix="give a path you can write")
     return p
@@ -94,11 +96,12 @@ def check_out_file(path: str | Path, *, key: str) -> Path:
 def check_plain_dir(path: str | Path, *, key: str) -> Path:
     """A folder path that can be created or written (``pushrec fmu build --out``)."""
     p = Path(path)
-    if p.exists() and not p.is_dir():
+    if path_is(p) and not path_is(p, "is_dir"):
         raise StudySpecError("is a file, not a folder", file=str(p), key=key,
                              fix="give a folder (it is created if missing)")
-    parent = p if p.exists() else _existing_parent(p)
-    if not parent.is_dir():
+    parent = p if path_is(p) else _existing_parent(p)
+    _check_names(p, parent, key)
+    if not path_is(parent, "is_dir"):
         raise StudySpecError(f"cannot create the folder: {parent} is a file", file=str(p),
                              key=key, fix="give a folder path that is not under a file")
     if not os.access(parent, os.W_OK | os.X_OK):
@@ -116,9 +119,22 @@ def rescue_dir(study: str) -> Path:
     return p
 
 
+def _check_names(p: Path, parent: Path, key: str) -> None:
+    """Refuse a path with a name longer than the file system allows (nothing created)."""
+    try:
+        limit = os.pathconf(parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    long = [x for x in p.parts if len(os.fsencode(x)) > limit]
+    if long:
+        raise StudySpecError(f"cannot create the folder: a name is longer than {limit} bytes "
+                             f"({long[0][:20]}...)", file=str(p)[:200], key=key,
+                             fix="give shorter folder names")
+
+
 def _existing_parent(p: Path) -> Path:
     q = p.absolute()
-    while not q.exists() and q != q.parent:
+    while not path_is(q) and q != q.parent:
         q = q.parent
     return q
 

@@ -62,13 +62,13 @@ class EnvironmentCache:
 
     def _load(self, name_or_path: str, file: str | None) -> tuple[str, dict[str, Any]]:
         from pushrec_cosim.model.environment import ENVIRONMENTS_DIR, load_environment
-        from pushrec_cosim.spec_errors import read_toml
+        from pushrec_cosim.spec_errors import path_is, read_toml
 
         p = Path(name_or_path)
         if self.study_dir is not None and not p.is_absolute() and (p.suffix == ".toml"
                                                                    or "/" in name_or_path):
             p = self.study_dir / p
-        target = p if p.suffix == ".toml" or p.exists() else name_or_path
+        target = p if p.suffix == ".toml" or path_is(p) else name_or_path
         try:
             env = load_environment(target)
         except StudySpecError as exc:

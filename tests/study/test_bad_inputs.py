@@ -106,6 +106,8 @@ CASES: dict[str, tuple[list[str], dict[str, str], str]] = {
                                 {}, "--force"),
     "out_is_not_a_results_folder": (["study", "run", "{small}", "--out", "{notes}"], {},
                                     "thesis.txt"),
+    "out_name_too_long": (["study", "run", "{small}", "--out", "{out}/" + "a" * 300], {},
+                          "cannot create"),
     "out_index_unreadable": (["study", "run", "{small}", "--out", "{garbage}"], {},
                              "study.json"),
     # `pushrec run`

@@ -71,7 +71,7 @@ class StudyResults:
             from pushrec_cosim.study import load_study
 
             try:
-                self._study = load_study(self.root / "study.toml")
+                self._study = load_study(self.root / "study.toml", max_runs=None)
             except PushRecError:
                 self._study = None
         return self._study
@@ -81,9 +81,8 @@ class StudyResults:
         study = self.study()
         if study is None:
             return None
-        for r in study.runs():
-            if r.key == key:
-                return r
+        for _, r in study.iter_runs(keys={key}):
+            return r
         return None
 
     def environment(self, key: str):

@@ -3,31 +3,32 @@
 Each FMU bundles, in its ``resources/`` folder: its adapter script (``fmus/<unit>/``, a
 module name unique among the three), the adapters' one bootstrap
 (``fmus/pushrec_fmu_bootstrap.py``: the bundled package first on ``sys.path``), the whole
-``pushrec_cosim`` package, the shipped environments (``studies/environments``, for the
-``environment`` parameter) and ``default_run.json`` (the start value of ``run_json``: the
-Table III run unless another is given). The importing Python needs only the third-party
-packages (numpy, scipy, pinocchio, pybullet, ...).
+``pushrec_cosim`` package, the shipped environments (``studies/environments``),
+``default_run.json`` (the start value of ``run_json``: the Table III run unless another is
+given) and ``requirements.txt`` (the third-party packages that FMU imports, :data:`NEEDS`).
 
-pythonfmu's modelDescription is post-processed (the zip is rewritten):
-
-* ``ModelStructure`` gets ``InitialUnknowns`` (all outputs: their initial is
-  ``calculated``), without which ``fmpy validate`` fails;
-* every Real gets its ``unit`` and ``UnitDefinitions`` lists the units with SI base units;
-* ``DefaultExperiment`` gets the default run's duration and controller period.
+The binary ``binaries/linux64/<unit>.so`` is ``fmus/fmi2_shim.c``, compiled here with the
+system C compiler: it forwards every fmi2 call to pythonfmu's library (shipped beside it as
+``<unit>_pythonfmu.so``) and makes process exit safe in any host (docs/fmu.md). pythonfmu's
+modelDescription is post-processed (the zip is rewritten): per-element descriptions and
+units, ``UnitDefinitions``, ``ModelStructure`` with ``dependencies`` (:func:`_structure`),
+the default run's ``DefaultExperiment``, the requirements in ``description``.
 """
 
 from __future__ import annotations
 
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
+import tomllib
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from pushrec_cosim.config.paths import cache_dir
-from pushrec_cosim.cosim.interface import UNITS
+from pushrec_cosim.cosim.interface import UNITS, element_labels
 from pushrec_cosim.errors import StudySpecError
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
@@ -44,9 +45,21 @@ BASE_UNITS: dict[str, dict[str, int]] = {
     "1/s2": {"s": -2},
 }
 BOOTSTRAP = FMUS_SRC / "pushrec_fmu_bootstrap.py"
+SHIM_SRC = FMUS_SRC / "fmi2_shim.c"
 SCRIPTS = {"Plant": "plant/pushrec_plant_fmu.py",
            "Controller": "controller/pushrec_controller_fmu.py",
            "Planner": "planner/pushrec_planner_fmu.py"}
+
+#: The third-party distributions each FMU imports (pins from pyproject.toml). Checked by
+#: tests/cosim/test_lean.py against what a simulated FMU has actually imported.
+NEEDS: dict[str, tuple[str, ...]] = {
+    "Plant": ("numpy", "pydantic", "pybullet", "pin", "cmeel-urdfdom", "cmeel-tinyxml2",
+              "pythonfmu"),
+    "Controller": ("numpy", "scipy", "pydantic", "pin", "cmeel-urdfdom", "cmeel-tinyxml2",
+                   "proxsuite", "pythonfmu"),
+    "Planner": ("numpy", "scipy", "pydantic", "pin", "cmeel-urdfdom", "cmeel-tinyxml2",
+                "casadi", "clarabel", "daqp", "pythonfmu"),
+}
 
 
 def sources_digest() -> str:
@@ -66,8 +79,42 @@ def default_run_json() -> str:
     return load_study(DEFAULT_STUDY).base_run().to_json()
 
 
-def build_fmu(unit: str, out_dir: Path, run_json: str) -> Path:
-    """Build ``<out_dir>/<unit>.fmu`` and post-process its modelDescription."""
+def requirements(unit: str) -> list[str]:
+    """``unit``'s requirement lines (:data:`NEEDS` with the pins of pyproject.toml)."""
+    specs: dict[str, str] = {}
+    pyproject = REPO_DIR / "pyproject.toml"
+    if pyproject.is_file():
+        for line in tomllib.loads(pyproject.read_text())["project"]["dependencies"]:
+            name = line.split(";")[0]
+            for sep in "<>=!~ [":
+                name = name.split(sep)[0]
+            specs[name.strip().lower()] = line
+    return [specs.get(n, n) for n in NEEDS[unit]]
+
+
+def compile_shim(out_dir: Path) -> Path:
+    """Compile ``fmus/fmi2_shim.c`` into ``<out_dir>/.fmi2_shim.so`` (system C compiler)."""
+    import sysconfig
+
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise StudySpecError("no C compiler found to build the FMU binaries", key="CC",
+                             fix="install one (Debian: apt-get install gcc) or set CC")
+    soname = sysconfig.get_config_var("INSTSONAME") or "libpython3.11.so.1.0"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    out = out_dir / ".fmi2_shim.so"
+    cmd = [cc, "-O2", "-Wall", "-fPIC", "-shared", "-fvisibility=hidden",
+           f'-DPUSHREC_LIBPYTHON_SONAME="{soname}"', "-o", str(out), str(SHIM_SRC),
+           "-ldl", "-lpthread"]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise StudySpecError(f"{cc} failed on {SHIM_SRC}: {p.stderr.strip()[-500:]}",
+                             key="CC", fix="use gcc or clang for Linux x86-64 (set CC)")
+    return out
+
+
+def build_fmu(unit: str, out_dir: Path, run_json: str, shim: Path | None = None) -> Path:
+    """Build ``<out_dir>/<unit>.fmu`` and post-process it (``shim``: the compiled binary)."""
     from pythonfmu import FmuBuilder
 
     script = FMUS_SRC / SCRIPTS[unit]
@@ -80,6 +127,7 @@ def build_fmu(unit: str, out_dir: Path, run_json: str) -> Path:
         shutil.copy2(script, stage / script.name)
         shutil.copy2(BOOTSTRAP, stage / BOOTSTRAP.name)
         (stage / "default_run.json").write_text(run_json)
+        (stage / "requirements.txt").write_text("\n".join(requirements(unit)) + "\n")
         shutil.copytree(ENVIRONMENTS_SRC, stage / "studies" / "environments")
         pkg = stage / "pushrec_cosim"
         shutil.copytree(PACKAGE_DIR, pkg, ignore=shutil.ignore_patterns("__pycache__"))
@@ -88,15 +136,16 @@ def build_fmu(unit: str, out_dir: Path, run_json: str) -> Path:
             built = FmuBuilder.build_FMU(stage / script.name, dest=dest,
                                          project_files=[pkg, stage / BOOTSTRAP.name,
                                                         stage / "default_run.json",
+                                                        stage / "requirements.txt",
                                                         stage / "studies"],
-                                         canHandleVariableCommunicationStepSize=True)
+                                         canHandleVariableCommunicationStepSize=False)
         finally:  # pythonfmu imported the staged script: forget it
             sys.modules.pop(script.stem, None)
             boot = sys.modules.pop(BOOTSTRAP.stem, None)
             for folder in {str(stage), getattr(boot, "RESOURCES", str(stage))}:
                 while folder in sys.path:
                     sys.path.remove(folder)
-    _postprocess(Path(built), unit, run_json)
+    _postprocess(Path(built), unit, run_json, shim or compile_shim(out_dir))
     if not fmu_complete(Path(built), unit):
         raise StudySpecError(f"{built} has no binaries/linux64/{unit}.so", key=unit,
                              fix="reinstall pythonfmu (its export library is missing)")
@@ -113,35 +162,85 @@ def fmu_complete(path: Path, unit: str) -> bool:
             names = set(z.namelist())
     except (OSError, zipfile.BadZipFile):
         return False
-    return {"modelDescription.xml", f"binaries/linux64/{unit}.so"} <= names
+    return {"modelDescription.xml", f"binaries/linux64/{unit}.so",
+            f"binaries/linux64/{unit}_pythonfmu.so"} <= names
 
 
-def _postprocess(path: Path, unit: str, run_json: str) -> None:
+def _descriptions(unit: str) -> dict[str, tuple[str, str]]:
+    """FMI name -> (description, unit) of every variable of ``unit``."""
+    from pushrec_cosim.model.vh import build_vh
+
+    joints = build_vh().joint_names
+    out: dict[str, tuple[str, str]] = {}
+    for var in UNITS[unit]:
+        labels = element_labels(var, joints) if var.size else [""]
+        for i, name in enumerate(var.names):
+            u = var.unit_of(i) if var.type == "Real" else ""
+            text = f"{var.description.split(':')[0]}: {labels[i]}" if var.size else var.description
+            out[name] = (f"{text} [{u}]" if u and u != "1" else text, u)
+    return out
+
+
+def _structure(unit: str, variables: list[ET.Element]) -> ET.Element:
+    """``ModelStructure``: Outputs and InitialUnknowns with their ``dependencies``.
+
+    The Plant's outputs are its state after the step: they depend on no input (a master
+    sees no algebraic loop through ``tau``). The Controller's and the Planner's outputs are
+    computed in doStep from their inputs: each depends on every input.
+    """
+    by_name = {v.name: v for v in UNITS[unit]}
+    outputs, inputs = [], []
+    for index, sv in enumerate(variables, start=1):
+        var = by_name.get(sv.get("name", "").split("[")[0])
+        if sv.get("causality") == "output":
+            outputs.append(index)
+        elif sv.get("causality") == "input" and var is not None:
+            inputs.append(index)
+    deps = "" if unit == "Plant" else " ".join(map(str, inputs))
+    ms = ET.Element("ModelStructure")
+    if outputs:
+        o = ET.SubElement(ms, "Outputs")
+        iu = ET.SubElement(ms, "InitialUnknowns")
+        for i in outputs:
+            ET.SubElement(o, "Unknown", index=str(i), dependencies=deps)
+            ET.SubElement(iu, "Unknown", index=str(i))  # on all knowns (conservative)
+    return ms
+
+
+def _postprocess(path: Path, unit: str, run_json: str, shim: Path) -> None:
     from pushrec_cosim.config.run import ResolvedRun
 
     with zipfile.ZipFile(path) as z:
         entries = {i.filename: z.read(i.filename) for i in z.infolist()}
+    binary = f"binaries/linux64/{unit}.so"
+    if binary not in entries:
+        raise StudySpecError(f"{path} has no {binary}", key=unit,
+                             fix="reinstall pythonfmu (its export library is missing)")
+    # Linux only: pythonfmu's library behind the shim; no other platform's binary
+    entries = {n: d for n, d in entries.items()
+               if not n.startswith("binaries/") or n == binary}
+    entries[f"binaries/linux64/{unit}_pythonfmu.so"] = entries[binary]
+    entries[binary] = shim.read_bytes()
     root = ET.fromstring(entries["modelDescription.xml"])
-    units = {}
-    for var in UNITS[unit]:
-        for i, name in enumerate(var.names):
-            if var.type == "Real":
-                units[name] = var.unit_of(i)
+    described = _descriptions(unit)
     used: list[str] = []
-    outputs: list[int] = []
     model_variables = root.find("ModelVariables")
     if model_variables is None:
         raise StudySpecError(f"{path} has no ModelVariables in its modelDescription", key=unit,
                              fix="reinstall pythonfmu (its FMU builder wrote an incomplete file)")
-    for index, sv in enumerate(model_variables, start=1):
-        unit_name = units.get(sv.get("name", ""))
+    for sv in model_variables:
+        text, unit_name = described.get(sv.get("name", ""), ("", ""))
+        if text:
+            sv.set("description", text)
         real = sv.find("Real")
         if real is not None and unit_name:
             real.set("unit", unit_name)
             if unit_name not in used:
                 used.append(unit_name)
-        if sv.get("causality") == "output":
-            outputs.append(index)
+    reqs = requirements(unit)
+    root.set("description", f"{root.get('description', unit)}. Python "
+             f"{sys.version_info.major}.{sys.version_info.minor}, Linux x86-64; requires "
+             f"(resources/requirements.txt): {', '.join(reqs)}")
     # UnitDefinitions right after CoSimulation (FMI 2.0 schema order).
     ud = ET.Element("UnitDefinitions")
     for u in used:
@@ -161,13 +260,7 @@ def _postprocess(path: Path, unit: str, run_json: str) -> None:
     old = root.find("ModelStructure")
     if old is not None:
         root.remove(old)
-    ms = ET.SubElement(root, "ModelStructure")
-    if outputs:
-        o = ET.SubElement(ms, "Outputs")
-        iu = ET.SubElement(ms, "InitialUnknowns")
-        for i in outputs:
-            ET.SubElement(o, "Unknown", index=str(i))
-            ET.SubElement(iu, "Unknown", index=str(i))
+    root.append(_structure(unit, list(model_variables)))
     ET.indent(root)
     entries["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
@@ -186,7 +279,11 @@ def build_all(out_dir: Path | str, run_json: str | None = None) -> dict[str, Pat
 
     out_dir = Path(out_dir)
     run_json = run_json or default_run_json()
-    paths = {u: build_fmu(u, out_dir, run_json) for u in SCRIPTS}
+    shim = compile_shim(out_dir)
+    try:
+        paths = {u: build_fmu(u, out_dir, run_json, shim) for u in SCRIPTS}
+    finally:
+        shim.unlink(missing_ok=True)
     paths["ssp"] = write_ssp(out_dir / "PushRecovery.ssp", paths, run_json)
     (out_dir / "SOURCES").write_text(sources_digest() + "\n")
     return paths

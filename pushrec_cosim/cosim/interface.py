@@ -215,6 +215,31 @@ PLANNER: tuple[Var, ...] = (
 UNITS: dict[str, tuple[Var, ...]] = {"Plant": PLANT, "Controller": CONTROLLER,
                                      "Planner": PLANNER}
 
+_XYZ = ("x", "y", "z")
+_WRENCH = ("force x", "force y", "force z", "torque x", "torque y", "torque z")
+
+
+def element_labels(var: Var, joint_names: tuple[str, ...]) -> list[str]:
+    """What each element of a vector is (``q[8]`` -> ``"left_hip_flexion angle"``).
+
+    ``joint_names``: the VH's 39 joints in Pinocchio order (:attr:`VirtualHuman.joint_names`).
+    """
+    if var.name == "q":
+        return ([f"pelvis position {a}" for a in _XYZ]
+                + [f"pelvis quaternion {a}" for a in (*_XYZ, "w")]
+                + [f"{j} angle" for j in joint_names])
+    if var.name == "v":
+        return ([f"pelvis linear velocity {a} (pelvis frame)" for a in _XYZ]
+                + [f"pelvis angular velocity {a} (pelvis frame)" for a in _XYZ]
+                + [f"{j} rate" for j in joint_names])
+    if var.name == "tau":
+        return [f"{j} torque" for j in joint_names]
+    if var.name.endswith("_wrench"):
+        return list(_WRENCH)
+    if var.size == 3:
+        return list(_XYZ)
+    return [f"element {i}" for i in range(1, var.size + 1)]
+
 
 def limb_index(limb: str | None) -> int:
     """The 1-based index of ``limb`` in :data:`LIMBS`; 0 for None."""

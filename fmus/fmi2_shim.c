@@ -1,0 +1,234 @@
+/* The FMU binary of Plant.fmu, Controller.fmu and Planner.fmu: a thin FMI 2.0 front of
+ * pythonfmu's export library, which makes process exit safe in any host.
+ *
+ * `pushrec fmu build` compiles this file into binaries/linux64/<Unit>.so and ships
+ * pythonfmu's own library beside it as binaries/linux64/<Unit>_pythonfmu.so. Every fmi2
+ * function is forwarded unchanged. Two things are added (docs/fmu.md, "Clean shutdown"):
+ *
+ * 1. Before the first fmi2Instantiate, if no Python interpreter runs in the process (a C
+ *    host), this front starts one (Py_InitializeEx(0)) and never finalizes it. pythonfmu
+ *    then sees a running interpreter and does not finalize it either: its Py_Finalize at
+ *    process exit ran after the C++ static destructors of native extensions (CasADi's
+ *    ~BinarySX segfault). libpython is taken from the process (LD_PRELOAD) or, failing
+ *    that, loaded here by its soname (PUSHREC_LIBPYTHON overrides it).
+ * 2. After loading pythonfmu's library, an exit handler is registered that resets
+ *    pythonfmu's interpreter holder (finalizePythonInterpreter) while it is still alive:
+ *    pythonfmu resets it again from its library destructor, after the C++ static
+ *    destructor has already released it (a use-after-free: the host aborts with "double
+ *    free" or valgrind reports the invalid read). Reset once before, both later resets see
+ *    an empty holder.
+ *
+ * Nothing here depends on Python headers: the few Python C API functions are looked up
+ * with dlsym. Errors before pythonfmu is loaded go to the host's logger (status Fatal).
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define EXPORT __attribute__((visibility("default")))
+
+typedef void *fmi2Component;
+typedef void *fmi2ComponentEnvironment;
+typedef void *fmi2FMUstate;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef char fmi2Byte;
+typedef const char *fmi2String;
+typedef int fmi2Status; /* 0 OK ... 3 Error, 4 Fatal */
+typedef int fmi2Type;
+typedef int fmi2StatusKind;
+typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status,
+                                   fmi2String, fmi2String, ...);
+typedef struct {
+  fmi2CallbackLogger logger;
+  void *(*allocateMemory)(size_t, size_t);
+  void (*freeMemory)(void *);
+  void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
+  fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+
+#ifndef PUSHREC_LIBPYTHON_SONAME
+#define PUSHREC_LIBPYTHON_SONAME "libpython3.11.so.1.0"
+#endif
+
+static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+static void *inner = NULL; /* pythonfmu's export library */
+static char error[4608] = "";
+
+static void reset_pythonfmu_state(void) {
+  void (*reset)(void) = (void (*)(void))dlsym(inner, "finalizePythonInterpreter");
+  if (reset) reset();
+}
+
+static int start_python(void) {
+  int (*is_initialized)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+  if (!is_initialized) {
+    const char *soname = getenv("PUSHREC_LIBPYTHON");
+    if (!soname || !*soname) soname = PUSHREC_LIBPYTHON_SONAME;
+    if (!dlopen(soname, RTLD_NOW | RTLD_GLOBAL)) {
+      snprintf(error, sizeof error,
+               "cannot load %s (%s): set LD_PRELOAD (or PUSHREC_LIBPYTHON) to the libpython "
+               "that `pushrec fmu build` prints", soname, dlerror());
+      return -1;
+    }
+    is_initialized = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+  }
+  void (*initialize)(int) = (void (*)(int))dlsym(RTLD_DEFAULT, "Py_InitializeEx");
+  void *(*save_thread)(void) = (void *(*)(void))dlsym(RTLD_DEFAULT, "PyEval_SaveThread");
+  if (!is_initialized || !initialize || !save_thread) {
+    snprintf(error, sizeof error, "the loaded libpython lacks the Python C API");
+    return -1;
+  }
+  if (!is_initialized()) {
+    initialize(0); /* no signal handlers: the host keeps its own */
+    save_thread(); /* release the GIL; pythonfmu takes it per call */
+  }
+  return 0;
+}
+
+static int load_inner(void) {
+  if (inner) return 0;
+  Dl_info info;
+  if (!dladdr((void *)&load_inner, &info) || !info.dli_fname) {
+    snprintf(error, sizeof error, "cannot locate this FMU binary (dladdr failed)");
+    return -1;
+  }
+  char path[4096];
+  size_t n = strlen(info.dli_fname);
+  if (n < 4 || n + 16 > sizeof path || strcmp(info.dli_fname + n - 3, ".so") != 0) {
+    snprintf(error, sizeof error, "unexpected FMU binary name %s", info.dli_fname);
+    return -1;
+  }
+  memcpy(path, info.dli_fname, n - 3);
+  strcpy(path + n - 3, "_pythonfmu.so");
+  if (start_python() != 0) return -1;
+  inner = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+  if (!inner) {
+    snprintf(error, sizeof error, "cannot load %s: %s", path, dlerror());
+    return -1;
+  }
+  atexit(reset_pythonfmu_state); /* runs before pythonfmu's static destructors */
+  return 0;
+}
+
+static void *fn(const char *name) {
+  if (!inner) return NULL;
+  return dlsym(inner, name);
+}
+
+/* ------------------------------------------------------------ forwarded functions */
+#define FORWARD(ret, name, params, args, fail)                        \
+  EXPORT ret name params {                                            \
+    ret(*f) params = (ret(*) params)fn(#name);                        \
+    return f ? f args : (fail);                                       \
+  }
+
+EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
+EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+
+EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
+                                     fmi2String resources,
+                                     const fmi2CallbackFunctions *callbacks,
+                                     fmi2Boolean visible, fmi2Boolean logging_on) {
+  pthread_mutex_lock(&lock);
+  int ok = load_inner() == 0;
+  pthread_mutex_unlock(&lock);
+  if (!ok) {
+    if (callbacks && callbacks->logger)
+      callbacks->logger(callbacks->componentEnvironment, name, 4, "logStatusFatal", "%s",
+                        error);
+    else
+      fprintf(stderr, "%s: %s\n", name ? name : "FMU", error);
+    return NULL;
+  }
+  fmi2Component (*f)(fmi2String, fmi2Type, fmi2String, fmi2String,
+                     const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean) =
+      (fmi2Component(*)(fmi2String, fmi2Type, fmi2String, fmi2String,
+                        const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean))
+          fn("fmi2Instantiate");
+  return f ? f(name, type, guid, resources, callbacks, visible, logging_on) : NULL;
+}
+
+EXPORT void fmi2FreeInstance(fmi2Component c) {
+  void (*f)(fmi2Component) = (void (*)(fmi2Component))fn("fmi2FreeInstance");
+  if (f) f(c);
+}
+
+FORWARD(fmi2Status, fmi2SetDebugLogging,
+        (fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[]),
+        (c, on, n, categories), 3)
+FORWARD(fmi2Status, fmi2SetupExperiment,
+        (fmi2Component c, fmi2Boolean tol_on, fmi2Real tol, fmi2Real t0, fmi2Boolean stop_on,
+         fmi2Real t1),
+        (c, tol_on, tol, t0, stop_on, t1), 3)
+FORWARD(fmi2Status, fmi2EnterInitializationMode, (fmi2Component c), (c), 3)
+FORWARD(fmi2Status, fmi2ExitInitializationMode, (fmi2Component c), (c), 3)
+FORWARD(fmi2Status, fmi2Terminate, (fmi2Component c), (c), 3)
+FORWARD(fmi2Status, fmi2Reset, (fmi2Component c), (c), 3)
+FORWARD(fmi2Status, fmi2GetReal,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]),
+        (c, vr, n, v), 3)
+FORWARD(fmi2Status, fmi2GetInteger,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]),
+        (c, vr, n, v), 3)
+FORWARD(fmi2Status, fmi2GetBoolean,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]),
+        (c, vr, n, v), 3)
+FORWARD(fmi2Status, fmi2GetString,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]),
+        (c, vr, n, v), 3)
+FORWARD(fmi2Status, fmi2SetReal,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]),
+        (c, vr, n, v), 3)
+FORWARD(fmi2Status, fmi2SetInteger,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]),
+        (c, vr, n, v), 3)
+FORWARD(fmi2Status, fmi2SetBoolean,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]),
+        (c, vr, n, v), 3)
+FORWARD(fmi2Status, fmi2SetString,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]),
+        (c, vr, n, v), 3)
+FORWARD(fmi2Status, fmi2GetFMUstate, (fmi2Component c, fmi2FMUstate *s), (c, s), 3)
+FORWARD(fmi2Status, fmi2SetFMUstate, (fmi2Component c, fmi2FMUstate s), (c, s), 3)
+FORWARD(fmi2Status, fmi2FreeFMUstate, (fmi2Component c, fmi2FMUstate *s), (c, s), 3)
+FORWARD(fmi2Status, fmi2SerializedFMUstateSize,
+        (fmi2Component c, fmi2FMUstate s, size_t *size), (c, s, size), 3)
+FORWARD(fmi2Status, fmi2SerializeFMUstate,
+        (fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[], size_t size), (c, s, bytes, size),
+        3)
+FORWARD(fmi2Status, fmi2DeSerializeFMUstate,
+        (fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *s),
+        (c, bytes, size, s), 3)
+FORWARD(fmi2Status, fmi2GetDirectionalDerivative,
+        (fmi2Component c, const fmi2ValueReference unknown[], size_t nu,
+         const fmi2ValueReference known[], size_t nk, const fmi2Real dv_known[],
+         fmi2Real dv_unknown[]),
+        (c, unknown, nu, known, nk, dv_known, dv_unknown), 3)
+FORWARD(fmi2Status, fmi2SetRealInputDerivatives,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[],
+         const fmi2Real v[]),
+        (c, vr, n, order, v), 3)
+FORWARD(fmi2Status, fmi2GetRealOutputDerivatives,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[],
+         fmi2Real v[]),
+        (c, vr, n, order, v), 3)
+FORWARD(fmi2Status, fmi2DoStep,
+        (fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior),
+        (c, t, h, no_prior), 3)
+FORWARD(fmi2Status, fmi2CancelStep, (fmi2Component c), (c), 3)
+FORWARD(fmi2Status, fmi2GetStatus, (fmi2Component c, fmi2StatusKind k, fmi2Status *v),
+        (c, k, v), 3)
+FORWARD(fmi2Status, fmi2GetRealStatus, (fmi2Component c, fmi2StatusKind k, fmi2Real *v),
+        (c, k, v), 3)
+FORWARD(fmi2Status, fmi2GetIntegerStatus, (fmi2Component c, fmi2StatusKind k, fmi2Integer *v),
+        (c, k, v), 3)
+FORWARD(fmi2Status, fmi2GetBooleanStatus, (fmi2Component c, fmi2StatusKind k, fmi2Boolean *v),
+        (c, k, v), 3)
+FORWARD(fmi2Status, fmi2GetStringStatus, (fmi2Component c, fmi2StatusKind k, fmi2String *v),
+        (c, k, v), 3)

@@ -3,7 +3,7 @@
  *
  * `pushrec fmu build` compiles this file into binaries/linux64/<Unit>.so and ships
  * pythonfmu's own library beside it as binaries/linux64/<Unit>_pythonfmu.so. Every fmi2
- * function is forwarded unchanged. Two things are added (docs/fmu.md, "Clean shutdown"):
+ * function is forwarded unchanged. Three things are added (docs/fmu.md, "Clean shutdown"):
  *
  * 1. Before the first fmi2Instantiate, if no Python interpreter runs in the process (a C
  *    host), this front starts one (Py_InitializeEx(0)) and never finalizes it. pythonfmu
@@ -11,7 +11,8 @@
  *    process exit ran after the C++ static destructors of native extensions (CasADi's
  *    ~BinarySX segfault). libpython is taken from the process (LD_PRELOAD) or, failing
  *    that, loaded here by its soname (PUSHREC_LIBPYTHON overrides it).
- * 2. After loading pythonfmu's library, an exit handler is registered that resets
+ * 2. A failed step returns fmi2Error, not pythonfmu's fmi2Discard (see fmi2DoStep).
+ * 3. After loading pythonfmu's library, an exit handler is registered that resets
  *    pythonfmu's interpreter holder (finalizePythonInterpreter) while it is still alive:
  *    pythonfmu resets it again from its library destructor, after the C++ static
  *    destructor has already released it (a use-after-free: the host aborts with "double
@@ -218,9 +219,16 @@ FORWARD(fmi2Status, fmi2GetRealOutputDerivatives,
         (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[],
          fmi2Real v[]),
         (c, vr, n, order, v), 3)
-FORWARD(fmi2Status, fmi2DoStep,
-        (fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior),
-        (c, t, h, no_prior), 3)
+/* pythonfmu answers a failed step (do_step returned False, the reason logged with status
+ * Error) with fmi2Discard, which FMPy's simulate_fmu and other masters take as "stop
+ * quietly"; the step failed: fmi2Error. */
+EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
+  fmi2Status (*f)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) =
+      (fmi2Status(*)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean))fn("fmi2DoStep");
+  if (!f) return 3;
+  fmi2Status s = f(c, t, h, no_prior);
+  return s == 2 ? 3 : s;
+}
 FORWARD(fmi2Status, fmi2CancelStep, (fmi2Component c), (c), 3)
 FORWARD(fmi2Status, fmi2GetStatus, (fmi2Component c, fmi2StatusKind k, fmi2Status *v),
         (c, k, v), 3)

@@ -9,7 +9,7 @@ a Jacobi master such as libcosim, so that the loop is delayed by h, not by one p
 the torques are then computed at the multiples of the period and when a new command
 arrives, and held in between (h = period, the FMPy master: computed at every step).
 A failed QP is logged (status Error) as ``controller QP failed: ...`` and the call returns
-fmi2Discard (pythonfmu cannot return fmi2Error; see ``pushrec_cosim.cosim.adapter``).
+fmi2Error (see ``pushrec_cosim.cosim.adapter``).
 """
 
 import pushrec_fmu_bootstrap  # noqa: F401, I001 - first: the bundled pushrec_cosim

@@ -12,13 +12,13 @@ plant's state *at t + h* (it integrates [t, t + h] with the torques set before t
 A master reads the planner's and the controller's outputs after their doStep at t.
 
 Errors. pythonfmu (0.6) turns a Python exception into fmi2Fatal *and frees the Python
-instance*, and a ``do_step`` returning False into fmi2Discard; it has no way to return
-fmi2Error. So the adapters never raise: a non-finite Real input (or parameter) is refused
+instance*, and a ``do_step`` returning False into fmi2Discard, which the FMUs' binary
+(``fmus/fmi2_shim.c``) turns into fmi2Error. So the adapters never raise: a non-finite Real input (or parameter) is refused
 with a log message of status fmi2Error naming the variable (fmi2SetReal itself returns
-OK), and the next fmi2DoStep returns fmi2Discard; bad parameters are logged (Error) in
+OK), and the next fmi2DoStep returns fmi2Error; bad parameters are logged (Error) in
 fmi2ExitInitializationMode and every fmi2DoStep is then refused; a unit that fails in a
 step logs the reason with status Error (``controller QP failed: ...``, ``plant diverged:
-...``, the in-process loop's words) and returns fmi2Discard. The master
+...``, the in-process loop's words) and returns fmi2Error. The master
 (:mod:`.master`) treats a call that logged an Error as failed, whatever it returned.
 
 The FMUs do not declare
@@ -53,14 +53,40 @@ def store(values: dict[str, Any], encoded: dict[str, Any]) -> None:
             values[name] = value
 
 
+def use_bundle(resources: str | None) -> None:
+    """Import ``pushrec_cosim`` modules not yet imported from this FMU's own bundle.
+
+    A Python host that loads FMUs one after another (``fmpy.simulate_fmu`` extracts each
+    into a temporary folder and deletes it afterwards) keeps the package imported by the
+    first one, whose files may be gone: an imported package whose folders are all gone
+    gets this FMU's copy on its ``__path__`` (a package with its files, e.g. the host's
+    own, is left alone).
+    """
+    import sys
+    from pathlib import Path
+
+    if not resources:
+        return
+    root = Path(resources)
+    for name, module in list(sys.modules.items()):
+        path = getattr(module, "__path__", None)
+        if not (name == "pushrec_cosim" or name.startswith("pushrec_cosim.")) or path is None:
+            continue
+        folder = root.joinpath(*name.split("."))
+        if folder.is_dir() and not any(Path(p).is_dir() for p in path):
+            path.insert(0, str(folder))
+
+
 class Adapter(Fmi2Slave):
     """Variables of :attr:`VARS` on a pythonfmu slave; see the module docstring."""
 
     VARS: tuple[Var, ...] = ()
     DEFAULT_RUN_FILE = "default_run.json"
+    DEFAULT_INPUTS_FILE = "default_inputs.json"
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
+        use_bundle(self.resources)
         self.run_json = self._default_run_json()
         self._run_dict = json.loads(self.run_json) if self.run_json else None
         self.overrides: dict[str, Any] = {}
@@ -72,6 +98,7 @@ class Adapter(Fmi2Slave):
                 self._register_parameter(var)
             else:
                 self._register_signal(var)
+        store(self.values, self._default_inputs())
 
     # ------------------------------------------------------------- registration
     def _register_parameter(self, var: Var) -> None:
@@ -126,6 +153,15 @@ class Adapter(Fmi2Slave):
             return ""
         p = Path(self.resources) / self.DEFAULT_RUN_FILE
         return p.read_text() if p.is_file() else ""
+
+    def _default_inputs(self) -> dict[str, Any]:
+        """The inputs' start values (``resources/default_inputs.json``; none: zeros)."""
+        from pathlib import Path
+
+        if self.resources is None:
+            return {}
+        p = Path(self.resources) / self.DEFAULT_INPUTS_FILE
+        return json.loads(p.read_text()) if p.is_file() else {}
 
     def _set_run_json(self, text: str) -> None:
         self.run_json = str(text)

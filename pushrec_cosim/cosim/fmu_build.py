@@ -5,7 +5,8 @@ module name unique among the three), the adapters' one bootstrap
 (``fmus/pushrec_fmu_bootstrap.py``: the bundled package first on ``sys.path``), the whole
 ``pushrec_cosim`` package, the shipped environments (``studies/environments``),
 ``default_run.json`` (the start value of ``run_json``: the Table III run unless another is
-given) and ``requirements.txt`` (the third-party packages that FMU imports, :data:`NEEDS`).
+given), ``default_inputs.json`` (the inputs' start values, :func:`default_inputs`) and
+``requirements.txt`` (the third-party packages that FMU imports, :data:`NEEDS`).
 
 The binary ``binaries/linux64/<unit>.so`` is ``fmus/fmi2_shim.c``, compiled here with the
 system C compiler: it forwards every fmi2 call to pythonfmu's library (shipped beside it as
@@ -79,6 +80,38 @@ def default_run_json() -> str:
     return load_study(DEFAULT_STUDY).base_run().to_json()
 
 
+def default_inputs(run_json: str) -> dict[str, dict[str, object]]:
+    """Start values of the Controller's and the Planner's inputs: the quiet stance.
+
+    The state the Plant starts from for ``run_json`` (q, COM, zero velocity), both soles in
+    contact, each carrying half the weight, both contacts established: alone, with these
+    defaults, the Controller holds the stance and the Planner plans nothing.
+    """
+    import pinocchio as pin
+
+    from pushrec_cosim.config.constants import GRAVITY_MPS2
+    from pushrec_cosim.config.run import ResolvedRun
+    from pushrec_cosim.cosim.interface import SOLES
+    from pushrec_cosim.model.pinocchio_model import load_pinocchio
+    from pushrec_cosim.model.posture import initial_configuration
+    from pushrec_cosim.model.vh import build_vh
+
+    run = ResolvedRun.from_json(run_json)
+    vh = build_vh()
+    q = initial_configuration(vh, run.scenario.initial_posture, run.scenario.initial_com_ahead_m)
+    model, data = load_pinocchio(vh)
+    com = pin.centerOfMass(model, data, q)
+    stance: dict[str, object] = {"q": q.tolist(), "v": [0.0] * model.nv}
+    for s in SOLES:
+        stance[f"{s}_contact"] = True
+    planner = {"q": q.tolist(), "com": com.tolist(), "com_vel": [0.0, 0.0, 0.0],
+               **{k: v for k, v in stance.items() if k.endswith("_contact")}}
+    for s in SOLES:
+        planner[f"{s}_fz"] = vh.mass_kg * GRAVITY_MPS2 / len(SOLES)
+        planner[f"{s}_established"] = True
+    return {"Controller": stance, "Planner": planner, "Plant": {}}
+
+
 def requirements(unit: str) -> list[str]:
     """``unit``'s requirement lines (:data:`NEEDS` with the pins of pyproject.toml)."""
     specs: dict[str, str] = {}
@@ -113,8 +146,14 @@ def compile_shim(out_dir: Path) -> Path:
     return out
 
 
-def build_fmu(unit: str, out_dir: Path, run_json: str, shim: Path | None = None) -> Path:
-    """Build ``<out_dir>/<unit>.fmu`` and post-process it (``shim``: the compiled binary)."""
+def build_fmu(unit: str, out_dir: Path, run_json: str, shim: Path | None = None,
+              inputs: dict[str, object] | None = None) -> Path:
+    """Build ``<out_dir>/<unit>.fmu`` and post-process it.
+
+    ``shim``: the compiled binary (:func:`compile_shim`); ``inputs``: the start values of
+    the unit's inputs (:func:`default_inputs`).
+    """
+    import json
     from pythonfmu import FmuBuilder
 
     script = FMUS_SRC / SCRIPTS[unit]
@@ -128,6 +167,9 @@ def build_fmu(unit: str, out_dir: Path, run_json: str, shim: Path | None = None)
         shutil.copy2(BOOTSTRAP, stage / BOOTSTRAP.name)
         (stage / "default_run.json").write_text(run_json)
         (stage / "requirements.txt").write_text("\n".join(requirements(unit)) + "\n")
+        if inputs is None:
+            inputs = default_inputs(run_json)[unit]
+        (stage / "default_inputs.json").write_text(json.dumps(inputs))
         shutil.copytree(ENVIRONMENTS_SRC, stage / "studies" / "environments")
         pkg = stage / "pushrec_cosim"
         shutil.copytree(PACKAGE_DIR, pkg, ignore=shutil.ignore_patterns("__pycache__"))
@@ -137,6 +179,7 @@ def build_fmu(unit: str, out_dir: Path, run_json: str, shim: Path | None = None)
                                          project_files=[pkg, stage / BOOTSTRAP.name,
                                                         stage / "default_run.json",
                                                         stage / "requirements.txt",
+                                                        stage / "default_inputs.json",
                                                         stage / "studies"],
                                          canHandleVariableCommunicationStepSize=False)
         finally:  # pythonfmu imported the staged script: forget it
@@ -281,7 +324,8 @@ def build_all(out_dir: Path | str, run_json: str | None = None) -> dict[str, Pat
     run_json = run_json or default_run_json()
     shim = compile_shim(out_dir)
     try:
-        paths = {u: build_fmu(u, out_dir, run_json, shim) for u in SCRIPTS}
+        inputs = default_inputs(run_json)
+        paths = {u: build_fmu(u, out_dir, run_json, shim, inputs[u]) for u in SCRIPTS}
     finally:
         shim.unlink(missing_ok=True)
     paths["ssp"] = write_ssp(out_dir / "PushRecovery.ssp", paths, run_json)

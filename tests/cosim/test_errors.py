@@ -39,10 +39,11 @@ def test_nan_input_is_refused_with_an_error_log(fmu_dir, table4):
         assert err.value.fmu == "Plant" and err.value.function == "fmi2SetReal"
         assert any("tau[7]" in m and "not finite" in m for m in err.value.log)
         assert (3, err.value.log[0]) in u.messages  # logged with status fmi2Error
-        # pythonfmu cannot return fmi2Error; the step after the refused input fails.
+        # the step after the refused input fails with fmi2Error (the FMU binary turns
+        # pythonfmu's fmi2Discard into fmi2Error: a master must not carry on quietly)
         with pytest.raises(FMUCallError) as step:
             u.call("doStep", 0.0, 0.01)
-        assert step.value.status == "fmi2Discard"
+        assert step.value.status == "fmi2Error"
         assert any("doStep refused" in m for m in step.value.log)
     finally:
         u.close()

@@ -11,7 +11,9 @@
  *    process exit ran after the C++ static destructors of native extensions (CasADi's
  *    ~BinarySX segfault). libpython is taken from the process (LD_PRELOAD) or, failing
  *    that, loaded here by its soname (PUSHREC_LIBPYTHON overrides it).
- * 2. A failed step returns fmi2Error, not pythonfmu's fmi2Discard (see fmi2DoStep).
+ * 2. A failed step returns fmi2Error, not pythonfmu's fmi2Discard (see fmi2DoStep); the
+ *    FMU's messages reach the host's logger as text, and errors reach stderr when the
+ *    host's logging is off (front_logger).
  * 3. After loading pythonfmu's library, an exit handler is registered that resets
  *    pythonfmu's interpreter holder (finalizePythonInterpreter) while it is still alive:
  *    pythonfmu resets it again from its library destructor, after the C++ static
@@ -132,6 +134,32 @@ static void *fn(const char *name) {
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 
+/* One per instance: the host's callbacks and logging switch, behind our logger. */
+typedef struct Front {
+  fmi2CallbackFunctions host, inner;
+  int host_logging;
+  fmi2Component c;
+  struct Front *next;
+} Front;
+static Front *fronts = NULL;
+
+/* pythonfmu passes its text as the format string; it is text here ("%s"). With the host's
+ * logging off, errors still reach stderr: a failure is never silent. */
+static void front_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                         fmi2String category, fmi2String message, ...) {
+  Front *f = (Front *)env;
+  if (f && f->host_logging && f->host.logger)
+    f->host.logger(f->host.componentEnvironment, name, status, category, "%s", message);
+  else if (status >= 3)
+    fprintf(stderr, "[%s] %s\n", name ? name : "FMU", message ? message : "");
+}
+
+static Front *front_of(fmi2Component c) {
+  for (Front *f = fronts; f; f = f->next)
+    if (f->c == c) return f;
+  return NULL;
+}
+
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                                      fmi2String resources,
                                      const fmi2CallbackFunctions *callbacks,
@@ -139,30 +167,67 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
   pthread_mutex_lock(&lock);
   int ok = load_inner() == 0;
   pthread_mutex_unlock(&lock);
-  if (!ok) {
-    if (callbacks && callbacks->logger)
-      callbacks->logger(callbacks->componentEnvironment, name, 4, "logStatusFatal", "%s",
-                        error);
-    else
-      fprintf(stderr, "%s: %s\n", name ? name : "FMU", error);
-    return NULL;
-  }
   fmi2Component (*f)(fmi2String, fmi2Type, fmi2String, fmi2String,
                      const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean) =
       (fmi2Component(*)(fmi2String, fmi2Type, fmi2String, fmi2String,
                         const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean))
           fn("fmi2Instantiate");
-  return f ? f(name, type, guid, resources, callbacks, visible, logging_on) : NULL;
+  Front *front = ok && f ? (Front *)calloc(1, sizeof(Front)) : NULL;
+  if (!front) {
+    if (!*error) snprintf(error, sizeof error, "cannot instantiate (out of memory)");
+    if (callbacks && callbacks->logger && logging_on)
+      callbacks->logger(callbacks->componentEnvironment, name, 4, "logStatusFatal", "%s",
+                        error);
+    else
+      fprintf(stderr, "[%s] %s\n", name ? name : "FMU", error);
+    return NULL;
+  }
+  if (callbacks) front->host = *callbacks;
+  front->host_logging = logging_on;
+  front->inner = front->host;
+  front->inner.logger = front_logger;
+  front->inner.componentEnvironment = front;
+  front->c = f(name, type, guid, resources, &front->inner, visible, 1);
+  if (!front->c) {
+    free(front);
+    return NULL;
+  }
+  pthread_mutex_lock(&lock);
+  front->next = fronts;
+  fronts = front;
+  pthread_mutex_unlock(&lock);
+  return front->c;
 }
 
 EXPORT void fmi2FreeInstance(fmi2Component c) {
   void (*f)(fmi2Component) = (void (*)(fmi2Component))fn("fmi2FreeInstance");
   if (f) f(c);
+  pthread_mutex_lock(&lock);
+  for (Front **p = &fronts; *p; p = &(*p)->next) {
+    if ((*p)->c == c) {
+      Front *dead = *p;
+      *p = dead->next;
+      free(dead);
+      break;
+    }
+  }
+  pthread_mutex_unlock(&lock);
 }
 
-FORWARD(fmi2Status, fmi2SetDebugLogging,
-        (fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[]),
-        (c, on, n, categories), 3)
+/* The host's switch is kept here; pythonfmu keeps logging to us (errors reach stderr). */
+EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
+                                      const fmi2String categories[]) {
+  fmi2Status (*f)(fmi2Component, fmi2Boolean, size_t, const fmi2String[]) =
+      (fmi2Status(*)(fmi2Component, fmi2Boolean, size_t, const fmi2String[]))fn(
+          "fmi2SetDebugLogging");
+  if (!f) return 3;
+  pthread_mutex_lock(&lock);
+  Front *front = front_of(c);
+  if (front) front->host_logging = on;
+  pthread_mutex_unlock(&lock);
+  return on ? f(c, on, n, categories) : f(c, 1, 0, NULL);
+}
+
 FORWARD(fmi2Status, fmi2SetupExperiment,
         (fmi2Component c, fmi2Boolean tol_on, fmi2Real tol, fmi2Real t0, fmi2Boolean stop_on,
          fmi2Real t1),

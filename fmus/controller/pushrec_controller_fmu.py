@@ -8,11 +8,14 @@ controller. A communication step h may be a whole fraction of the controller per
 a Jacobi master such as libcosim, so that the loop is delayed by h, not by one period):
 the torques are then computed at the multiples of the period and when a new command
 arrives, and held in between (h = period, the FMPy master: computed at every step).
-A failed QP is logged (status Error) as ``controller QP failed: ...`` and the call returns
+Before the first state arrives (q all zero, a Jacobi master's first step) the torques stay
+zero (logged, Warning). A failed QP is logged (status Error) as ``controller QP failed: ...`` and the call returns
 fmi2Error (see ``pushrec_cosim.cosim.adapter``).
 """
 
 import pushrec_fmu_bootstrap  # noqa: F401, I001 - first: the bundled pushrec_cosim
+
+from pythonfmu.enums import Fmi2Status
 
 from pushrec_cosim.cosim.adapter import Adapter, store
 from pushrec_cosim.cosim.codec import decode_command, encode_controller_output
@@ -28,6 +31,7 @@ class Controller(Adapter):
         super().__init__(**kwargs)
         self.unit = None
         self._command_id = 0  # the last command_id handed to the unit
+        self._stepped = False  # a state has been computed on
 
     def initialize(self, run):
         from pushrec_cosim.model.vh import build_vh
@@ -47,6 +51,12 @@ class Controller(Adapter):
         on_period = abs(current_time - round(current_time / period) * period) <= 1e-9
         if not on_period and v["command_id"] == self._command_id:
             return True  # between two periods and no new command: the outputs are held
+        if not self._stepped and not v["q"].any():
+            # a Jacobi master's first step (FMPy's SSP simulator starts every connection at
+            # 0): no state yet, not a wrong one; zero torques until the Plant's state arrives
+            self.log(f"Controller: no state at t={current_time} s (q all zero: the Plant's "
+                     "outputs have not arrived); tau held at zero", Fmi2Status.warning)
+            return True
         from pushrec_cosim.errors import ControllerQPFailed
 
         try:
@@ -62,5 +72,6 @@ class Controller(Adapter):
         out = self.unit.step(current_time, v["q"].copy(), v["v"].copy(),
                              self.flag("contact"), command, v["command_id"])
         self._command_id = v["command_id"]
+        self._stepped = True
         store(v, encode_controller_output(out))
         return True

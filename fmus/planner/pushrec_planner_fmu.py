@@ -10,6 +10,8 @@ import pushrec_fmu_bootstrap  # noqa: F401, I001 - first: the bundled pushrec_co
 
 import json
 
+from pythonfmu.enums import Fmi2Status
+
 from pushrec_cosim.cosim.adapter import Adapter, store
 from pushrec_cosim.cosim.codec import encode_planner_output
 from pushrec_cosim.cosim.interface import PLANNER, SOLES
@@ -34,7 +36,7 @@ class Planner(Adapter):
     def do_step(self, current_time, step_size):
         if self.refuse_step():
             return False
-        from pushrec_cosim.study.outcome import jsonable
+        from pushrec_cosim.config.jsonable import jsonable
 
         v = self.values
         try:
@@ -45,7 +47,11 @@ class Planner(Adapter):
                                bool(v["stopped"]))
         except Exception as exc:  # noqa: BLE001 - pythonfmu makes exceptions fatal
             return self.fail(f"planner: {type(exc).__name__}: {exc}")
+        was_infeasible = v["infeasible"]
         store(v, encode_planner_output(o))
+        if v["infeasible"] and not was_infeasible:  # the Integer output's words, once
+            self.log(f"Planner: infeasible at t={current_time:.3f} s (infeasible_code "
+                     f"{v['infeasible_code']}): {o.infeasible_reason}", Fmi2Status.warning)
         if len(self.unit.plans) != self._n_plans:
             self._n_plans = len(self.unit.plans)
             v["plans_json"] = json.dumps(jsonable(self.unit.plans), allow_nan=False)

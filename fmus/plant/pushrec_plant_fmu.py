@@ -9,6 +9,8 @@ state at t + h. The module name is unique among the three FMUs (pythonfmu import
 
 import pushrec_fmu_bootstrap  # noqa: F401, I001 - first: the bundled pushrec_cosim
 
+from pythonfmu.enums import Fmi2Status
+
 from pushrec_cosim.cosim.adapter import Adapter, store
 from pushrec_cosim.cosim.codec import encode_observation
 from pushrec_cosim.cosim.interface import PLANT
@@ -55,7 +57,11 @@ class Plant(Adapter):
 
     def _publish(self, obs):
         self.time_s = obs.time_s
+        was_fallen = self.values["fallen"]
         store(self.values, encode_observation(obs))
+        if obs.fallen and not was_fallen:  # the Integer output's words, once
+            self.log(f"Plant: fallen at t={obs.time_s:.3f} s (fall_code "
+                     f"{self.values['fall_code']}): {obs.fall_reason}", Fmi2Status.warning)
 
     def terminate(self):
         if self.plant is not None:

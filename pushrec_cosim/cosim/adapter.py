@@ -123,7 +123,8 @@ class Adapter(Fmi2Slave):
 
     def _register_signal(self, var: Var) -> None:
         cls, cast = _TYPES[var.type], _CAST[var.type]
-        causality = Fmi2Causality.input if var.causality == "input" else Fmi2Causality.output
+        causality = {"input": Fmi2Causality.input, "output": Fmi2Causality.output,
+                     "local": Fmi2Causality.local}[var.causality]
         variability = (Fmi2Variability.continuous if var.type == "Real"
                        else Fmi2Variability.discrete)
         if var.size:

@@ -16,14 +16,25 @@ when decoding (a master reads them only when needed).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from pushrec_cosim.cosim.interface import NQ, NTAU, NV, SOLES, limb_index, limb_name
+from pushrec_cosim.cosim.interface import (
+    NQ,
+    NTAU,
+    NV,
+    SOLES,
+    fall_code,
+    infeasible_code,
+    limb_index,
+    limb_name,
+)
 from pushrec_cosim.plant.base import PlantObservation
-from pushrec_cosim.recovery.roles import ControllerOutput, PlannerOutput
-from pushrec_cosim.wbc import SupportChangeCommand
+
+if TYPE_CHECKING:  # imported where decoded: the Plant FMU imports neither
+    from pushrec_cosim.recovery.roles import ControllerOutput, PlannerOutput
+    from pushrec_cosim.wbc import SupportChangeCommand
 
 COMMAND_VECTORS = {"command_P": 3, "command_normal": 3}
 
@@ -72,6 +83,7 @@ def encode_observation(obs: PlantObservation) -> dict[str, Any]:
         out[f"{s}_contact"] = bool(obs.sole_in_contact[s])
         out[f"{s}_wrench"] = obs.sole_wrench_world[s]
     out["fallen"], out["fall_reason"] = bool(obs.fallen), obs.fall_reason or ""
+    out["fall_code"] = fall_code(obs.fall_reason) if obs.fallen else 0
     return out
 
 
@@ -98,6 +110,8 @@ def encode_command(c: SupportChangeCommand) -> dict[str, Any]:
 
 def decode_command(m: Any) -> SupportChangeCommand | None:
     """The command of the ``command_*`` values (None: no command, id or limb 0)."""
+    from pushrec_cosim.wbc import SupportChangeCommand
+
     if int(m["command_id"]) <= 0:
         return None
     limb = limb_name(int(m["command_limb"]))
@@ -119,6 +133,7 @@ def encode_planner_output(o: PlannerOutput) -> dict[str, Any]:
         out.update(encode_command(o.command))
     out.update(infeasible=o.infeasible_reason is not None,
                infeasible_reason=o.infeasible_reason or "",
+               infeasible_code=infeasible_code(o.infeasible_reason),
                swing_limb=limb_index(o.swing_limb), landed=bool(o.landed),
                has_touchdown=o.touchdown_position is not None)
     if o.touchdown_position is not None:
@@ -159,6 +174,8 @@ def encode_controller_output(out: ControllerOutput) -> dict[str, Any]:
 
 def decode_controller_output(m: Any) -> ControllerOutput:
     """The Controller's outputs (sole positions are not FMU outputs: empty)."""
+    from pushrec_cosim.recovery.roles import ControllerOutput
+
     return ControllerOutput(
         tau=_vec(m, "tau", NTAU),
         established=frozenset(s for s in SOLES if m[f"{s}_established"]),

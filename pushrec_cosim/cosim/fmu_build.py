@@ -52,12 +52,12 @@ SCRIPTS = {"Plant": "plant/pushrec_plant_fmu.py",
            "Planner": "planner/pushrec_planner_fmu.py"}
 
 #: The third-party distributions each FMU imports (pins from pyproject.toml). Checked by
-#: tests/cosim/test_lean.py against what a simulated FMU has actually imported.
+#: tests/cosim/test_lean.py (what a simulated FMU imports; one FMU alone in a new venv).
 NEEDS: dict[str, tuple[str, ...]] = {
-    "Plant": ("numpy", "pydantic", "pybullet", "pin", "cmeel-urdfdom", "cmeel-tinyxml2",
-              "pythonfmu"),
+    "Plant": ("numpy", "scipy", "pydantic", "pybullet", "pin", "cmeel-urdfdom",
+              "cmeel-tinyxml2", "pythonfmu"),
     "Controller": ("numpy", "scipy", "pydantic", "pin", "cmeel-urdfdom", "cmeel-tinyxml2",
-                   "proxsuite", "pythonfmu"),
+                   "daqp", "pythonfmu"),
     "Planner": ("numpy", "scipy", "pydantic", "pin", "cmeel-urdfdom", "cmeel-tinyxml2",
                 "casadi", "clarabel", "daqp", "pythonfmu"),
 }

@@ -11,6 +11,7 @@ command is an Integer index into :data:`LIMBS`, 1-based (0: none).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 from pushrec_cosim.config.settings import FEET, LIMBS
@@ -36,7 +37,7 @@ class Var:
 
     name: str
     type: str  # "Real" | "Integer" | "Boolean" | "String"
-    causality: str  # "parameter" | "input" | "output"
+    causality: str  # "parameter" | "input" | "output" | "local" (a String for the log)
     description: str
     unit: str | tuple[str, ...] = ""
     size: int = 0
@@ -95,6 +96,36 @@ PUSH_DURATION = Var("push_duration", "Real", "parameter", "push duration t_B - t
 PERIOD = Var("controller_period", "Real", "parameter",
              "controller period = communication step", "s", key="method.controller_period")
 
+#: The Plant's ``fall_code``: index -> meaning (the text starts as the plant words it).
+FALL_CODES = ("not fallen", "pelvis below the fall height",
+              "a body other than the soles touches the environment", "self-collision")
+_FALL_PREFIXES = ((1, "pelvis below"), (3, "self_collision"))
+#: The Planner's ``infeasible_code``: index -> reason of PlannerInfeasible (0: feasible).
+INFEASIBLE_CODES = ("feasible", "no_contacts", "no_static", "no_feasible_P",
+                    "step_phase_infeasible", "no_limb", "unbounded", "beyond_box", "bad_state",
+                    "bad_config", "bad_h_pst", "bad_limb", "bad_reaction", "infeasible")
+OTHER_CODE = 99
+
+
+def fall_code(reason: str | None) -> int:
+    """The Plant's ``fall_code`` of a fall reason (None: 0, not fallen)."""
+    if not reason:
+        return 0
+    for code, prefix in _FALL_PREFIXES:
+        if reason.startswith(prefix):
+            return code
+    return 2 if reason.endswith("touches the environment") else OTHER_CODE
+
+
+def infeasible_code(reason: str | None) -> int:
+    """The Planner's ``infeasible_code`` of ``"planner infeasible (<reason>): ..."``."""
+    if not reason:
+        return 0
+    m = re.match(r"planner infeasible \((\w+)\)", reason)
+    token = m.group(1) if m else "infeasible"
+    return INFEASIBLE_CODES.index(token) if token in INFEASIBLE_CODES else OTHER_CODE
+
+
 PLANT: tuple[Var, ...] = (
     RUN_JSON, ENVIRONMENT,
     Var("push_link", "String", "parameter", "link the push acts on",
@@ -117,7 +148,11 @@ PLANT: tuple[Var, ...] = (
           "force (N), torque about the sole origin (N.m)", WRENCH_UNITS, 6) for s in SOLES],
     Var("fallen", "Boolean", "output", "the VH has fallen (pelvis low or a body other than "
         "the soles touches)"),
-    Var("fall_reason", "String", "output", "why the VH has fallen (empty: not fallen)"),
+    Var("fall_code", "Integer", "output", "why the VH has fallen: " + "; ".join(
+        f"{i} {text}" for i, text in enumerate(FALL_CODES)) + f"; {OTHER_CODE} another reason "
+        "(text: the log and fall_reason)"),
+    Var("fall_reason", "String", "local", "why the VH has fallen, in words (empty: not "
+        "fallen); also logged (status Warning)"),
 )
 
 OVER_NAMES = ("command_over_z", "command_over_from", "command_over_to")
@@ -200,8 +235,11 @@ PLANNER: tuple[Var, ...] = (
     Var("command_mu", "Real", "output", "friction coefficient of the target surface", "1"),
     *_over("output"),
     Var("infeasible", "Boolean", "output", "the planner found no stabilising support change"),
-    Var("infeasible_reason", "String", "output", "why the plan is infeasible (empty: it is "
-        "not)"),
+    Var("infeasible_code", "Integer", "output", "why the plan is infeasible: " + "; ".join(
+        f"{i} {text}" for i, text in enumerate(INFEASIBLE_CODES)) + f"; {OTHER_CODE} another "
+        "reason (text: the log and infeasible_reason)"),
+    Var("infeasible_reason", "String", "local", "why the plan is infeasible, in words (empty: "
+        "it is not); also logged (status Warning)"),
     Var("swing_limb", "Integer", "output", "limb of the current swing, 1-based into LIMBS; "
         "0: none"),
     Var("landed", "Boolean", "output", "the swing limb has touched down"),
@@ -209,7 +247,8 @@ PLANNER: tuple[Var, ...] = (
     Var("touchdown_position", "Real", "output", "sole position at the first touch-down, "
         "world", "m", 3),
     Var("offline_time", "Real", "output", "wall time spent planning so far", "s"),
-    Var("plans_json", "String", "output", "JSON list of the planner's decisions so far"),
+    Var("plans_json", "String", "local", "JSON list of the planner's decisions so far (the "
+        "run record's planner records)"),
 )
 
 UNITS: dict[str, tuple[Var, ...]] = {"Plant": PLANT, "Controller": CONTROLLER,

@@ -87,6 +87,8 @@ def system_structure(run_json: str, step_s: float | None = None) -> ET.Element:
             "source": f"resources/{unit}.fmu"})
         conns = ET.SubElement(comp, _q("ssd", "Connectors"))
         for var in variables:
+            if var.causality == "local":  # a String for the log: no connector
+                continue
             kind = {"parameter": "parameter", "input": "input", "output": "output"}[
                 var.causality]
             for i, name in enumerate(var.names):

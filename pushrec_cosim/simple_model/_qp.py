@@ -11,18 +11,26 @@ does not report an optimum, so that infeasibility is still told by the interior 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
-import clarabel
-import daqp
 import numpy as np
 import scipy.sparse as sp
 
-_SETTINGS = clarabel.DefaultSettings()
-_SETTINGS.verbose = False
-_SETTINGS.tol_gap_abs = 1e-9
-_SETTINGS.tol_gap_rel = 1e-9
-_SETTINGS.tol_feas = 1e-9
+# clarabel and daqp are imported where they are used: a process that imports the simple
+# model without planning (the Controller FMU, through recovery.roles) does not need them.
+
+
+@functools.cache
+def _settings():
+    import clarabel
+
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = 1e-9
+    settings.tol_gap_rel = 1e-9
+    settings.tol_feas = 1e-9
+    return settings
 
 
 @dataclass(frozen=True)
@@ -48,6 +56,8 @@ class DenseQPSolution:
 def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
              b_eq: np.ndarray | None, A_ub: np.ndarray | None,
              b_ub: np.ndarray | None) -> DenseQPSolution:
+    import clarabel
+
     n = len(q)
     blocks: list[np.ndarray] = []
     rhs: list[np.ndarray] = []
@@ -64,7 +74,7 @@ def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
     A = sp.csc_matrix(np.vstack(blocks))
     b = np.concatenate(rhs).astype(float)
     Pm = sp.csc_matrix((n, n)) if P is None else sp.triu(sp.csc_matrix(P), format="csc")
-    solver = clarabel.DefaultSolver(Pm, np.asarray(q, float), A, b, cones, _SETTINGS)
+    solver = clarabel.DefaultSolver(Pm, np.asarray(q, float), A, b, cones, _settings())
     sol = solver.solve()
     status = str(sol.status)
     ok = status in ("Solved", "AlmostSolved")
@@ -80,6 +90,8 @@ _DAQP_PRIMAL_TOL = 1e-10
 def solve_lp(q: np.ndarray, A_eq: np.ndarray, b_eq: np.ndarray, A_ub: np.ndarray,
              b_ub: np.ndarray) -> DenseQPSolution:
     """``min q'x`` s.t. ``A_eq x = b_eq``, ``A_ub x <= b_ub`` (dense, DAQP, Clarabel fallback)."""
+    import daqp
+
     q = np.asarray(q, float)
     n, m_eq, m_ub = len(q), len(A_eq), len(A_ub)
     A = np.ascontiguousarray(np.vstack([A_eq, A_ub]), dtype=float)
@@ -110,6 +122,8 @@ class PreparedLP:
         self.A_eq, self.b_eq, self.A_ub, self.b_ub = A_eq, b_eq, A_ub, b_ub
         m_eq, m_ub = len(A_eq), len(A_ub)
         n = A_eq.shape[1]
+        import daqp
+
         self._model = daqp.Model()
         self._model.settings = {"eps_prox": _DAQP_EPS_PROX, "primal_tol": _DAQP_PRIMAL_TOL}
         flag, _ = self._model.setup(

@@ -62,7 +62,6 @@ from pushrec_cosim.simple_model.contact import (
     DEFAULT_MODEL,
     ContactSurface,
 )
-from pushrec_cosim.simple_model.support_change_nlp import solve_candidate
 
 LEG_FOOTPRINT_M = leg_footprint_local()
 
@@ -370,6 +369,8 @@ def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
         contact = ContactSurface(limb.name, patch.origin_world, patch.rotation_world,
                                  limb.sole_local, patch.mu, limb.f_max_n, config.alpha,
                                  config.n_facets, config.contact_model)
+        from pushrec_cosim.simple_model.support_change_nlp import solve_candidate  # CasADi
+
         out = solve_candidate(stance, contact, mass, X, V, T, h, config.final, patch,
                                c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip,
                                limb.reach_m, nom, c["reg"], c["disk"])

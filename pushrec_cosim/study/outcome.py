@@ -14,11 +14,10 @@ with ``reason = "worker crashed: ..."``. A fall is not a failure: the run functi
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
+from pushrec_cosim.config.jsonable import jsonable
 
 #: The ``pushrec run`` summary fields (DESIGN.md), in display order.
 RUN_FIELDS = ("recovered", "fall_reason", "support_change", "limb", "P",
@@ -44,23 +43,6 @@ class RunOutcome:
     summary: dict[str, Any]
     timeseries: Any = None  # pandas.DataFrame (or None: no samples)
     extra: dict[str, Any] = field(default_factory=dict)
-
-
-def jsonable(x: Any) -> Any:
-    """Numpy scalars/arrays to Python; non-finite floats to ``None`` (valid, stable JSON)."""
-    if isinstance(x, dict):
-        return {str(k): jsonable(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return jsonable(x.tolist())
-    if isinstance(x, np.generic):
-        return jsonable(x.item())
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if x is None or isinstance(x, bool | int | float | str):
-        return x
-    raise TypeError(f"summary value of type {type(x).__name__} is not JSON serialisable")
 
 
 def split_summary(summary: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:

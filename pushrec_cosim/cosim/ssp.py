@@ -92,6 +92,10 @@ def system_structure(run_json: str, step_s: float | None = None) -> ET.Element:
             kind = {"parameter": "parameter", "input": "input", "output": "output"}[
                 var.causality]
             for i, name in enumerate(var.names):
+                if (unit, name) in MASTER_INPUTS:
+                    # no connector for the master's own input: FMPy's SSP simulator (0.3)
+                    # wires an unconnected input connector to the previous input's source
+                    continue
                 c = ET.SubElement(conns, _q("ssd", "Connector"), name=name, kind=kind)
                 t = ET.SubElement(c, _q("ssc", var.type))
                 if var.type == "Real" and var.unit_of(i):

@@ -168,3 +168,15 @@ def test_libcosim_runs_the_ssp_and_exits_0_twenty_times(fmu_dir, tmp_path):
         assert "STEPPED 50000000" in p.stdout, p.stderr[-2000:]
         codes.append(p.returncode)
     assert codes == [0] * REPS
+
+
+@pytest.mark.slow
+def test_fmpy_ssp_simulator_runs_the_ssp(fmu_dir):
+    from fmpy.ssp.simulation import simulate_ssp
+
+    # FMPy's own SSP master (Jacobi, every connection starting at 0), 1 ms steps, Table III
+    r = simulate_ssp(str(fmu_dir / "PushRecovery.ssp"), stop_time=0.3, step_size=0.001)
+    assert len(r) == 300
+    assert not r["Plant.fallen"].any()
+    assert r["Planner.command_id"][-1] == 1  # it planned the step at t_BR = 0.1 s
+    assert r["Planner.infeasible_code"][-1] == 0

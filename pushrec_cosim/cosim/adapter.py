@@ -13,13 +13,13 @@ A master reads the planner's and the controller's outputs after their doStep at 
 
 Errors. pythonfmu (0.6) turns a Python exception into fmi2Fatal *and frees the Python
 instance*, and a ``do_step`` returning False into fmi2Discard, which the FMUs' binary
-(``fmus/fmi2_shim.c``) turns into fmi2Error. So the adapters never raise: a non-finite Real input (or parameter) is refused
-with a log message of status fmi2Error naming the variable (fmi2SetReal itself returns
-OK), and the next fmi2DoStep returns fmi2Error; bad parameters are logged (Error) in
-fmi2ExitInitializationMode and every fmi2DoStep is then refused; a unit that fails in a
-step logs the reason with status Error (``controller QP failed: ...``, ``plant diverged:
-...``, the in-process loop's words) and returns fmi2Error. The master
-(:mod:`.master`) treats a call that logged an Error as failed, whatever it returned.
+(``fmus/fmi2_shim.c``) turns into fmi2Error. So the adapters never raise: a non-finite
+Real input (or parameter) is refused with a log message of status fmi2Error naming the
+variable (fmi2SetReal itself returns OK), and the next fmi2DoStep returns fmi2Error; bad
+parameters are logged (Error) in fmi2ExitInitializationMode and every fmi2DoStep is then
+refused; a unit that fails in a step logs the reason with status Error (``controller QP
+failed: ...``, ``plant diverged: ...``, the in-process loop's words) and returns
+fmi2Error. The master (:mod:`.master`) treats a call that logged an Error as failed, whatever it returned.
 
 The FMUs do not declare
 canGetAndSetFMUstate: pythonfmu's state saves only registered variables, not the units'

@@ -154,6 +154,7 @@ def build_fmu(unit: str, out_dir: Path, run_json: str, shim: Path | None = None,
     the unit's inputs (:func:`default_inputs`).
     """
     import json
+
     from pythonfmu import FmuBuilder
 
     script = FMUS_SRC / SCRIPTS[unit]

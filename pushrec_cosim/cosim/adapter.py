@@ -19,7 +19,8 @@ variable (fmi2SetReal itself returns OK), and the next fmi2DoStep returns fmi2Er
 parameters are logged (Error) in fmi2ExitInitializationMode and every fmi2DoStep is then
 refused; a unit that fails in a step logs the reason with status Error (``controller QP
 failed: ...``, ``plant diverged: ...``, the in-process loop's words) and returns
-fmi2Error. The master (:mod:`.master`) treats a call that logged an Error as failed, whatever it returned.
+fmi2Error. The master (:mod:`.master`) treats a call that logged an Error as failed,
+whatever it returned.
 
 The FMUs do not declare
 canGetAndSetFMUstate: pythonfmu's state saves only registered variables, not the units'

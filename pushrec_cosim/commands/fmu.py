@@ -1,9 +1,10 @@
 """``pushrec fmu build [--out DIR]``: Plant.fmu, Controller.fmu, Planner.fmu, PushRecovery.ssp.
 
 Each FMU (FMI 2.0 co-simulation, pythonfmu) bundles the ``pushrec_cosim`` code it needs and
-passes ``fmpy validate``; the importing tool needs a Python 3.11 with the third-party
-packages. The command prints the environment lines a non-Python tool needs (LD_PRELOAD of
-libpython, PYTHONPATH with the site-packages of this Python).
+passes ``fmpy validate``; the importing tool needs a Python 3.11 with the FMU's
+requirements (``resources/requirements.txt``); building needs a C compiler (docs/fmu.md).
+The command prints the environment lines a non-Python tool needs (LD_PRELOAD of libpython,
+PYTHONPATH with the site-packages of this Python).
 """
 
 from __future__ import annotations

@@ -69,7 +69,8 @@ def sources_digest() -> str:
 
     from pushrec_cosim.config.versions import tree_digest
 
-    return tree_digest([PACKAGE_DIR, FMUS_SRC, ENVIRONMENTS_SRC, DEFAULT_STUDY], REPO_DIR,
+    return tree_digest([PACKAGE_DIR, FMUS_SRC, ENVIRONMENTS_SRC, DEFAULT_STUDY,
+                        REPO_DIR / "pyproject.toml"], REPO_DIR,
                        seed=pythonfmu.__version__.encode())[:16]
 
 
@@ -232,13 +233,11 @@ def _structure(unit: str, variables: list[ET.Element]) -> ET.Element:
     sees no algebraic loop through ``tau``). The Controller's and the Planner's outputs are
     computed in doStep from their inputs: each depends on every input.
     """
-    by_name = {v.name: v for v in UNITS[unit]}
     outputs, inputs = [], []
     for index, sv in enumerate(variables, start=1):
-        var = by_name.get(sv.get("name", "").split("[")[0])
         if sv.get("causality") == "output":
             outputs.append(index)
-        elif sv.get("causality") == "input" and var is not None:
+        elif sv.get("causality") == "input":
             inputs.append(index)
     deps = "" if unit == "Plant" else " ".join(map(str, inputs))
     ms = ET.Element("ModelStructure")

@@ -143,15 +143,36 @@ typedef struct Front {
 } Front;
 static Front *fronts = NULL;
 
-/* pythonfmu passes its text as the format string; it is text here ("%s"). With the host's
- * logging off, errors still reach stderr: a failure is never silent. */
+/* pythonfmu passes its text as the format string. It goes on as the format string (hosts
+ * that do not format, e.g. a plain ctypes callback, get the text), with each '%' doubled
+ * (hosts that format get the text too). With the host's logging off, errors still reach
+ * stderr: a failure is never silent. */
+static void host_log(const fmi2CallbackFunctions *host, fmi2String name, fmi2Status status,
+                     fmi2String category, const char *text) {
+  size_t n = 0, percents = 0;
+  for (; text[n]; n++) percents += text[n] == '%';
+  char *escaped = percents ? (char *)malloc(n + percents + 1) : NULL;
+  if (escaped) {
+    char *o = escaped;
+    for (const char *c = text; *c; c++) {
+      *o++ = *c;
+      if (*c == '%') *o++ = '%';
+    }
+    *o = 0;
+  }
+  host->logger(host->componentEnvironment, name, status, category,
+               escaped ? escaped : (percents ? "(a message with %% lost: out of memory)" : text));
+  free(escaped);
+}
+
 static void front_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                          fmi2String category, fmi2String message, ...) {
   Front *f = (Front *)env;
+  const char *text = message ? message : "";
   if (f && f->host_logging && f->host.logger)
-    f->host.logger(f->host.componentEnvironment, name, status, category, "%s", message);
+    host_log(&f->host, name, status, category, text);
   else if (status >= 3)
-    fprintf(stderr, "[%s] %s\n", name ? name : "FMU", message ? message : "");
+    fprintf(stderr, "[%s] %s\n", name ? name : "FMU", text);
 }
 
 static Front *front_of(fmi2Component c) {
@@ -176,8 +197,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
   if (!front) {
     if (!*error) snprintf(error, sizeof error, "cannot instantiate (out of memory)");
     if (callbacks && callbacks->logger && logging_on)
-      callbacks->logger(callbacks->componentEnvironment, name, 4, "logStatusFatal", "%s",
-                        error);
+      host_log(callbacks, name, 4, "logStatusFatal", error);
     else
       fprintf(stderr, "[%s] %s\n", name ? name : "FMU", error);
     return NULL;

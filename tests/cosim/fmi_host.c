@@ -51,7 +51,14 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
                    fmi2String category, fmi2String message, ...) {
   (void)env; (void)category;
   if (status >= 3) n_errors++;
-  if (status > 0) fprintf(stderr, "[%s] status %d: %s\n", name, status, message);
+  if (status > 0) { /* the message is a printf format (FMI 2.0) */
+    char text[4096];
+    va_list args;
+    va_start(args, message);
+    vsnprintf(text, sizeof text, message, args);
+    va_end(args);
+    fprintf(stderr, "[%s] status %d: %s\n", name, status, text);
+  }
 }
 
 static void *sym(void *lib, const char *name) {

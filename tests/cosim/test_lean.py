@@ -2,6 +2,7 @@
 requirements (resources/requirements.txt)."""
 
 import json
+import os
 import subprocess
 import sys
 import venv
@@ -30,9 +31,9 @@ print("MODULES " + json.dumps({"rows": len(r), "modules": new}))
 """
 
 
-def simulate(python, fmu, unit, cwd):
+def simulate(python, fmu, unit, cwd, env=None):
     p = subprocess.run([str(python), "-c", SCRIPT, str(fmu), json.dumps(START.get(unit, {}))],
-                       capture_output=True, text=True, cwd=cwd, timeout=900)
+                       capture_output=True, text=True, cwd=cwd, timeout=900, env=env)
     lines = [x for x in p.stdout.splitlines() if x.startswith("MODULES ")]
     assert p.returncode == 0 and lines, p.stderr[-3000:]
     return json.loads(lines[-1].removeprefix("MODULES "))
@@ -57,7 +58,9 @@ def test_controller_runs_in_a_venv_with_only_its_requirements(fmu_dir, tmp_path)
     venv.create(env_dir, with_pip=True, clear=True)
     python = env_dir / "bin" / "python"
     p = subprocess.run([str(python), "-m", "pip", "install", "-q", "fmpy", *reqs],
-                       capture_output=True, text=True, timeout=1800)
+                       capture_output=True, text=True, timeout=1800,
+                       env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
     assert p.returncode == 0, p.stderr[-3000:]
-    out = simulate(python, fmu_dir / "Controller.fmu", "Controller", tmp_path)
+    alone = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    out = simulate(python, fmu_dir / "Controller.fmu", "Controller", tmp_path, alone)
     assert out["rows"] == 21

@@ -130,6 +130,10 @@ def run_robustness(args: argparse.Namespace) -> int:
         a = summary["agreement"]
         print(f"agreement with {args.against}: {a['agree']} of {a['points']} "
               f"({100 * a['share']:.1f} %)")
+        for p in a["per_posture"]:
+            if p["initial_com_ahead_m"] == p["initial_com_ahead_m"]:  # a posture factor
+                print(f"  COM {1000 * p['initial_com_ahead_m']:g} mm ahead: {p['agree']} of "
+                      f"{p['points']} ({100 * p['share']:.1f} %)")
     return 0
 
 

@@ -23,6 +23,7 @@ import pandas as pd
 from pushrec_cosim.config.outcomes import ALL_OUTCOMES, FAILED
 
 LINK, DIRECTION = "scenario.push.link", "scenario.push.direction_deg"
+POSTURE = "scenario.initial_com_ahead_m"
 #: Acceptance (issue 13): share of feasible runs that recover, and of the bound reached.
 MIN_RECOVERED_SHARE = 0.95
 MIN_BOUND_RATIO = 0.9
@@ -33,6 +34,8 @@ def _prepared(df: pd.DataFrame) -> pd.DataFrame:
     d["impulse_Ns"] = (d["scenario.push.magnitude"] * d["scenario.push.duration"]).round(6)
     if LINK not in d:
         d[LINK] = "thorax"
+    if POSTURE not in d:
+        d[POSTURE] = float("nan")
     d["outcome"] = [FAILED if s != "done" else (o or FAILED)
                     for s, o in zip(d["status"], d.get("outcome", [None] * len(d)),
                                     strict=True)]
@@ -89,15 +92,21 @@ def robustness_summary(df: pd.DataFrame) -> dict[str, Any]:
 def agreement(df: pd.DataFrame, reference: pd.DataFrame) -> dict[str, Any]:
     """Agreement of two grids: the share of points whose outcome agrees, and those that differ.
 
-    A point is (link, direction, impulse); its outcome class is recovered or not.
+    A point is (link, direction, impulse); its outcome class is recovered or not. When
+    ``df`` varies the initial posture (``scenario.initial_com_ahead_m``), each posture's
+    grid is compared with ``reference`` (``per_posture``) and the totals are over all.
     """
     a, b = _prepared(df), _prepared(reference)
     cols = [LINK, DIRECTION, "impulse_Ns"]
-    m = a[[*cols, "ok"]].merge(b[[*cols, "ok"]], on=cols, suffixes=("", "_ref"))
-    same = m["ok"] == m["ok_ref"]
-    diff = m[~same]
-    return {"points": len(m), "agree": int(same.sum()),
-            "share": float(same.mean()) if len(m) else float("nan"),
+    m = a[[*cols, POSTURE, "ok"]].merge(b[[*cols, "ok"]], on=cols, suffixes=("", "_ref"))
+    m["same"] = m["ok"] == m["ok_ref"]
+    diff = m[~m["same"]]
+    return {"points": len(m), "agree": int(m["same"].sum()),
+            "share": float(m["same"].mean()) if len(m) else float("nan"),
+            "per_posture": [{"initial_com_ahead_m": float(p), "points": len(g),
+                             "agree": int(g["same"].sum()), "share": float(g["same"].mean())}
+                            for p, g in m.groupby(POSTURE, sort=True)],
             "differ": [{"link": r[LINK], "direction_deg": float(r[DIRECTION]),
-                        "impulse_Ns": float(r["impulse_Ns"]), "recovered": bool(r["ok"]),
+                        "impulse_Ns": float(r["impulse_Ns"]),
+                        "initial_com_ahead_m": float(r[POSTURE]), "recovered": bool(r["ok"]),
                         "recovered_ref": bool(r["ok_ref"])} for _, r in diff.iterrows()]}

@@ -51,8 +51,9 @@ def test_fmu_imports_only_what_it_needs(fmu_dir, unit, tmp_path):
 
 
 @pytest.mark.slow
-def test_controller_runs_in_a_venv_with_only_its_requirements(fmu_dir, tmp_path):
-    with zipfile.ZipFile(fmu_dir / "Controller.fmu") as z:
+@pytest.mark.parametrize("unit", ["Plant", "Controller", "Planner"])
+def test_fmu_runs_in_a_venv_with_only_its_requirements(fmu_dir, tmp_path, unit):
+    with zipfile.ZipFile(fmu_dir / f"{unit}.fmu") as z:
         reqs = z.read("resources/requirements.txt").decode().split()
     env_dir = tmp_path / "venv"
     venv.create(env_dir, with_pip=True, clear=True)
@@ -62,5 +63,5 @@ def test_controller_runs_in_a_venv_with_only_its_requirements(fmu_dir, tmp_path)
                        env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
     assert p.returncode == 0, p.stderr[-3000:]
     alone = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
-    out = simulate(python, fmu_dir / "Controller.fmu", "Controller", tmp_path, alone)
+    out = simulate(python, fmu_dir / f"{unit}.fmu", unit, tmp_path, alone)
     assert out["rows"] == 21

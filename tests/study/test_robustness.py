@@ -50,5 +50,15 @@ def test_agreement_counts_the_points_whose_class_differs():
     b = _grid({("pelvis", 0.0): "rrff"})
     g = agreement(a, b)
     assert (g["points"], g["agree"], g["share"]) == (4, 3, 0.75)
-    assert g["differ"] == [{"link": "pelvis", "direction_deg": 0.0, "impulse_Ns": 30.0,
-                            "recovered": True, "recovered_ref": False}]
+    assert [(d["impulse_Ns"], d["recovered"], d["recovered_ref"]) for d in g["differ"]] == [
+        (30.0, True, False)]
+
+
+def test_agreement_per_posture():
+    ref = _grid({("pelvis", 0.0): "rrrf"})
+    a = _grid({("pelvis", 0.0): "rrrf"}).assign(**{"scenario.initial_com_ahead_m": 0.055})
+    b = _grid({("pelvis", 0.0): "rfff"}).assign(**{"scenario.initial_com_ahead_m": 0.065})
+    g = agreement(pd.concat([a, b], ignore_index=True), ref)
+    assert (g["points"], g["agree"]) == (8, 6)
+    assert [(p["initial_com_ahead_m"], p["agree"], p["share"]) for p in g["per_posture"]] == [
+        (0.055, 4, 1.0), (0.065, 2, 0.5)]

@@ -139,17 +139,12 @@ def run_robustness(args: argparse.Namespace) -> int:
 
 def _grid(folder: str, key: str):
     """The results of a push-grid study folder (refused: not a results folder, no runs)."""
-    from pathlib import Path
-
     from pushrec_cosim.errors import StudySpecError
-    from pushrec_cosim.study import load
+    from pushrec_cosim.report.data import read_results
 
-    if not (Path(folder) / "study.json").is_file():
-        raise StudySpecError("is not a results folder (no study.json)", file=folder, key=key,
-                             fix="give the --out folder of `pushrec study run`")
-    df = load(folder)
+    df = read_results(folder).runs  # refuses a missing, foreign or empty folder
     need = ("scenario.push.direction_deg", "scenario.push.magnitude")
-    if len(df) == 0 or any(c not in df for c in need):
+    if any(c not in df for c in need):
         raise StudySpecError("has no finished runs of a push grid (direction and magnitude "
                              "factors)", file=folder, key=key,
                              fix="run studies/benchmarks/push_grid.toml into it")

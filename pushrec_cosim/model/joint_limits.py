@@ -17,14 +17,9 @@ bound. Torque limits (N m, symmetric, the larger direction, rounded): lower limb
 Anderson, Madigan & Nussbaum (2007), upper limb of the order of Holzbaur, Murray & Delp
 (2005); trunk, neck and shoulder girdle are engineering choices of the same order. Full
 references: :data:`JOINT_LIMITS_SOURCES` and ``docs/model.md``. Shoulder abduction stops
-at 60 deg: the flexion-abduction-rotation chain is singular at 90 deg (flexion and rotation
-axes aligned, only massless links between them), where the joint rates are unbounded, and
-within 10 deg of it the plant's integration of the damped joints is not stable.
-
-Passive joint damping (N m s/rad, the last column): the order of magnitude of the viscous
-damping measured in human joints, from about 0.05 at the wrist and forearm to 1 at the hip
-and trunk; written in the URDF, applied by the plant at every physics step and included in
-the controller's dynamics (``docs/model.md``).
+at 60 deg, away from the shoulder chain's singularity at 90 deg (``docs/robustness.md``).
+Passive joint damping (N m s/rad, the last column): human magnitude, 0.05 at the wrist to 1
+at the hip and trunk; in the URDF, the plant and the controller's dynamics.
 
 Joint speed bound (``VELOCITY_LIMIT_RAD_S``, 15 rad/s, every joint): written in the URDF
 and enforced by the whole-body controller as a soft velocity damper (the simulator does

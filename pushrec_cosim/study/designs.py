@@ -162,11 +162,7 @@ def _typed(v: Any, kind: type, file: str | None, key: str) -> Any:
 def _values(design: DesignFile, key: str, file: str | None) -> list[Any]:
     spec = design.factors[key]
     if isinstance(spec, FactorRange):
-        if spec.levels is None:
-            raise StudySpecError(f"a range in a {design.type} design needs levels",
-                                 file=file, key=f"design.factors.{key}",
-                                 fix="add levels = N (N >= 2) or give a list of values")
-        n = spec.levels
+        n = _n_values(design, key, file)
         return [spec.low + (spec.high - spec.low) * i / (n - 1) for i in range(n)]
     return list(spec)
 

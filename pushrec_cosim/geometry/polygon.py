@@ -6,7 +6,9 @@ also the set ``{x : A x <= b}`` of its edge half-planes, with unit outward norma
 rows of ``A`` (:func:`halfplanes_of_polygon`). A result with fewer than three vertices is
 an empty polygon, returned as a ``(0, 2)`` array.
 
-Why not shapely or scipy everywhere. :func:`convex_hull` is Qhull (``scipy.spatial``).
+Why not shapely or scipy everywhere. :func:`convex_hull` is Andrew's monotone chain (a few
+dozen points per call; importing ``scipy.spatial`` for Qhull costs ~1 s on this project's
+machine, more than a whole plan, and ``tests/geometry`` checks the hull against Qhull).
 Clipping stays hand-written Sutherland-Hodgman: the planner clips small convex polygons
 (4 to 20 vertices) by one half-plane at a time, thousands of times per plan, where a
 numpy loop over the edges takes microseconds; ``scipy.spatial.HalfspaceIntersection``
@@ -16,7 +18,7 @@ per call. The other helpers are closed forms (shoelace area and centroid, point-
 distance) in a few numpy lines. ``tests/geometry`` checks each against closed-form results
 and against scipy.
 
-Bottom floor: numpy and scipy only.
+Bottom floor: numpy only.
 """
 
 from __future__ import annotations
@@ -24,9 +26,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 _EMPTY = np.zeros((0, 2))
+#: :func:`convex_hull`: a point between its neighbours whose turn has a smaller sine is
+#: on their edge (rounding; Qhull merges such points too).
+_COLLINEAR_SINE = 1e-12
 
 
 def signed_area(vertices: np.ndarray) -> float:
@@ -61,18 +65,44 @@ def polygon_centroid(vertices: np.ndarray, min_area: float = 1e-12) -> np.ndarra
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Vertices of the convex hull of 2-D points, CCW, from the lexicographically smallest.
 
-    Qhull (``scipy.spatial.ConvexHull``) on the distinct points; points on an edge are not
-    vertices. Degenerate sets are returned as they are: fewer than three distinct points
-    sorted, collinear points as the two ends of their segment.
+    Andrew's monotone chain on the distinct points; points on an edge (to rounding) are not
+    vertices.
+    Degenerate sets are returned as they are: fewer than three distinct points sorted,
+    collinear points as the two ends of their segment.
     """
     p = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)  # sorted
     if len(p) < 3:
         return p
-    try:
-        idx = ConvexHull(p).vertices  # CCW in 2-D
-    except QhullError:  # all on one line
+    pts = p.tolist()
+
+    def chain(order: range) -> list[int]:
+        out: list[int] = []
+        for i in order:
+            x, y = pts[i]
+            while len(out) >= 2:
+                (ax, ay), (bx, by) = pts[out[-2]], pts[out[-1]]
+                if (bx - ax) * (y - ay) - (by - ay) * (x - ax) > 0.0:  # a left turn
+                    break
+                out.pop()
+            out.append(i)
+        return out
+
+    lower, upper = chain(range(len(pts))), chain(range(len(pts) - 1, -1, -1))
+    idx = lower[:-1] + upper[:-1]
+    while len(idx) > 3:  # drop the vertices on their neighbours' edge to rounding
+        for j in range(len(idx)):
+            (ax, ay), (bx, by), (x, y) = pts[idx[j - 1]], pts[idx[j]], pts[idx[(j + 1) % len(idx)]]
+            cross = (bx - ax) * (y - ay) - (by - ay) * (x - ax)
+            if cross <= _COLLINEAR_SINE * math.hypot(bx - ax, by - ay) * math.hypot(x - ax,
+                                                                                y - ay):
+                del idx[j]
+                break
+        else:
+            break
+    if len(idx) < 3:  # all on one line
         return p[[0, -1]]
-    return p[np.roll(idx, -int(np.argmin(idx)))]
+    k = min(range(len(idx)), key=lambda j: idx[j])  # from the lexicographically smallest
+    return p[idx[k:] + idx[:k]]
 
 
 def drop_collinear_vertices(vertices: np.ndarray, tol: float) -> np.ndarray:

@@ -163,6 +163,9 @@ class PlannerUnit:
         self.out = PlannerOutput()
         self.plans: list[dict] = []
         self._released = False  # the swing limb was seen not established since its command
+        from pushrec_cosim.simple_model.api import warm_up
+
+        warm_up()  # the solvers' imports, before the run rather than in its first plan
 
     def sole_poses(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """(position m, rotation matrix) of each limb's sole frame, world, at ``q``."""

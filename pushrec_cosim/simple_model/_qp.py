@@ -15,9 +15,8 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
-# clarabel and daqp are imported where they are used: a process that imports the simple
+# clarabel, daqp, scipy.sparse: imported where they are used: a process that imports the simple
 # model without planning (the Controller FMU, through recovery.roles) does not need them.
 
 
@@ -57,6 +56,7 @@ def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
              b_eq: np.ndarray | None, A_ub: np.ndarray | None,
              b_ub: np.ndarray | None) -> DenseQPSolution:
     import clarabel
+    import scipy.sparse as sp
 
     n = len(q)
     blocks: list[np.ndarray] = []

@@ -1,7 +1,8 @@
 """The support change's nonlinear program (CasADi).
 
-Built once per structure, solved by SQP with an IPOPT fallback. The problem itself is
-described in :mod:`.support_change`.
+Built once per structure and process (the SQP solver compiled and cached on disk across
+processes by :mod:`.nlp_cache`), solved by SQP with an IPOPT fallback built on first
+need. The problem itself is described in :mod:`.support_change`.
 
 Split from :mod:`.support_change` (the candidate search and the public API) so that each
 module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
@@ -9,7 +10,8 @@ module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
 from typing import Any
 
 import casadi as ca
@@ -17,6 +19,7 @@ import numpy as np
 
 from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.geometry.polygon import point_polygon_distance
+from pushrec_cosim.simple_model import nlp_cache
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
 
 _REG = 1e-6
@@ -27,11 +30,40 @@ _SOLVERS: dict[tuple, _Solvers] = {}
 
 
 def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
-               final: str):
-    """CasADi NLP of one candidate; every number is a parameter (see module docstring)."""
+               final: str) -> _Solvers:
+    """The solvers of one candidate's NLP structure, once per process (see :class:`_Solvers`)."""
     key = (rows_stance, rows_new, h, n_edges, final)
-    if key in _SOLVERS:
-        return _SOLVERS[key]
+    if key not in _SOLVERS:
+        _SOLVERS[key] = _Solvers(key)
+    return _SOLVERS[key]
+
+
+def _layout(key: tuple) -> tuple[list[str], int, int, np.ndarray, np.ndarray]:
+    """Parameter names, sizes of x and p, and the bounds of g, without building the graph.
+
+    The same as :func:`_build_graph` gives (checked there): a plan whose SQP is compiled
+    never builds the CasADi graph.
+    """
+    rows_stance, rows_new, h, n_edges, final = key
+    ns = len(rows_stance)
+    h_w = h + (1 if final == "static_after" else 0)
+    sizes = {"X0": 3, "V0": 3, "T": 1, "m": 1, **{f"O{i}": 3 for i in range(ns)},
+             **{f"A{i}": 6 * r for i, r in enumerate(rows_stance)}, "An": 6 * rows_new,
+             **{f"b{i}": r for i, r in enumerate(rows_stance)}, "bn": rows_new,
+             "po": 3, "pr": 6, "pa": 2 * n_edges, "pb": n_edges, "gu": 2, "hu": 1,
+             "ank": 3, "hip": 3, "reach": 1, "nom": 2}
+    n_eq = 3 * h_w + 3 + (3 if final in ("last_period", "static_after") else 0)
+    n_in = h_w * (sum(rows_stance) + rows_new) + n_edges + 2
+    lbg = np.concatenate([np.zeros(n_eq), np.full(n_in, -np.inf)])
+    return list(sizes), 6 * (ns + 1) * h_w + 2, sum(sizes.values()), lbg, np.zeros(n_eq + n_in)
+
+
+def _build_graph(key: tuple) -> tuple[dict, list[str], np.ndarray, np.ndarray, ca.Function]:
+    """CasADi NLP of one candidate; every number is a parameter (see module docstring).
+
+    Returns ``(nlp, parameter names, lbg, ubg, trajectory function)``.
+    """
+    rows_stance, rows_new, h, n_edges, final = key
     ns = len(rows_stance)
     nc = ns + 1
     h_w = h + (1 if final == "static_after" else 0)
@@ -86,17 +118,15 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     names = list(ps)
     pvec = ca.vertcat(*[ca.vec(ps[n]) for n in names])
     nlp = {"x": x, "p": pvec, "f": cost, "g": ca.vertcat(ge, gi)}
-    opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 200,
-            "ipopt.mu_strategy": "adaptive"}
-    solver = ca.nlpsol("support_change", "ipopt", nlp, opts)
-    sqp = ca.nlpsol("support_change_sqp", "sqpmethod", nlp, _SQP_OPTS)
-    warm = ca.nlpsol("support_change_warm", "ipopt", nlp, {**opts, **_WARM_OPTS})
     lbg = np.concatenate([np.zeros(ge.shape[0]), np.full(gi.shape[0], -np.inf)])
     ubg = np.zeros(ge.shape[0] + gi.shape[0])
     traj = ca.Function("traj", [x, pvec], [ca.horzcat(*_traj(w, X0, V0, T, m, nc, h, g))])
-    _SOLVERS[key] = _Solvers(sqp, solver, warm, names, lbg, ubg, traj)
-    return _SOLVERS[key]
+    return nlp, names, lbg, ubg, traj
+
+
+_IPOPT_OPTS: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+               "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 200,
+               "ipopt.mu_strategy": "adaptive"}
 
 
 #: SQP (exact Hessian, dense active-set QPs by DAQP): much faster per candidate than
@@ -116,15 +146,84 @@ _WARM_OPTS: dict[str, Any] = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_in
               "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6}
 
 
-@dataclass(frozen=True)
 class _Solvers:
-    sqp: ca.Function
-    ipopt: ca.Function
-    ipopt_warm: ca.Function
-    names: list
-    lbg: np.ndarray
-    ubg: np.ndarray
-    traj: ca.Function
+    """The solvers of one NLP structure, each built on its first use.
+
+    The SQP (used by every plan) comes from the compiled library of the on-disk cache when
+    there is one (:mod:`.nlp_cache`; ``sqp_source`` says ``"compiled"``), else it is built
+    in memory (``"memory"``) and its compilation is scheduled for the next process. The
+    IPOPT fallbacks, rarely needed, are built in memory when first needed.
+    """
+
+    def __init__(self, key: tuple) -> None:
+        self.key = key
+        self.names, self.n_x, self.n_p, self.lbg, self.ubg = _layout(key)
+        self.sqp_source = ""
+
+    @cached_property
+    def graph(self) -> tuple[dict, ca.Function]:
+        """``(nlp, trajectory function)``: the CasADi graph, built on first need."""
+        nlp, names, lbg, ubg, traj = _build_graph(self.key)
+        if (names != self.names or nlp["x"].shape[0] != self.n_x
+                or nlp["p"].shape[0] != self.n_p or not np.array_equal(lbg, self.lbg)
+                or not np.array_equal(ubg, self.ubg)):
+            raise AssertionError(f"support change NLP {self.key}: _layout disagrees with "
+                                 "the graph (update _layout with _build_graph)")
+        return nlp, traj
+
+    @property
+    def nlp(self) -> dict:
+        """The NLP dictionary (``x``, ``p``, ``f``, ``g``) for ``nlpsol``."""
+        return self.graph[0]
+
+    @cached_property
+    def digest(self) -> str:
+        """Digest of the SQP's structure, code and options (the on-disk cache's key)."""
+        return nlp_cache.digest((self.key, tuple(GRAVITY_WORLD)), (Path(__file__),),
+                                "sqpmethod", _SQP_OPTS)
+
+    @cached_property
+    def sqp(self) -> ca.Function:
+        """SQP solver (DAQP QPs): compiled from the cache, else built and scheduled."""
+        shape = (self.n_x, self.n_p, len(self.lbg))
+        solver = nlp_cache.load("support_change_sqp", "sqpmethod", _SQP_OPTS, self.digest,
+                                *shape)
+        if solver is not None:
+            self.sqp_source = "compiled"
+            return solver
+        solver = ca.nlpsol("support_change_sqp", "sqpmethod", self.nlp, _SQP_OPTS)
+        self.sqp_source = "memory"
+        nlp_cache.schedule_compile(solver, self.digest)
+        return solver
+
+    @cached_property
+    def ipopt(self) -> ca.Function:
+        """IPOPT from a cold start (the fallback when the SQP fails far from feasible)."""
+        return ca.nlpsol("support_change", "ipopt", self.nlp, _IPOPT_OPTS)
+
+    @cached_property
+    def ipopt_warm(self) -> ca.Function:
+        """IPOPT warm-started from the SQP's end point."""
+        return ca.nlpsol("support_change_warm", "ipopt", self.nlp,
+                         {**_IPOPT_OPTS, **_WARM_OPTS})
+
+
+def trajectory(w: np.ndarray, X0: np.ndarray, V0: np.ndarray, T: float, nc: int,
+               h: int) -> np.ndarray:
+    """(h + 1, 6) COM states (position m, velocity m/s) of the scaled wrenches ``w``.
+
+    numpy's version of the graph's trajectory function (:func:`_traj`), the same
+    operations in the same order.
+    """
+    g = np.asarray(GRAVITY_WORLD, float)
+    X, V = np.asarray(X0, float), np.asarray(V0, float)
+    out = [np.concatenate([X, V])]
+    for k in range(h):
+        fsum = sum(w[6 * i:6 * i + 3, k] for i in range(nc))
+        acc = fsum * GRAVITY_MPS2 + g
+        X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
+        out.append(np.concatenate([X, V]))
+    return np.array(out)
 
 
 def _traj(w, X0, V0, T, m, nc, h, g):
@@ -150,7 +249,7 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     cons = [c.constraints_world() for c in allc]
     rows = tuple(len(a) for a, _ in cons)
     solvers = build_nlp(rows[:-1], rows[-1], h, len(pa), final)
-    names, lbg, ubg, traj = solvers.names, solvers.lbg, solvers.ubg, solvers.traj
+    names, lbg, ubg = solvers.names, solvers.lbg, solvers.ubg
     vals = {"X0": X, "V0": V, "T": T, "m": mass, "po": patch.origin_world,
             "pr": patch.rotation_world[:, :2], "pa": pa, "pb": pb_s, "gu": gu, "hu": hu,
             "ank": ank, "hip": hip, "reach": reach, "nom": nom[:2]}
@@ -202,7 +301,7 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     nw = 6 * nc * h_w
     w = xs[:nw].reshape((6 * nc, h_w), order="F")
     wr = (w.T.reshape(h_w, nc, 6)) * mass * GRAVITY_MPS2
-    tr = np.array(traj(xs, p)).T
+    tr = trajectory(w, X, V, T, nc, h)
     # independent check of the moment with numpy maps
     for k in range(h):
         mp = period_maps(np.array([c.origin_world for c in stance] + [P]), tr[k, :3])

@@ -18,7 +18,8 @@ normal to that hull become pairs of opposite rows. The face form equals the span
 to rounding (about 1e-15 on normalised rows); ``tests/simple_model/test_contact.py``
 checks it against Caron's closed form for rectangles and against the generators.
 
-Faces are computed once per (polygon, mu, k) and cached.
+Faces are computed once per (polygon, mu, k) and cached, in the process and on disk
+(:func:`_faces_on_disk`).
 """
 
 from __future__ import annotations
@@ -27,7 +28,6 @@ import functools
 import math
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
 #: Relative singular-value threshold under which the section polytope is flat.
 _RANK_TOL = 1e-9
@@ -77,6 +77,8 @@ def cone_faces(generators: np.ndarray) -> np.ndarray:
     if rank < 2:
         raise ValueError("cone_faces: the generators span less than a plane of wrenches "
                          "(a contact polygon needs a non-zero area)")
+    from scipy.spatial import ConvexHull  # here: scipy.spatial takes ~1 s to import
+
     basis, normal = vt[:rank], vt[rank:]
     hull = ConvexHull((y - mean) @ basis.T)
     rows_y = hull.equations[:, :-1] @ basis  # a . y + c <= 0 in the section coordinates
@@ -87,17 +89,63 @@ def cone_faces(generators: np.ndarray) -> np.ndarray:
         rows.append(np.vstack([r, -r]))
     a = np.vstack(rows)
     a /= np.linalg.norm(a, axis=1, keepdims=True)
-    kept: list[np.ndarray] = []
-    for r in a:
-        if not any(np.max(np.abs(r - q)) <= _SAME_ROW for q in kept):
-            kept.append(r)
-    return np.array(kept)
+    same = np.max(np.abs(a[:, None, :] - a[None, :, :]), axis=2) <= _SAME_ROW
+    kept: list[int] = []
+    for i in range(len(a)):  # the first of each group of equal rows, in order
+        if not same[i, kept].any():
+            kept.append(i)
+    return a[kept]
 
 
 @functools.lru_cache(maxsize=256)
 def _faces_cached(vertices: tuple, mu: float, n_facets: int) -> np.ndarray:
-    a = cone_faces(corner_generators_local(np.array(vertices), mu, n_facets))
+    a = _faces_on_disk(vertices, mu, n_facets)
     a.setflags(write=False)
+    return a
+
+
+def _faces_on_disk(vertices: tuple, mu: float, n_facets: int) -> np.ndarray:
+    """:func:`cone_faces`, kept in the user cache folder (``cone_faces/<digest>.npy``).
+
+    Qhull is only reached through ``scipy.spatial``, which costs ~1 s to import on this
+    project's machine: a plan in a fresh process reads the faces instead. The digest covers
+    the inputs, this module's source and scipy's version (Qhull's row order); a missing
+    or unreadable file is recomputed and rewritten (atomically); ``PUSHREC_CACHE=off``
+    computes every time.
+    """
+    import hashlib
+    import importlib.util
+    import os
+    from pathlib import Path
+
+    from pushrec_cosim.config.paths import user_cache_dir, user_cache_enabled
+
+    def compute() -> np.ndarray:
+        return cone_faces(corner_generators_local(np.array(vertices), mu, n_facets))
+
+    if not user_cache_enabled():
+        return compute()
+    h = hashlib.sha256(repr((vertices, mu, n_facets)).encode())
+    h.update(Path(__file__).read_bytes())
+    spec = importlib.util.find_spec("scipy")
+    if spec is not None and spec.origin is not None:
+        version = Path(spec.origin).parent / "version.py"
+        h.update(version.read_bytes() if version.is_file() else b"")
+    path = user_cache_dir() / "cone_faces" / f"{h.hexdigest()[:24]}.npy"
+    try:
+        a = np.load(path, allow_pickle=False)
+        if a.ndim == 2 and a.shape[1] == 6 and a.dtype == float and np.all(np.isfinite(a)):
+            return a
+    except (OSError, ValueError, EOFError):
+        pass
+    a = compute()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npy")
+        np.save(tmp, a)
+        os.replace(tmp, path)
+    except OSError:
+        pass
     return a
 
 

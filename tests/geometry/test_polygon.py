@@ -122,6 +122,31 @@ def test_hull_of_random_points_is_scipys_hull_ccw_from_the_lowest_point(seed):
     assert np.all(pts @ a.T <= b + 1e-12)
 
 
+@pytest.mark.parametrize("seed", SEEDS)
+def test_hull_of_points_on_a_grid_is_qhulls_to_the_bit(seed):
+    # points on a 0.1 grid: many collinear to rounding, which the monotone chain drops as
+    # Qhull does (same vertices, same order)
+    rng = np.random.default_rng(seed)
+    pts = np.round(rng.normal(size=(rng.integers(3, 60), 2)), 1)
+    p = np.unique(pts, axis=0)
+    idx = ConvexHull(p).vertices
+    np.testing.assert_array_equal(convex_hull(pts), p[np.roll(idx, -int(np.argmin(idx)))])
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_hull_drops_points_an_ulp_off_an_edge_as_qhull_does(seed):
+    # a static region's support points: a rectangle and points on its right edge, some
+    # one ulp outside (LP rounding)
+    rng = np.random.default_rng(seed)
+    rect = np.array([[0.055, -0.05], [0.145, -0.05], [0.145, 0.17], [0.055, 0.17]])
+    edge = np.column_stack([0.145 + rng.normal(size=5) * 1e-17, rng.uniform(-0.05, 0.17, 5)])
+    pts = np.vstack([rect, edge])
+    p = np.unique(pts, axis=0)
+    idx = ConvexHull(p).vertices
+    np.testing.assert_array_equal(convex_hull(pts), p[np.roll(idx, -int(np.argmin(idx)))])
+    np.testing.assert_array_equal(convex_hull(pts), rect)
+
+
 def test_hull_drops_duplicates_and_points_on_edges():
     pts = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0], [0.5, 0.5], [1, 1], [0, 0.5]],
                    dtype=float)

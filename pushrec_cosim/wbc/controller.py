@@ -40,7 +40,6 @@ from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
     JointLimits,
-    QPProblem,
     QPRelaxation,
     QPResult,
     QPSolver,
@@ -235,6 +234,7 @@ class WholeBodyController:
                                               model.effortLimit[6:])
         self.limits = limits
         self.solver = QPSolver(self.params.solver)
+        self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -335,6 +335,14 @@ class WholeBodyController:
         fs = terms.frames[self.sole_frames[k]]
         return stance_keep_out(fs.position_world, fs.rotation_world, c)
 
+    def _weights(self) -> QPWeights:
+        """The QP weights of ``self.params``, made once per parameter object."""
+        cached = self._weights_of
+        if cached is None or cached[0] is not self.params:
+            cached = (self.params, self.params.weights())
+            self._weights_of = cached
+        return cached[1]
+
     def step(self, time_s: float, q: np.ndarray, v: np.ndarray,
              in_contact: Mapping[str, bool]) -> ControlOutput:
         """One control step; returns the torques to hold over ``params.period_s``.
@@ -352,14 +360,11 @@ class WholeBodyController:
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
 
-        def build(limits: JointLimits, f_min: float) -> QPProblem:
-            return build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
-                            contacts=contacts, limits=limits, weights=self.params.weights(),
-                            swing=swing,
-                            contact_velocity_gain=self.params.contact_velocity_gain,
-                            min_normal_force_N=f_min)
-
-        problem = build(self.limits, self.params.min_normal_force_N)
+        weights = self._weights()
+        problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
+                           contacts=contacts, limits=self.limits, weights=weights,
+                           swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,
+                           min_normal_force_N=self.params.min_normal_force_N)
         t1 = time.perf_counter()
         self.stats["steps"] += 1
         relaxed_now = False
@@ -372,7 +377,7 @@ class WholeBodyController:
             # failure here is a solver failure or a broken state.
             relaxed = build_relaxed_qp(
                 terms, v, q[7:], time_s=time_s, dt=self.params.period_s, contacts=contacts,
-                limits=self.limits, weights=self.params.weights(), swing=swing,
+                limits=self.limits, weights=weights, swing=swing,
                 contact_velocity_gain=self.params.contact_velocity_gain,
                 min_normal_force_N=self.params.min_normal_force_N,
                 relaxation=self.params.relaxation)

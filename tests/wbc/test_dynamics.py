@@ -62,6 +62,45 @@ def test_dynamics_match_rnea(test_model):
     np.testing.assert_allclose(t.M @ a + t.h, tau, atol=1e-9 * np.abs(tau).max())
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_terms_are_the_separate_algorithms_terms(test_model, seed):
+    # against forwardKinematics(q, v, 0) + computeJointJacobians + crba + nonLinearEffects
+    # + ccrba on a fresh Data: a guard for a faster path (computeAllTerms gives the same
+    # values to 1e-14 but measured 10-15 % slower here, docs/performance.md)
+    model = test_model.model
+    rng = np.random.default_rng(200 + seed)
+    dc = DynamicsComputer(model, list(test_model.sole_frames.values()))
+    q, v = _random_state(model, rng)
+    t = dc.compute(q, v)
+    data = model.createData()
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    pin.computeJointJacobians(model, data)
+    pin.updateFramePlacements(model, data)
+    for name in test_model.sole_frames.values():
+        fid = model.getFrameId(name)
+        fs = t.frames[name]
+        np.testing.assert_allclose(fs.jacobian, pin.getFrameJacobian(model, data, fid, lwa),
+                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            fs.drift, pin.getFrameClassicalAcceleration(model, data, fid, lwa).vector,
+            rtol=0, atol=1e-10)
+        np.testing.assert_allclose(fs.twist_world,
+                                   pin.getFrameVelocity(model, data, fid, lwa).vector,
+                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(fs.position_world, data.oMf[fid].translation, rtol=0,
+                                   atol=1e-12)
+    M = pin.crba(model, data, q).copy()
+    M = np.triu(M) + np.triu(M, 1).T
+    np.testing.assert_allclose(t.M, M, rtol=0, atol=1e-10 * np.abs(M).max())
+    h = pin.nonLinearEffects(model, data, q, v) + model.damping * v
+    np.testing.assert_allclose(t.h, h, rtol=0, atol=1e-10 * np.abs(h).max())
+    pin.ccrba(model, data, q, v)
+    np.testing.assert_allclose(t.centroidal_momentum, data.hg.vector, rtol=0,
+                               atol=1e-10 * (1 + np.abs(data.hg.vector).max()))
+    np.testing.assert_allclose(t.com_world, data.com[0], rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("bad", ["q_nan", "v_nan", "q_size", "v_inf"])
 def test_bad_state_is_rejected(test_model, bad):
     model = test_model.model

@@ -10,7 +10,6 @@ import importlib.util
 import time
 
 import numpy as np
-import scipy.sparse as sp
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.errors import ControllerQPFailed
@@ -63,10 +62,12 @@ class QPSolver:
         self._dims: tuple[int, int, int] | None = None
         self._active: np.ndarray | None = None    # DAQP: sense flags of the last solution
         self._active_key: tuple | None = None
+        self._buffers: tuple[np.ndarray, ...] | None = None  # DAQP's inputs, reused
 
     def reset(self) -> None:
         """Forget the workspace and the warm start."""
         self._qp = None
+        self._buffers = None
         self._dims = None
         self._active = None
         self._active_key = None
@@ -112,22 +113,32 @@ class QPSolver:
             AC = np.vstack([p.A, p.C])
             low = np.concatenate([p.lb, p.b, p.l])
             upp = np.concatenate([p.ub, p.b, p.u])
-        # DAQP wants finite bounds: +-1e30 is its "unbounded"
-        low = np.maximum(low, -1e30)
-        upp = np.minimum(upp, 1e30)
-        sense = np.zeros(low.size, dtype=np.int32)
-        sense[n:n + ne] = 5                     # equality: active + immutable
         key = (n, ne, AC.shape[0], tuple(p.contacts), p.relaxed is not None)
+        # the arrays DAQP takes, filled in place (allocated again only when the problem's
+        # dimensions change): the cost scaled by 1/dt^2, finite bounds (+-1e30 is DAQP's
+        # "unbounded"), the constraint types
+        buf = self._buffers
+        if buf is None or buf[0].shape != p.H.shape or buf[2].shape != low.shape:
+            buf = (np.empty_like(p.H), np.empty_like(p.g), np.empty_like(low),
+                   np.empty_like(upp), np.empty(low.size, dtype=np.int32),
+                   np.empty(low.size, dtype=np.int32))
+            self._buffers = buf
+        H, f, low_c, upp_c, sense, seeded = buf
+        np.multiply(p.H, s, out=H)
+        np.multiply(p.g, s, out=f)
+        np.maximum(low, -1e30, out=low_c)
+        np.minimum(upp, 1e30, out=upp_c)
+        low, upp = low_c, upp_c
+        sense.fill(0)
+        sense[n:n + ne] = 5                     # equality: active + immutable
         warm = self.warm_start and self._active is not None and self._active_key == key
-        H, f = p.H * s, p.g * s
         if warm:
-            x, _, flag, info = daqp.solve(H, f, AC, upp, low, sense | self._active,
-                                          primal_tol=self.eps_abs)
+            np.bitwise_or(sense, self._active, out=seeded)
+            x, _, flag, info = daqp.solve(H, f, AC, upp, low, seeded, primal_tol=self.eps_abs)
             if flag < 1:                          # a rejected seed: solve cold
                 warm = False
         if not warm:
-            x, _, flag, info = daqp.solve(H, f, AC, upp, low, sense,
-                                          primal_tol=self.eps_abs)
+            x, _, flag, info = daqp.solve(H, f, AC, upp, low, sense, primal_tol=self.eps_abs)
         if flag < 1:
             self._active = None
             reason = self._DAQP_EXIT.get(int(flag), f"exitflag_{int(flag)}")
@@ -183,6 +194,7 @@ class QPSolver:
     # -- clarabel --------------------------------------------------------------------
     def _solve_clarabel(self, p: QPProblem) -> tuple[np.ndarray, int]:
         import clarabel
+        import scipy.sparse as sp  # here: ~0.25 s to import, for this back-end only
 
         s = 1.0 / (p.dt * p.dt)
         n = p.n

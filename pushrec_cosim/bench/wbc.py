@@ -85,6 +85,9 @@ def run(repeats: int = 200, seed: int = 0) -> list[dict]:
             "dynamics_median_s": _stats(dyn)[0],
             "build_median_s": float(np.median(np.subtract(build, dyn))),
             "solve_median_s": _stats(solve)[0],
+            # the contact set, cost terms and result: the step's median minus the parts'
+            "rest_median_s": med - _stats(dyn)[0] - float(np.median(np.subtract(build, dyn)))
+            - _stats(solve)[0],
             "iterations_median": float(np.median(iters)),
             "nv": int(model.nv), "n_variables": int(model.nv + 16 * len(frames)),
             "model": name, "default": solver == ControllerParams().solver,

@@ -2,6 +2,7 @@
 
 Each figure is measured by ``pushrec_cosim.bench.<target>.run(repeats)`` which returns a
 list of ``{"name", "median_s", "p90_s", "n", ...}`` objects (plus side-by-side comparisons).
+Without ``--json`` the figures are a table with their breakdown (:mod:`pushrec_cosim.bench.table`).
 """
 
 from __future__ import annotations
@@ -44,9 +45,9 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"machine": machine, "figures": figures})
         return 0
-    print(f"machine: {machine}")
-    for f in figures:
-        extra = {k: v for k, v in f.items() if k not in ("name", "median_s", "p90_s", "n")}
-        print(f"  {f['name']:<40} median {f['median_s'] * 1e3:9.3f} ms  "
-              f"p90 {f['p90_s'] * 1e3:9.3f} ms  n={f['n']}  {extra if extra else ''}")
+    from rich.console import Console
+
+    from pushrec_cosim.bench.table import render
+
+    Console().print(render(machine, figures))
     return 0

@@ -131,9 +131,10 @@ class QPSolver:
         low, upp = low_c, upp_c
         sense.fill(0)
         sense[n:n + ne] = 5                     # equality: active + immutable
-        warm = self.warm_start and self._active is not None and self._active_key == key
-        if warm:
-            np.bitwise_or(sense, self._active, out=seeded)
+        seed = self._active if self.warm_start and self._active_key == key else None
+        warm = seed is not None
+        if seed is not None:
+            np.bitwise_or(sense, seed, out=seeded)
             x, _, flag, info = daqp.solve(H, f, AC, upp, low, seeded, primal_tol=self.eps_abs)
             if flag < 1:                          # a rejected seed: solve cold
                 warm = False

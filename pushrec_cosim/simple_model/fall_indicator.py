@@ -6,8 +6,9 @@ Given contacts and the COM state ``(X_BR, Xd_BR)`` at t_BR, the direction of the
     minimise    d . Xd_k+1         (the point-mass kinetic energy along d, as d . Xd >= 0)
     subject to  d . Xd_k+1 >= 0                        (no reversal)
                 d_perp . Xdd_k = 0                     (the COM keeps direction d; paper)
-                e_z . Xd_k+1 = 0   (``hold_height``)    (the COM height is held: the
-                                    vertical velocity is cancelled in the period, then 0)
+                e_z . Xd_k+1 = 0   (``hold_height``)    (the COM height is held; the
+                                    state's vertical velocity is taken as 0, the paper's
+                                    negligible one)
                 sum_i (O_i - X_k) x f_i + tau_i = 0     (zero rate of angular momentum)
                 A_i W_i <= b_i                          (friction, COP, f_max, torsion)
 
@@ -120,6 +121,10 @@ def solve_fall_indicator(contacts: Sequence[ContactSurface], mass_kg: float,
                                 reason="no_contacts")
     x = np.asarray(com_world, float).copy()
     v = np.asarray(com_vel_world, float).copy()
+    if config.hold_height:
+        # the paper's perturbed state has a negligible vertical velocity (Section II-A); a
+        # measured one (re-planning) is not cancelled in one period at the contacts' f_max
+        v[2] = 0.0
     vh = np.array([v[0], v[1], 0.0])
     speed = float(np.linalg.norm(vh))
     T = config.period_s

@@ -137,11 +137,11 @@ class PlannerUnit:
     force"). ``stopped`` (from the run monitor) cancels pending successive changes.
 
     Re-planning from the measured state: while no step is under way (the plan at t_BR or
-    after a touch-down said "no step"), the fall indicator runs on the measured state
-    every ``method.replan_period``; when it says "fall" a support change is planned from
-    that state (the paper's successive support change, Section II-B), up to
-    ``method.max_steps`` commanded steps in all; a foot then off the ground is added, as
-    after a step.
+    after a touch-down said "no step", or a step has touched down), the fall indicator
+    runs on the measured state every ``method.replan_period``; when it says "fall" a
+    support change is planned from that state (the paper's successive support change,
+    Section II-B), up to ``method.max_steps`` commanded steps in all; a foot then off the
+    ground is added, as after a step.
     """
 
     def __init__(self, run: ResolvedRun, vh: VirtualHuman) -> None:
@@ -194,6 +194,8 @@ class PlannerUnit:
                 o.touchdown_time_s = t
             if self.n_changes < self.run.method.max_steps and not stopped:
                 self.next_plan_s = t + self.run.method.effective_post_step_time
+                if self.run.method.replan_period > 0:  # and watch the landing meanwhile
+                    self.next_watch_s = t + self.run.method.replan_period
         if self.next_plan_s is None or t < self.next_plan_s - 1e-9:
             if self.next_watch_s is None or t < self.next_watch_s - 1e-9 \
                     or not self._falling(t, q, com, com_vel, in_contact):

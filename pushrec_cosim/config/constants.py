@@ -20,3 +20,7 @@ VH_STATURE_M = 1.46
 #: Friction coefficient of the paper's Env1 and Env2 surfaces (the environments' files
 #: carry their own; this is the default of a contact built without an environment).
 PAPER_MU = 0.8
+
+#: A fall (the run monitor's, issue contract): the pelvis below this height, m, world z.
+#: The planner keeps its COM above the height that puts the pelvis here.
+FALL_PELVIS_HEIGHT_M = 0.6

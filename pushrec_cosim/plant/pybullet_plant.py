@@ -35,7 +35,7 @@ from itertools import chain
 import numpy as np
 
 from pushrec_cosim.config import defaults as D
-from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
+from pushrec_cosim.config.constants import FALL_PELVIS_HEIGHT_M, GRAVITY_WORLD_MPS2
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
@@ -43,9 +43,8 @@ from pushrec_cosim.plant.quiet import import_pybullet_quietly
 
 pb = import_pybullet_quietly()
 
-#: A fall: the pelvis below this height (world z, m) ...
-FALL_PELVIS_HEIGHT_M = 0.6
-#: ... or a link other than the feet touching the environment.
+# A fall: the pelvis below FALL_PELVIS_HEIGHT_M (config.constants), or a link other than
+# the feet touching the environment.
 
 #: PyBullet silently clamps joint rates to 100 rad/s; lift the clamp far above human rates
 #: so that it never shapes the motion (a divergence is reported instead, see observe()).

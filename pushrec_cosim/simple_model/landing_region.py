@@ -34,6 +34,7 @@ from pushrec_cosim.simple_model.support_change import (
     LimbSpec,
     SupportChangeConfig,
     candidate_regions,
+    leg_bounds,
 )
 from pushrec_cosim.simple_model.support_change_nlp import solve_candidate
 
@@ -82,6 +83,7 @@ def landing_region(stance: Sequence[ContactSurface], mass_kg: float, com_world: 
     T = config.post_step_time_s / h
     hip = X + np.asarray(limb.hip_offset_from_com_m)
     cands = candidate_regions(stance, patches, limb, hip) if stance else []
+    legs = leg_bounds(stance) if config.leg_bounds and stance else None
     by_patch: dict[str, list[dict]] = {}
     for c in cands:
         by_patch.setdefault(c["patch"].name, []).append(c)
@@ -112,7 +114,7 @@ def landing_region(stance: Sequence[ContactSurface], mass_kg: float, com_world: 
                 P = patch.origin_world + r2 @ u
                 pts.append(P)
                 ok.append(any(_feasible_at(P, c, stance, mass_kg, X, V, T, h, config, limb,
-                                           hip, tol_m) for c in inside))
+                                           hip, tol_m, legs) for c in inside))
         if pts:
             points[name] = np.array(pts)
             feasible[name] = np.array(ok, dtype=bool)
@@ -121,14 +123,14 @@ def landing_region(stance: Sequence[ContactSurface], mass_kg: float, com_world: 
 
 
 def _feasible_at(P: np.ndarray, c: dict, stance, mass_kg, X, V, T, h, config, limb, hip,
-                 tol_m) -> bool:
+                 tol_m, legs) -> bool:
     patch = c["patch"]
     contact = ContactSurface(limb.name, patch.origin_world, patch.rotation_world,
                              limb.sole_local, patch.mu, limb.f_max_n, config.alpha,
                              config.n_facets, config.contact_model)
     out = solve_candidate(stance, contact, mass_kg, X, V, T, h, config.final, patch,
                            c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip, limb.reach_m,
-                           P, c["reg"], c["disk"])
+                           P, c["reg"], c["disk"], legs)
     return out is not None and math.sqrt(out[0]) <= tol_m
 
 

@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pushrec_cosim.config import defaults as D
-from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
+from pushrec_cosim.config.constants import FALL_PELVIS_HEIGHT_M, GRAVITY_MPS2, VH_MASS_KG
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
 from pushrec_cosim.geometry.plane import world_to_plane
 from pushrec_cosim.geometry.polygon import (
@@ -136,6 +136,9 @@ class SupportChangeConfig:
     alpha: float | None = DEFAULT_ALPHA
     n_facets: int = DEFAULT_FACETS
     contact_model: str = DEFAULT_MODEL
+    #: bound the stance legs' reach and keep the COM above the fall height over the whole
+    #: post-step (:func:`leg_bounds`); False: the new leg's reach only
+    leg_bounds: bool = True
 
 
 @dataclass(frozen=True)
@@ -164,6 +167,48 @@ class SupportChangeResult:
     com_vel_world: np.ndarray
     candidates: list = field(default_factory=list)
     solve_time: float = 0.0
+
+
+@dataclass(frozen=True)
+class LegBounds:
+    """The legs' bounds over the post-step (every period's end, not only t_E).
+
+    Attributes:
+        ankles_world: (ns, 3) ankle point of each stance contact, m (any point of a contact
+            that is not a leg, with an unbounded reach).
+        hip_offsets_world: (ns, 3) its hip minus the COM, m.
+        reaches_m: (ns,) its maximal hip-to-ankle distance, m (inf: no bound).
+        min_com_height_m: the COM's lowest height, m, world (-inf: no bound).
+    """
+
+    ankles_world: np.ndarray
+    hip_offsets_world: np.ndarray
+    reaches_m: np.ndarray
+    min_com_height_m: float = -np.inf
+
+
+def leg_bounds(stance: Sequence[ContactSurface]) -> LegBounds:
+    """The VH's legs over the post-step: every stance foot within leg reach of its hip, the
+    COM no lower than where the pelvis would reach the run monitor's fall height.
+
+    A plan that breaks either is a stance the whole body cannot hold or one the monitor
+    counts as a fall; contacts that are not a VH foot are not bounded.
+    """
+    from pushrec_cosim.model import body_geometry as bg
+    from pushrec_cosim.model.vh import build_vh
+
+    vh = build_vh()
+    feet = {n: lb for n, lb in vh.limbs.items() if n in vh.sole_frames}
+    ankles, hips, reaches = [], [], []
+    for c in stance:
+        lb = feet.get(c.name)
+        normal = np.asarray(c.rotation_world, float)[:, 2]
+        ankles.append(np.asarray(c.origin_world, float) + bg.ANKLE_HEIGHT_M * normal)
+        hips.append(np.zeros(3) if lb is None else np.asarray(lb.hip_offset_from_com_m, float))
+        reaches.append(np.inf if lb is None else float(lb.reach_m))
+    com_above_pelvis = float(vh.com_position_world_m[2] - vh.standing_base_position_m[2])
+    return LegBounds(np.array(ankles), np.array(hips), np.array(reaches),
+                     FALL_PELVIS_HEIGHT_M + com_above_pelvis)
 
 
 def nominal_point(stance: Sequence[ContactSurface], com: np.ndarray, vel: np.ndarray
@@ -195,7 +240,8 @@ def solve_support_change(stance: Sequence[ContactSurface], mass_kg: float,
     T = config.post_step_time_s / h
     hip = X + np.asarray(limb.hip_offset_from_com_m)
     cands = candidate_regions(stance, patches, limb, hip)
-    args = (stance, mass_kg, X, V, T, h, config, limb, hip)
+    args = (stance, mass_kg, X, V, T, h, config, limb, hip,
+            leg_bounds(stance) if config.leg_bounds else None)
     log: list[dict] = []
     if config.nominal == "capture_point":
         nom = nominal_point(stance, X, V)
@@ -350,7 +396,7 @@ def separating_halfplanes(ref: ContactSurface, limb: LimbSpec, r2: np.ndarray,
 
 def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
     """Best-first over candidates by the lower bound of their cost; None if none feasible."""
-    stance, mass, X, V, T, h, config, limb, hip = args
+    stance, mass, X, V, T, h, config, limb, hip, legs = args
     order = sorted(((point_polygon_distance(nom[:2], c["bound_xy"]), i)
                     for i, c in enumerate(cands)))
     best = None
@@ -373,7 +419,7 @@ def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
 
         out = solve_candidate(stance, contact, mass, X, V, T, h, config.final, patch,
                                c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip,
-                               limb.reach_m, nom, c["reg"], c["disk"])
+                               limb.reach_m, nom, c["reg"], c["disk"], legs)
         log.append({"surface": patch.name, "edge_normal": c["edge"].tolist(),
                     "nominal": nom.tolist(), "bound_m": lb, "ok": out is not None,
                     "distance_m": None if out is None else math.sqrt(out[0])})

@@ -10,7 +10,7 @@ module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -18,6 +18,9 @@ import numpy as np
 from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.geometry.polygon import point_polygon_distance
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
+
+if TYPE_CHECKING:
+    from pushrec_cosim.simple_model.support_change import LegBounds
 
 _REG = 1e-6
 CHECK_TOL = 1e-5  # on scaled wrenches (units of m g) and m/s
@@ -53,6 +56,12 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     pa, pb = par("pa", n_edges, 2), par("pb", n_edges)
     gu, hu = par("gu", 2), par("hu", 1)
     ank, hip, reach, nom = par("ank", 3), par("hip", 3), par("reach", 1), par("nom", 2)
+    # the legs over the post-step (:class:`LegBounds`): each stance leg's ankle point,
+    # hip offset from the COM and reach, and the COM's lowest height
+    SA = [par(f"SA{i}", 3) for i in range(ns)]
+    SH = [par(f"SH{i}", 3) for i in range(ns)]
+    SR = [par(f"SR{i}", 1) for i in range(ns)]
+    zmin = par("zmin", 1)
     P = po + pr @ u
     origins = O + [P]
     g = ca.DM(GRAVITY_WORLD)
@@ -71,6 +80,14 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
         acc = fsum * mg / m + g
         if k < h:
             X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
+            # every leg reaches its ankle from its hip and the COM stays above zmin at the
+            # end of every period, not only at t_E (the hip offsets held at their t_E value)
+            dk = P + ank - (X + hip - X0)
+            ineqs.append(ca.dot(dk, dk) - reach**2)
+            for i in range(ns):
+                di = SA[i] - (X + SH[i])
+                ineqs.append(ca.dot(di, di) - SR[i]**2)
+            ineqs.append(zmin - X[2])
             if k == h - 1:
                 eqs.append(V)
                 if final == "last_period":
@@ -138,9 +155,15 @@ def _traj(w, X0, V0, T, m, nc, h, g):
     return out
 
 
+_UNBOUNDED = 1e3  # m: an inf bound as the NLP's finite parameter
+
+
 def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, gu, hu, ank,
-                     hip, reach, nom, reg, disk):
+                     hip, reach, nom, reg, disk, legs: LegBounds | None = None):
     """Solve the NLP on one candidate patch region (SQP, then IPOPT).
+
+    ``legs``: the stance legs' reach and the COM's lowest height over the post-step (None:
+    only the new leg's reach is bounded, at every period).
 
     Returns ``(cost, P, wrenches, trajectory, u)`` (cost: squared distance to the nominal
     P, m^2; P world, m; u in the patch frame), or None when no solver reaches a point that
@@ -157,6 +180,14 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     for i, c in enumerate(stance):
         vals[f"O{i}"] = c.origin_world
         vals[f"A{i}"], vals[f"b{i}"] = cons[i]
+        if legs is None or not np.isfinite(legs.reaches_m[i]):
+            vals[f"SA{i}"], vals[f"SH{i}"], vals[f"SR{i}"] = X, np.zeros(3), _UNBOUNDED
+        else:
+            vals[f"SA{i}"] = legs.ankles_world[i]
+            vals[f"SH{i}"] = legs.hip_offsets_world[i]
+            vals[f"SR{i}"] = legs.reaches_m[i]
+    vals["zmin"] = (-_UNBOUNDED if legs is None or not np.isfinite(legs.min_com_height_m)
+                    else legs.min_com_height_m)
     vals["An"], vals["bn"] = cons[-1]
     p = np.concatenate([np.asarray(vals[n], float).reshape(-1, order="F") for n in names])
     nc = len(allc)

@@ -188,10 +188,10 @@ class LegBounds:
 
 
 def leg_bounds(stance: Sequence[ContactSurface]) -> LegBounds:
-    """The VH's legs over the post-step: every stance foot within leg reach of its hip, the
-    COM no lower than where the pelvis would reach the run monitor's fall height.
+    """The VH's legs over the post-step, as :class:`LegBounds`.
 
-    A plan that breaks either is a stance the whole body cannot hold or one the monitor
+    Every stance foot within leg reach of its hip; the COM no lower than where the pelvis
+    would reach the run monitor's fall height. A plan that breaks either is a stance the whole body cannot hold or one the monitor
     counts as a fall; contacts that are not a VH foot are not bounded.
     """
     from pushrec_cosim.model import body_geometry as bg

@@ -191,8 +191,9 @@ def leg_bounds(stance: Sequence[ContactSurface]) -> LegBounds:
     """The VH's legs over the post-step, as :class:`LegBounds`.
 
     Every stance foot within leg reach of its hip; the COM no lower than where the pelvis
-    would reach the run monitor's fall height. A plan that breaks either is a stance the whole body cannot hold or one the monitor
-    counts as a fall; contacts that are not a VH foot are not bounded.
+    would reach the run monitor's fall height. A plan that breaks either is a stance the
+    whole body cannot hold or one the monitor counts as a fall; contacts that are not a VH
+    foot are not bounded.
     """
     from pushrec_cosim.model import body_geometry as bg
     from pushrec_cosim.model.vh import build_vh

@@ -2,7 +2,8 @@
 
 Built once per structure and process (the SQP solver compiled and cached on disk across
 processes by :mod:`.nlp_cache`), solved by SQP with an IPOPT fallback built on first
-need. The problem itself is described in :mod:`.support_change`.
+need. The problem itself is
+described in :mod:`.support_change`.
 
 Split from :mod:`.support_change` (the candidate search and the public API) so that each
 module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -22,6 +23,9 @@ from pushrec_cosim.geometry.polygon import point_polygon_distance
 from pushrec_cosim.simple_model import nlp_cache
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
 
+if TYPE_CHECKING:
+    from pushrec_cosim.simple_model.support_change import LegBounds
+
 _REG = 1e-6
 CHECK_TOL = 1e-5  # on scaled wrenches (units of m g) and m/s
 
@@ -30,40 +34,11 @@ _SOLVERS: dict[tuple, _Solvers] = {}
 
 
 def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
-               final: str) -> _Solvers:
-    """The solvers of one candidate's NLP structure, once per process (see :class:`_Solvers`)."""
+               final: str):
+    """CasADi NLP of one candidate; every number is a parameter (see module docstring)."""
     key = (rows_stance, rows_new, h, n_edges, final)
-    if key not in _SOLVERS:
-        _SOLVERS[key] = _Solvers(key)
-    return _SOLVERS[key]
-
-
-def _layout(key: tuple) -> tuple[list[str], int, int, np.ndarray, np.ndarray]:
-    """Parameter names, sizes of x and p, and the bounds of g, without building the graph.
-
-    The same as :func:`_build_graph` gives (checked there): a plan whose SQP is compiled
-    never builds the CasADi graph.
-    """
-    rows_stance, rows_new, h, n_edges, final = key
-    ns = len(rows_stance)
-    h_w = h + (1 if final == "static_after" else 0)
-    sizes = {"X0": 3, "V0": 3, "T": 1, "m": 1, **{f"O{i}": 3 for i in range(ns)},
-             **{f"A{i}": 6 * r for i, r in enumerate(rows_stance)}, "An": 6 * rows_new,
-             **{f"b{i}": r for i, r in enumerate(rows_stance)}, "bn": rows_new,
-             "po": 3, "pr": 6, "pa": 2 * n_edges, "pb": n_edges, "gu": 2, "hu": 1,
-             "ank": 3, "hip": 3, "reach": 1, "nom": 2}
-    n_eq = 3 * h_w + 3 + (3 if final in ("last_period", "static_after") else 0)
-    n_in = h_w * (sum(rows_stance) + rows_new) + n_edges + 2
-    lbg = np.concatenate([np.zeros(n_eq), np.full(n_in, -np.inf)])
-    return list(sizes), 6 * (ns + 1) * h_w + 2, sum(sizes.values()), lbg, np.zeros(n_eq + n_in)
-
-
-def _build_graph(key: tuple) -> tuple[dict, list[str], np.ndarray, np.ndarray, ca.Function]:
-    """CasADi NLP of one candidate; every number is a parameter (see module docstring).
-
-    Returns ``(nlp, parameter names, lbg, ubg, trajectory function)``.
-    """
-    rows_stance, rows_new, h, n_edges, final = key
+    if key in _SOLVERS:
+        return _SOLVERS[key]
     ns = len(rows_stance)
     nc = ns + 1
     h_w = h + (1 if final == "static_after" else 0)
@@ -85,6 +60,12 @@ def _build_graph(key: tuple) -> tuple[dict, list[str], np.ndarray, np.ndarray, c
     pa, pb = par("pa", n_edges, 2), par("pb", n_edges)
     gu, hu = par("gu", 2), par("hu", 1)
     ank, hip, reach, nom = par("ank", 3), par("hip", 3), par("reach", 1), par("nom", 2)
+    # the legs over the post-step (:class:`LegBounds`): each stance leg's ankle point,
+    # hip offset from the COM and reach, and the COM's lowest height
+    SA = [par(f"SA{i}", 3) for i in range(ns)]
+    SH = [par(f"SH{i}", 3) for i in range(ns)]
+    SR = [par(f"SR{i}", 1) for i in range(ns)]
+    zmin = par("zmin", 1)
     P = po + pr @ u
     origins = O + [P]
     g = ca.DM(GRAVITY_WORLD)
@@ -103,6 +84,14 @@ def _build_graph(key: tuple) -> tuple[dict, list[str], np.ndarray, np.ndarray, c
         acc = fsum * mg / m + g
         if k < h:
             X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
+            # every leg reaches its ankle from its hip and the COM stays above zmin at the
+            # end of every period, not only at t_E (the hip offsets held at their t_E value)
+            dk = P + ank - (X + hip - X0)
+            ineqs.append(ca.dot(dk, dk) - reach**2)
+            for i in range(ns):
+                di = SA[i] - (X + SH[i])
+                ineqs.append(ca.dot(di, di) - SR[i]**2)
+            ineqs.append(zmin - X[2])
             if k == h - 1:
                 eqs.append(V)
                 if final == "last_period":
@@ -121,7 +110,8 @@ def _build_graph(key: tuple) -> tuple[dict, list[str], np.ndarray, np.ndarray, c
     lbg = np.concatenate([np.zeros(ge.shape[0]), np.full(gi.shape[0], -np.inf)])
     ubg = np.zeros(ge.shape[0] + gi.shape[0])
     traj = ca.Function("traj", [x, pvec], [ca.horzcat(*_traj(w, X0, V0, T, m, nc, h, g))])
-    return nlp, names, lbg, ubg, traj
+    _SOLVERS[key] = _Solvers(key, nlp, names, lbg, ubg, traj)
+    return _SOLVERS[key]
 
 
 _IPOPT_OPTS: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
@@ -155,26 +145,11 @@ class _Solvers:
     IPOPT fallbacks, rarely needed, are built in memory when first needed.
     """
 
-    def __init__(self, key: tuple) -> None:
-        self.key = key
-        self.names, self.n_x, self.n_p, self.lbg, self.ubg = _layout(key)
+    def __init__(self, key: tuple, nlp: dict, names: list, lbg: np.ndarray, ubg: np.ndarray,
+                 traj: ca.Function) -> None:
+        self.key, self.nlp, self.names, self.lbg, self.ubg, self.traj = (
+            key, nlp, names, lbg, ubg, traj)
         self.sqp_source = ""
-
-    @cached_property
-    def graph(self) -> tuple[dict, ca.Function]:
-        """``(nlp, trajectory function)``: the CasADi graph, built on first need."""
-        nlp, names, lbg, ubg, traj = _build_graph(self.key)
-        if (names != self.names or nlp["x"].shape[0] != self.n_x
-                or nlp["p"].shape[0] != self.n_p or not np.array_equal(lbg, self.lbg)
-                or not np.array_equal(ubg, self.ubg)):
-            raise AssertionError(f"support change NLP {self.key}: _layout disagrees with "
-                                 "the graph (update _layout with _build_graph)")
-        return nlp, traj
-
-    @property
-    def nlp(self) -> dict:
-        """The NLP dictionary (``x``, ``p``, ``f``, ``g``) for ``nlpsol``."""
-        return self.graph[0]
 
     @cached_property
     def digest(self) -> str:
@@ -185,7 +160,7 @@ class _Solvers:
     @cached_property
     def sqp(self) -> ca.Function:
         """SQP solver (DAQP QPs): compiled from the cache, else built and scheduled."""
-        shape = (self.n_x, self.n_p, len(self.lbg))
+        shape = (self.nlp["x"].shape[0], self.nlp["p"].shape[0], len(self.lbg))
         solver = nlp_cache.load("support_change_sqp", "sqpmethod", _SQP_OPTS, self.digest,
                                 *shape)
         if solver is not None:
@@ -208,24 +183,6 @@ class _Solvers:
                          {**_IPOPT_OPTS, **_WARM_OPTS})
 
 
-def trajectory(w: np.ndarray, X0: np.ndarray, V0: np.ndarray, T: float, nc: int,
-               h: int) -> np.ndarray:
-    """(h + 1, 6) COM states (position m, velocity m/s) of the scaled wrenches ``w``.
-
-    numpy's version of the graph's trajectory function (:func:`_traj`), the same
-    operations in the same order.
-    """
-    g = np.asarray(GRAVITY_WORLD, float)
-    X, V = np.asarray(X0, float), np.asarray(V0, float)
-    out = [np.concatenate([X, V])]
-    for k in range(h):
-        fsum = sum(w[6 * i:6 * i + 3, k] for i in range(nc))
-        acc = fsum * GRAVITY_MPS2 + g
-        X, V = X + T * V + 0.5 * T**2 * acc, V + T * acc
-        out.append(np.concatenate([X, V]))
-    return np.array(out)
-
-
 def _traj(w, X0, V0, T, m, nc, h, g):
     X, V = X0, V0
     out = [ca.vertcat(X, V)]
@@ -237,9 +194,15 @@ def _traj(w, X0, V0, T, m, nc, h, g):
     return out
 
 
+_UNBOUNDED = 1e3  # m: an inf bound as the NLP's finite parameter
+
+
 def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, gu, hu, ank,
-                     hip, reach, nom, reg, disk):
+                     hip, reach, nom, reg, disk, legs: LegBounds | None = None):
     """Solve the NLP on one candidate patch region (SQP, then IPOPT).
+
+    ``legs``: the stance legs' reach and the COM's lowest height over the post-step (None:
+    only the new leg's reach is bounded, at every period).
 
     Returns ``(cost, P, wrenches, trajectory, u)`` (cost: squared distance to the nominal
     P, m^2; P world, m; u in the patch frame), or None when no solver reaches a point that
@@ -249,13 +212,21 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     cons = [c.constraints_world() for c in allc]
     rows = tuple(len(a) for a, _ in cons)
     solvers = build_nlp(rows[:-1], rows[-1], h, len(pa), final)
-    names, lbg, ubg = solvers.names, solvers.lbg, solvers.ubg
+    names, lbg, ubg, traj = solvers.names, solvers.lbg, solvers.ubg, solvers.traj
     vals = {"X0": X, "V0": V, "T": T, "m": mass, "po": patch.origin_world,
             "pr": patch.rotation_world[:, :2], "pa": pa, "pb": pb_s, "gu": gu, "hu": hu,
             "ank": ank, "hip": hip, "reach": reach, "nom": nom[:2]}
     for i, c in enumerate(stance):
         vals[f"O{i}"] = c.origin_world
         vals[f"A{i}"], vals[f"b{i}"] = cons[i]
+        if legs is None or not np.isfinite(legs.reaches_m[i]):
+            vals[f"SA{i}"], vals[f"SH{i}"], vals[f"SR{i}"] = X, np.zeros(3), _UNBOUNDED
+        else:
+            vals[f"SA{i}"] = legs.ankles_world[i]
+            vals[f"SH{i}"] = legs.hip_offsets_world[i]
+            vals[f"SR{i}"] = legs.reaches_m[i]
+    vals["zmin"] = (-_UNBOUNDED if legs is None or not np.isfinite(legs.min_com_height_m)
+                    else legs.min_com_height_m)
     vals["An"], vals["bn"] = cons[-1]
     p = np.concatenate([np.asarray(vals[n], float).reshape(-1, order="F") for n in names])
     nc = len(allc)
@@ -301,7 +272,7 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     nw = 6 * nc * h_w
     w = xs[:nw].reshape((6 * nc, h_w), order="F")
     wr = (w.T.reshape(h_w, nc, 6)) * mass * GRAVITY_MPS2
-    tr = trajectory(w, X, V, T, nc, h)
+    tr = np.array(traj(xs, p)).T
     # independent check of the moment with numpy maps
     for k in range(h):
         mp = period_maps(np.array([c.origin_world for c in stance] + [P]), tr[k, :3])

@@ -1,6 +1,6 @@
 """The planner's on-disk caches: a compiled SQP plans as the solver built in memory does;
-a missing or corrupt cache entry is rebuilt silently; the graph-free layout and the numpy
-trajectory agree with the CasADi graph; the cone faces read back are the computed ones."""
+a missing or corrupt cache entry is rebuilt silently; the cone faces read back are the
+computed ones."""
 
 from __future__ import annotations
 
@@ -52,7 +52,7 @@ def test_compiled_sqp_plans_as_the_solver_built_in_memory(fresh, monkeypatch):
     monkeypatch.setattr(support_change_nlp, "_SOLVERS", {})
     compiled = _plans()
     assert {s.sqp_source for s in support_change_nlp._SOLVERS.values()} == {"compiled"}
-    assert all("graph" not in vars(s) for s in support_change_nlp._SOLVERS.values())
+    assert all("ipopt" not in vars(s) for s in support_change_nlp._SOLVERS.values())
     _same_plans(built, compiled, 1e-9)
 
 
@@ -71,29 +71,6 @@ def test_cache_off_reads_and_writes_nothing(fresh, monkeypatch):
     s = support_change_nlp.build_nlp((16,), 16, 4, 4, "last_period")
     assert nlp_cache.schedule_compile(s.sqp, s.digest) is None
     assert s.sqp_source == "memory" and not any(fresh.iterdir())
-
-
-@pytest.mark.parametrize("key", [((16,), 16, 4, 4, "last_period"),
-                                 ((16, 16), 16, 3, 5, "static_after"),
-                                 ((12,), 16, 2, 3, "none")])
-def test_layout_without_the_graph_is_the_graphs(key):
-    s = support_change_nlp._Solvers(key)
-    nlp, _traj = s.graph  # raises when _layout disagrees
-    assert nlp["g"].shape[0] == len(s.lbg)
-
-
-def test_numpy_trajectory_is_the_graphs():
-    key = ((16, 16), 16, 4, 5, "static_after")
-    s = support_change_nlp._Solvers(key)
-    _nlp, traj = s.graph
-    rng = np.random.default_rng(3)
-    x = rng.normal(size=s.n_x)
-    p = rng.normal(size=s.n_p)
-    X0, V0, T = p[:3], p[3:6], p[6]
-    nc, h, h_w = 3, 4, 5
-    w = x[:6 * nc * h_w].reshape((6 * nc, h_w), order="F")
-    np.testing.assert_allclose(support_change_nlp.trajectory(w, X0, V0, T, nc, h),
-                               np.array(traj(x, p)).T, rtol=0, atol=1e-12)
 
 
 def test_cone_faces_from_disk_are_the_computed_ones(fresh, monkeypatch):

@@ -3,7 +3,8 @@
 ``run(repeats)`` returns one object per figure: ``{name, median_s, p90_s, n, ...}`` for the
 fall indicator, the support change (step phase + P search), the two static regions the plan
 records and the total, per case. The
-first call of each case (CasADi builds and caches its IPOPT solver) is a warm-up, not timed.
+first call of each case (CasADi builds its solvers, or loads the compiled SQP of
+the on-disk cache: :mod:`pushrec_cosim.simple_model.nlp_cache`) is a warm-up, not timed.
 """
 
 from __future__ import annotations

@@ -19,7 +19,8 @@ from pushrec_cosim import __version__
 from pushrec_cosim.errors import PushRecError
 
 #: Sub-command modules, in the order ``pushrec --help`` lists them.
-COMMANDS = ("model", "plan", "run", "fmu", "study", "report", "check", "bench")
+COMMANDS = ("model", "plan", "run", "fmu", "study", "report", "view", "export", "check",
+            "bench")
 
 
 class _Parser(argparse.ArgumentParser):

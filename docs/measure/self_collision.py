@@ -89,7 +89,7 @@ def cost(repeats=5):
             times[flag].append(time.perf_counter() - t0)
             out[flag] = res
     loop.PyBulletPlant = PyBulletPlant
-    sim = float(out[True].timeseries["t"].iloc[-1])
+    sim = float(out[True].timeseries["t [s]"].iloc[-1])
     for flag in (True, False):
         m = float(np.median(times[flag]))
         print(json.dumps({"self_collision": flag, "median_s": m,

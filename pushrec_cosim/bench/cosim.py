@@ -42,7 +42,7 @@ def run(repeats: int = 5, study: str | None = None) -> list[dict]:
     ref = run_recovery(resolved)  # warm-ups (imports, caches, FMU extraction)
     run_fmu(resolved, fmu_dir=fmu_dir)
     ts: pd.DataFrame = ref.timeseries
-    sim_s = float(ts["t"].iloc[-1]) if len(ts) else 0.0
+    sim_s = float(ts["t [s]"].iloc[-1]) if len(ts) else 0.0
     inproc, fmu = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()

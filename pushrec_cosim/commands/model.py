@@ -1,8 +1,10 @@
-"""``pushrec model info|env [--json]``: the virtual human, and an environment's patches."""
+"""``pushrec model info|env|urdf``: the virtual human, an environment's patches, the URDF."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 from pushrec_cosim.cli import print_json
 
@@ -18,6 +20,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     env.add_argument("environment", help="env1, env2 (studies/environments) or a TOML path")
     env.add_argument("--json", action="store_true", help="one JSON object on stdout")
     env.set_defaults(func=run_env)
+    urdf = msub.add_parser("urdf", help="write the VH's URDF (primitive shapes, no meshes)")
+    urdf.add_argument("--out", type=Path, required=True, metavar="FILE",
+                      help="the URDF file to write (e.g. vh.urdf)")
+    urdf.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    urdf.set_defaults(func=run_urdf)
 
 
 def run_info(args: argparse.Namespace) -> int:
@@ -68,4 +75,28 @@ def run_env(args: argparse.Namespace) -> int:
         print(f"  {p['name']:<14} normal {normal}  mu {p['mu']}{cut}")
         for v in p["vertices"]:
             print(f"      ({v[0]:+.3f}, {v[1]:+.3f}, {v[2]:+.3f})")
+    return 0
+
+
+def run_urdf(args: argparse.Namespace) -> int:
+    """``pushrec model urdf --out FILE``: the generated VH's URDF, written atomically.
+
+    The file is self-contained (boxes, cylinders and spheres; no mesh files): Pinocchio
+    loads it with a free-flyer root as the 45-dof, 79 kg model ``model info`` describes.
+    """
+    from pushrec_cosim.model.vh import build_vh, model_info
+    from pushrec_cosim.study.outdir import check_out_file
+    from pushrec_cosim.study.store import write_atomic
+
+    out = check_out_file(args.out, key="--out")
+    vh = build_vh()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(out, vh.urdf().encode())
+    info = model_info(vh)
+    if args.json:
+        print_json({"urdf": str(out), "dof": info["dof"], "mass": info["mass"],
+                    "joints": len(info["joints"]), "links": len(vh.link_names)})
+    else:
+        sys.stderr.write(f"wrote {out}: {info['dof']} dof (free flyer + "
+                         f"{len(info['joints'])} revolute joints), {info['mass']:.3f} kg\n")
     return 0

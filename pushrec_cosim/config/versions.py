@@ -14,7 +14,8 @@ import hashlib
 from functools import cache
 from pathlib import Path
 
-RESULT_FORMAT = 3  # 3: summaries on the controller clock, without float noise
+RESULT_FORMAT = 4  # 3: summaries on the controller clock, without float noise; 4: time-series
+#                    columns named by quantity, joint and unit (`q.left_knee [rad]`)
 
 _PACKAGE_DIR = Path(__file__).resolve().parents[1]
 #: The subpackages whose code decides a run's outcome.

@@ -28,6 +28,7 @@ import pinocchio as pin
 
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
+from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.recovery.roles import QP_FLAGS, qp_flag_names
 
 if TYPE_CHECKING:
@@ -60,10 +61,10 @@ def diagnose(frame: pd.DataFrame, vh: VirtualHuman, limbs: tuple[str, ...],
     out: dict[str, Any] = {}
     if frame is None or len(frame) == 0:
         return out
-    t = frame["t"].to_numpy()
+    t = frame[C.T].to_numpy()
     nj = vh.n_joints
-    qj = frame[[f"q_{7 + i}" for i in range(nj)]].to_numpy()
-    vj = frame[[f"v_{6 + i}" for i in range(nj)]].to_numpy()
+    qj = frame[C.q_names(vh.joint_names)[7:]].to_numpy()
+    vj = frame[C.v_names(vh.joint_names)[6:]].to_numpy()
     k, j = np.unravel_index(int(np.argmax(np.abs(vj))), vj.shape)
     out.update(peak_joint_speed_rad_s=_round(abs(vj[k, j]), 3),
                peak_joint_speed_joint=vh.joint_names[j], peak_joint_speed_t_s=_round(t[k]))
@@ -74,7 +75,7 @@ def diagnose(frame: pd.DataFrame, vh: VirtualHuman, limbs: tuple[str, ...],
                                for ti, n in sorted(hits)[:MAX_LISTED]]
     out["joints_at_limit"] = len(hits)
     out.update(_soles(frame, t, vh, limbs, patches))
-    flags: np.ndarray = (frame["qp_flags"].to_numpy().astype(np.int64) if "qp_flags" in frame
+    flags: np.ndarray = (frame[C.QP_FLAGS].to_numpy().astype(np.int64) if C.QP_FLAGS in frame
                          else np.zeros(0, np.int64))
     relaxed = np.flatnonzero(flags & QP_FLAGS["relaxed"])
     slack = np.flatnonzero(flags & QP_FLAGS["joint_limit_slack"])
@@ -93,14 +94,13 @@ def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman, limbs: tuple[st
     model, _ = load_pinocchio(vh)
     data = model.createData()
     fids = {lb: model.getFrameId(vh.sole_frames[lb]) for lb in limbs}
-    q_all = frame[[f"q_{i}" for i in range(model.nq)]].to_numpy()
+    q_all = frame[C.q_names(vh.joint_names)].to_numpy()
     w, heel, toe = bg.SOLE_HALF_WIDTH_M, bg.SOLE_HEEL_M, bg.SOLE_TOE_M
     peak: tuple[float, str | None, float | None] = (0.0, None, None)
     edge: tuple[float, str] | None = None
     tilt: tuple[float, str | None, float | None] = (0.0, None, None)
-    wrench = {lb: frame[[f"{lb}_{c}" for c in ("fx", "fy", "fz", "tx", "ty", "tz")]]
-              .to_numpy() for lb in limbs}
-    contact = {lb: frame[f"{lb}_contact"].to_numpy() > 0.5 for lb in limbs}
+    wrench = {lb: frame[C.wrench(lb)].to_numpy() for lb in limbs}
+    contact = {lb: frame[C.contact(lb)].to_numpy() > 0.5 for lb in limbs}
     for k in range(len(t)):
         pin.framesForwardKinematics(model, data, q_all[k])
         for lb in limbs:

@@ -1,11 +1,11 @@
 """The time series of a run: one row per control period, numeric columns only.
 
-Columns (units in the names' suffixes where not obvious):
-``t`` (s); ``q_0..q_45`` (Pinocchio order); ``v_0..v_44``; ``com_x, com_y, com_z`` (m,
-world); ``com_vx, com_vy, com_vz`` (m/s); ``e_kcom, e_kint`` (J); per limb
-``<limb>_f{x,y,z}`` (N) and ``<limb>_t{x,y,z}`` (N m about the sole origin, world axes),
-``<limb>_contact`` (0/1); ``tau_0..tau_38`` (N m, the torques held over the next period);
-``qp_flags`` (what the controller's QP gave up, :data:`~.roles.QP_FLAGS` bits).
+Columns named by quantity, joint and unit (:mod:`.columns`): ``t [s]``; ``q.base.x [m]``
+.. ``q.<joint> [rad]`` (Pinocchio's q); ``v.base.vx [m/s]`` .. ``v.<joint> [rad/s]``
+(Pinocchio's v); ``com.x [m]``, ``com_vel.x [m/s]``; ``e_kcom [J]``, ``e_kint [J]``; per
+limb ``force.<limb>.x [N]``, ``moment.<limb>.x [N.m]`` (about the sole origin, world
+axes), ``contact.<limb> [-]``; ``tau.<joint> [N.m]`` (the torques held over the next
+period); ``qp_flags [-]`` (what the controller's QP gave up, :data:`~.roles.QP_FLAGS`).
 No wall-clock column: two runs of the same parameters give identical frames.
 """
 
@@ -15,13 +15,21 @@ import numpy as np
 import pandas as pd
 
 from pushrec_cosim.plant.base import PlantObservation
+from pushrec_cosim.recovery import columns
 
 
 class RunLog:
     """Accumulates rows; :meth:`frame` builds the DataFrame once at the end."""
 
-    def __init__(self, limbs: tuple[str, ...]) -> None:
+    def __init__(self, limbs: tuple[str, ...], joint_names: tuple[str, ...] | None = None
+                 ) -> None:
+        """``joint_names``: the VH's (default: :func:`~pushrec_cosim.model.vh.build_vh`'s)."""
+        if joint_names is None:
+            from pushrec_cosim.model.vh import build_vh
+
+            joint_names = build_vh().joint_names
         self.limbs = limbs
+        self.joint_names = tuple(joint_names)
         self._rows: list[np.ndarray] = []
         self._columns: list[str] | None = None
 
@@ -43,12 +51,11 @@ class RunLog:
         self._rows.append(np.concatenate(parts))
 
     def _names(self, nq: int, nv: int, ntau: int) -> list[str]:
-        cols = ["t", *(f"q_{i}" for i in range(nq)), *(f"v_{i}" for i in range(nv)),
-                "com_x", "com_y", "com_z", "com_vx", "com_vy", "com_vz", "e_kcom", "e_kint"]
-        for limb in self.limbs:
-            cols += [f"{limb}_{c}" for c in ("fx", "fy", "fz", "tx", "ty", "tz")]
-            cols.append(f"{limb}_contact")
-        return [*cols, *(f"tau_{i}" for i in range(ntau)), "qp_flags"]
+        n = len(self.joint_names)
+        if (nq, nv, ntau) != (7 + n, 6 + n, n):
+            raise ValueError(f"a row of nq={nq}, nv={nv}, {ntau} torques does not fit the "
+                             f"{n} joints of the VH")
+        return columns.run_columns(self.joint_names, self.limbs, ntau)
 
     def frame(self) -> pd.DataFrame:
         """The rows as one DataFrame (columns: module docstring; empty without rows)."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.report.figures import new_figure, to_data_uri
 from pushrec_cosim.report.geometry import RunGeometry
 
@@ -109,10 +110,7 @@ def _mark_events(ax, events: dict[str, float]) -> None:
 
 
 def _t(ts: pd.DataFrame) -> np.ndarray | None:
-    for c in ("t", "time_s"):
-        if c in ts:
-            return ts[c].to_numpy(dtype=float)
-    return None
+    return ts[C.T].to_numpy(dtype=float) if C.T in ts else None
 
 
 def _time_plot(ts: pd.DataFrame, events: dict[str, float],
@@ -136,40 +134,44 @@ def _time_plot(ts: pd.DataFrame, events: dict[str, float],
 
 def com_velocity(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
     """COM velocity components over time (PNG data URI), None without the columns."""
-    cols = [c for c in ("com_vx", "com_vy", "com_vz") if c in ts]
-    return _time_plot(ts, events, [(c, c.replace("com_v", "v_")) for c in cols],
+    cols = [c for c in C.COM_VEL if c in ts]
+    return _time_plot(ts, events, [(c, f"v_{C.split(c)[0][-1]}") for c in cols],
                       "COM velocity (m/s)")
 
 
 def energies(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
     """E_KCOM and E_KINT over time (PNG data URI), None without the columns."""
-    if "e_kcom" not in ts:
+    if C.E_KCOM not in ts:
         return None
-    series = [(c, label) for c, label in (("e_kcom", "E_KCOM"), ("e_kint", "E_KINT"))
+    series = [(c, label) for c, label in ((C.E_KCOM, "E_KCOM"), (C.E_KINT, "E_KINT"))
               if c in ts]
     return _time_plot(ts, events, series, "kinetic energy (J)")
 
 
 def normal_forces(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
     """Normal contact force of each limb over time (PNG data URI), None without them."""
-    cols = [c for c in ts.columns if c.endswith("_fz")]
+    cols = [c for c in (C.vec("force", lb)[2] for lb in C.limbs_of(list(ts.columns)))
+            if c in ts]
     return _time_plot(ts, events,
-                      [(c, c.removesuffix("_fz").replace("_", " ")) for c in cols],
+                      [(c, C.split(c)[0].split(".")[1].replace("_", " ")) for c in cols],
                       "normal force (N)")
 
 
 def torque_envelope(ts: pd.DataFrame, joint_names: list[str] | None,
                     limits_Nm: np.ndarray | None) -> str | None:
     """Per joint: [min, max] of the commanded torque over the run against +-limit."""
-    cols = sorted((c for c in ts.columns if c.startswith("tau_")),
-                  key=lambda c: int(c.split("_")[1]))
-    if not cols or len(ts) < 1:
+    logged = C.joint_names_of(list(ts.columns), "tau")
+    if not logged or len(ts) < 1:
         return None
-    tau = ts[cols].to_numpy(dtype=float)
+    if joint_names:  # in the model's order, the limits with them
+        keep = [i for i, j in enumerate(joint_names) if j in logged]
+        names = [joint_names[i] for i in keep]
+        if limits_Nm is not None and len(limits_Nm) == len(joint_names):
+            limits_Nm = np.asarray(limits_Nm, float)[keep]
+    else:
+        names, limits_Nm = logged, None
+    tau = ts[C.tau_names(names)].to_numpy(dtype=float)
     n = tau.shape[1]
-    names = list(joint_names or [])[:n] or [str(i) for i in range(n)]
-    if len(names) < n:
-        names += [str(i) for i in range(len(names), n)]
     x = np.arange(n)
     fig, ax = new_figure(7.0, 3.0)
     if limits_Nm is not None and len(limits_Nm) >= n:

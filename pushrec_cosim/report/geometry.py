@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from pushrec_cosim.errors import PushRecError
+from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.report.data import first_plan, is_missing
 
 if TYPE_CHECKING:
@@ -80,8 +81,8 @@ def run_geometry(row: pd.Series, ts: pd.DataFrame, env, run=None,
         for p in env.contact_patches():
             if p.normal_world[2] < 0.999:
                 g.slopes[p.name] = p.vertices_world[:, :2]
-    if {"com_x", "com_y"} <= set(ts.columns):
-        g.actual_com = ts[["com_x", "com_y"]].to_numpy(dtype=float)
+    if set(C.COM[:2]) <= set(ts.columns):
+        g.actual_com = ts[C.COM[:2]].to_numpy(dtype=float)
     g.P = _vec(row.get("P"))
     g.touchdown = _vec(row.get("touchdown_position"))
     if reference and "P" in reference:

@@ -1,6 +1,6 @@
 """Keyframe pictures of a run: the VH at t_I, t_BR, t_E and the end of the run.
 
-The logged configurations (``q_*`` columns) nearest these times are rendered by
+The logged configurations (``q.*`` columns) nearest these times are rendered by
 :func:`pushrec_cosim.plant.render.render_configurations` (PyBullet's CPU renderer). A run
 without ``q`` columns has no keyframes; a rendering error is reported, not raised.
 """
@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.report.figures import image_to_data_uri
 
 WIDTH, HEIGHT = 320, 240
@@ -17,7 +18,7 @@ WIDTH, HEIGHT = 320, 240
 
 def keyframe_times(events: dict[str, float], ts: pd.DataFrame) -> list[tuple[str, float]]:
     """The events within the time series (t_I, t_BR, t_E) and its end, s."""
-    t = ts["t"].to_numpy(dtype=float)
+    t = ts[C.T].to_numpy(dtype=float)
     out: list[tuple[str, float]] = [(name, events[name]) for name in ("t_I", "t_BR", "t_E")
                                     if name in events and events[name] <= t[-1] + 1e-9]
     out.append(("end", float(t[-1])))
@@ -27,14 +28,14 @@ def keyframe_times(events: dict[str, float], ts: pd.DataFrame) -> list[tuple[str
 def keyframes(ts: pd.DataFrame, env, events: dict[str, float]
               ) -> tuple[list[dict], str | None]:
     """([{"label", "t", "uri"}], note) for one run."""
-    qcols = sorted((c for c in ts.columns if c.startswith("q_")),
-                   key=lambda c: int(c.split("_")[1]))
-    if not qcols or "t" not in ts or ts.empty:
+    joints = C.joint_names_of(list(ts.columns), "q")
+    qcols = C.q_names(joints)
+    if not joints or not set(qcols) <= set(ts.columns) or C.T not in ts or ts.empty:
         return [], "no logged configurations (q) in this run's time series"
     if env is None:
         return [], "the run's environment could not be loaded"
     times = keyframe_times(events, ts)
-    t = ts["t"].to_numpy(dtype=float)
+    t = ts[C.T].to_numpy(dtype=float)
     idx = [int(np.argmin(np.abs(t - tk))) for _, tk in times]
     qs = [ts[qcols].iloc[i].to_numpy(dtype=float) for i in idx]
     try:

@@ -5,7 +5,8 @@
 factors (dotted keys, e.g. ``method.step_time``), the run fields (``recovered`` ... vectors
 as lists, ``None`` where not applicable), any extra summary fields of the run function,
 and every other resolved parameter (dotted keys). ``df.attrs["factors"]`` lists the
-factors. ``load_timeseries(DIR, key)`` is one run's time series. ``outcome`` is the run's
+factors. ``load_timeseries(DIR, key)`` is one run's time series (columns named by quantity,
+joint and unit: ``q.left_knee [rad]``, ``com.x [m]``). ``outcome`` is the run's
 outcome class (``failed`` for a failed run).
 """
 
@@ -32,8 +33,18 @@ def load(root: str | Path) -> pd.DataFrame:
 
 
 def load_timeseries(root: str | Path, key: str) -> pd.DataFrame:
-    """The time series of run ``key`` (empty for a failed run)."""
-    return read_parquet(Store(root).path(key))
+    """The time series of run ``key`` (empty for a failed run).
+
+    Columns ``<quantity>.<joint or axis> [unit]`` (:mod:`pushrec_cosim.recovery.columns`);
+    a file of result format 3 (``q_0``, ``com_x`` ...) is read under the same names.
+    """
+    frame = read_parquet(Store(root).path(key))
+    if "q_0" in frame.columns:
+        from pushrec_cosim.model.vh import build_vh
+        from pushrec_cosim.recovery.columns import upgrade_legacy
+
+        frame = upgrade_legacy(frame, build_vh().joint_names)
+    return frame
 
 
 def read_parquet(path: str | Path) -> pd.DataFrame:

@@ -138,8 +138,9 @@ def simulate(run: ResolvedRun) -> RunOutcome:
         "offline_time_s": offline_s, "wall_time_s": wall,
         "real_time_factor": sc.duration / wall if wall > 0 else None, "mass_kg": VH_MASS_KG,
     }
-    columns = ["time_s", "com_x", "com_y", "com_z", "com_vx", "com_vy", "cop_x", "cop_y",
-               "capture_x", "capture_y", "push_fx", "push_fy"]
+    columns = ["t [s]", "com.x [m]", "com.y [m]", "com.z [m]", "com_vel.x [m/s]",
+               "com_vel.y [m/s]", "cop.x [m]", "cop.y [m]", "capture.x [m]", "capture.y [m]",
+               "push.x [N]", "push.y [N]"]
     return RunOutcome(summary, pd.DataFrame(rows, columns=columns))
 
 

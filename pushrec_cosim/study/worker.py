@@ -31,6 +31,8 @@ from pushrec_cosim.study.summary import clean, on_clock, outcome_of
 
 #: Key of the run record in the Parquet file's key-value metadata.
 META_KEY = b"pushrec.run"
+#: Key of the schema metadata that maps each column to its unit.
+UNITS_KEY = b"pushrec.units"
 FORMAT = RESULT_FORMAT
 
 
@@ -145,10 +147,10 @@ def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str,
     measured = clean(measured)
     if measured.get("wall_time_s") is None and wall_s is not None and status == "failed":
         measured["wall_time_s"] = clean(wall_s)
-    ts = timeseries if timeseries is not None else pd.DataFrame({"time_s": []}, dtype=float)
+    ts = timeseries if timeseries is not None else pd.DataFrame({"t [s]": []}, dtype=float)
     if not isinstance(ts, pd.DataFrame):
         raise TypeError("RunOutcome.timeseries must be a pandas DataFrame")
-    table = pa.Table.from_pandas(ts.reset_index(drop=True), preserve_index=False)
+    table = with_units(pa.Table.from_pandas(ts.reset_index(drop=True), preserve_index=False))
     key = run.key if key is None else key
     meta = {"format": FORMAT, "numerics": numerics_version(), "key": key,
             "status": status, "reason": reason,
@@ -160,6 +162,25 @@ def encode(run: ResolvedRun, status: str, reason: str | None, summary: dict[str,
     buf = io.BytesIO()
     pq.write_table(table, buf, compression="zstd")
     return Record(key, status, reason, buf.getvalue(), measured, outcome_of(status, det))
+
+
+def with_units(table: Any) -> Any:
+    """``table`` with the units of its ``name [unit]`` columns in its metadata.
+
+    Each such field has ``unit`` in its own metadata, and the schema has the map column ->
+    unit under ``pushrec.units``.
+    """
+    import pyarrow as pa
+
+    from pushrec_cosim.recovery.columns import units_of
+
+    units = units_of(table.column_names)
+    if not units:
+        return table
+    fields = [f.with_metadata({"unit": units[f.name]}) if f.name in units else f
+              for f in table.schema]
+    meta = {**(table.schema.metadata or {}), UNITS_KEY: canonical_json(units).encode()}
+    return table.cast(pa.schema(fields, metadata=meta))
 
 
 def read_meta(path: Any) -> dict[str, Any]:

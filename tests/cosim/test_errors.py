@@ -62,7 +62,7 @@ def test_master_reports_a_nan_as_a_failed_run(fmu_dir, table4, monkeypatch):
     assert res.summary["recovered"] is False
     assert "FMU call failed: Plant: fmi2SetReal" in res.summary["fall_reason"]
     assert "tau[3] = nan" in res.summary["fall_reason"]
-    assert res.timeseries["t"].iloc[-1] == pytest.approx(0.05)
+    assert res.timeseries["t [s]"].iloc[-1] == pytest.approx(0.05)
 
 
 def test_bad_parameters_fail_at_initialisation(fmu_dir, table4):

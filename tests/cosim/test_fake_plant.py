@@ -50,7 +50,7 @@ def test_fmpy_master_with_the_plant_fmu_on_the_fake_engine_equals_the_loop(fmu_d
 def test_a_fall_of_the_fake_plant_fmu_ends_the_run(fmu_dir, run):
     res = run_fmu(run, fmu_dir=fmu_dir, plant_engine=FALL)
     assert res.summary["fall_reason"] == "fall at t=0.30 s: scripted fall"
-    assert res.timeseries["t"].iloc[-1] == pytest.approx(0.29)
+    assert res.timeseries["t [s]"].iloc[-1] == pytest.approx(0.29)
 
 
 @pytest.mark.slow

@@ -71,10 +71,10 @@ def test_libcosim_recovers_on_table_iv_as_the_fmpy_master(table4_runs):
     assert abs(lc["time_to_stop_s"] - ref.summary["time_to_stop_s"]) < 0.15
     # COM trajectories at the controller's sampling points (both masters: state at k T)
     frame = ref.timeseries
-    t_ref = np.round(frame["t"].to_numpy(), 6)
+    t_ref = np.round(frame["t [s]"].to_numpy(), 6)
     t_lc = np.round(np.asarray(lc["trajectory"]["t"]), 6)
     common, i_ref, i_lc = np.intersect1d(t_ref, t_lc, return_indices=True)
     assert len(common) >= 250
-    com_ref = frame[["com_x", "com_y", "com_z"]].to_numpy()[i_ref]
+    com_ref = frame[["com.x [m]", "com.y [m]", "com.z [m]"]].to_numpy()[i_ref]
     com_lc = np.asarray(lc["trajectory"]["com"])[i_lc]
     assert np.abs(com_lc - com_ref).max() < 0.05  # m

@@ -9,6 +9,7 @@ from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.posture import initial_configuration
 from pushrec_cosim.model.vh import build_vh
+from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.recovery.diagnostics import diagnose
 from pushrec_cosim.recovery.log import RunLog
 from pushrec_cosim.recovery.roles import QP_FLAGS
@@ -25,16 +26,15 @@ def _frame(n=5):
     pin.framesForwardKinematics(model, data, q)
     rows = []
     for k in range(n):
-        row = {"t": 0.01 * k, **{f"q_{i}": q[i] for i in range(model.nq)},
-               **{f"v_{i}": 0.0 for i in range(model.nv)}, "qp_flags": 0}
+        row = {C.T: 0.01 * k, **dict(zip(C.q_names(vh.joint_names), q, strict=True)),
+               **{c: 0.0 for c in C.v_names(vh.joint_names)}, C.QP_FLAGS: 0}
         for lb in LIMBS:
             R = data.oMf[model.getFrameId(vh.sole_frames[lb])].rotation
             f = R @ np.array([0.0, 0.0, 400.0])
             y_mid = 0.5 * (bg.SOLE_TOE_M - bg.SOLE_HEEL_M)  # the sole's centre, y
             tq = R @ np.array([y_mid * 400.0, 0.0, 0.0])
-            row.update({f"{lb}_f{c}": f[i] for i, c in enumerate("xyz")})
-            row.update({f"{lb}_t{c}": tq[i] for i, c in enumerate("xyz")})
-            row[f"{lb}_contact"] = 1.0
+            row.update(zip(C.wrench(lb), [*f, *tq], strict=True))
+            row[C.contact(lb)] = 1.0
         rows.append(row)
     return vh, model, data, pd.DataFrame(rows)
 
@@ -51,14 +51,14 @@ def test_a_quiet_run_has_nothing_to_report():
 def test_speed_edge_tilt_limit_and_relaxation_are_found_where_put():
     vh, model, data, frame = _frame()
     j = vh.joint_names.index("right_knee")
-    frame.loc[1, f"v_{6 + j}"] = -7.5                    # peak joint speed at t = 0.01 s
-    frame.loc[2, f"q_{7 + j}"] = vh.upper_rad[j]         # at its limit at t = 0.02 s
+    frame.loc[1, "v.right_knee [rad/s]"] = -7.5  # peak joint speed at t = 0.01 s
+    frame.loc[2, "q.right_knee [rad]"] = vh.upper_rad[j]  # at its limit at t = 0.02 s
     R = data.oMf[model.getFrameId(vh.sole_frames["left_foot"])].rotation
     toe = bg.SOLE_TOE_M - 0.002                          # COP 2 mm from the toe at 0.03 s
     tq = R @ np.array([toe * 400.0, 0.0, 0.0])
     for i, c in enumerate("xyz"):
-        frame.loc[3, f"left_foot_t{c}"] = tq[i]
-    frame.loc[4, "qp_flags"] = QP_FLAGS["relaxed"] | QP_FLAGS["cop_margin_N"]
+        frame.loc[3, f"moment.left_foot.{c} [N.m]"] = tq[i]
+    frame.loc[4, C.QP_FLAGS] = QP_FLAGS["relaxed"] | QP_FLAGS["cop_margin_N"]
     d = diagnose(frame, vh, LIMBS)
     assert (d["peak_joint_speed_rad_s"], d["peak_joint_speed_joint"],
             d["peak_joint_speed_t_s"]) == (7.5, "right_knee", 0.01)
@@ -70,4 +70,11 @@ def test_speed_edge_tilt_limit_and_relaxation_are_found_where_put():
 
 def test_the_log_frame_has_the_columns_diagnose_reads():
     log = RunLog(LIMBS)
-    assert "qp_flags" in log._names(46, 45, 39)
+    names = log._names(46, 45, 39)
+    assert C.QP_FLAGS in names and "q.left_knee [rad]" in names
+    assert names[:8] == ["t [s]", "q.base.x [m]", "q.base.y [m]", "q.base.z [m]",
+                         "q.base.qx [-]", "q.base.qy [-]", "q.base.qz [-]", "q.base.qw [-]"]
+    assert "force.left_foot.z [N]" in names and "contact.right_foot [-]" in names
+    assert len(set(names)) == len(names) == 1 + 46 + 45 + 6 + 2 + 2 * 7 + 39 + 1
+    with pytest.raises(ValueError, match="does not fit"):
+        log._names(46, 45, 38)

@@ -21,6 +21,7 @@ from helpers.paper import REPO, ROMAN, TABLES, published, reference, study_file,
 
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import build_vh
+from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.recovery import run_recovery
 from pushrec_cosim.study import load_study
 
@@ -79,7 +80,7 @@ def _sole_tilt_deg(res, limb: str, row: int = -1) -> float:
     model, _ = load_pinocchio(vh)
     data = model.createData()
     ts = res.timeseries
-    q = ts[[f"q_{i}" for i in range(model.nq)]].to_numpy()[row]
+    q = ts[C.q_names(vh.joint_names)].to_numpy()[row]
     pin.framesForwardKinematics(model, data, q)
     R = data.oMf[model.getFrameId(vh.sole_frames[limb])].rotation
     return float(np.degrees(np.arccos(np.clip(R[2, 2], -1.0, 1.0))))
@@ -142,8 +143,8 @@ def test_published_value_within_its_tolerance(tables, table, quantity, axis):
 def _touchdown_row(res, limb: str, t_from: float) -> int:
     """First row with the limb in contact after it was seen lifted after ``t_from``."""
     ts = res.timeseries
-    after = ts["t"].to_numpy() >= t_from
-    contact = ts[f"{limb}_contact"].to_numpy() == 1
+    after = ts["t [s]"].to_numpy() >= t_from
+    contact = ts[f"contact.{limb} [-]"].to_numpy() == 1
     lifted = int(np.flatnonzero(after & ~contact)[0])
     return lifted + int(np.flatnonzero(contact[lifted:])[0])
 
@@ -177,11 +178,11 @@ def test_no_push_stands_five_seconds():
     s = res.summary
     assert s["recovered"] and s["fall_reason"] is None and not s["support_change"]
     ts = res.timeseries
-    assert ts["t"].iloc[-1] >= 5.0 - 1e-9
-    com = ts[["com_x", "com_y", "com_z"]].to_numpy()
+    assert ts["t [s]"].iloc[-1] >= 5.0 - 1e-9
+    com = ts[["com.x [m]", "com.y [m]", "com.z [m]"]].to_numpy()
     assert np.abs(com - com[0]).max() < 0.01
-    assert (ts["left_foot_contact"].iloc[1:] == 1).all()
-    assert (ts["right_foot_contact"].iloc[1:] == 1).all()
+    assert (ts["contact.left_foot [-]"].iloc[1:] == 1).all()
+    assert (ts["contact.right_foot [-]"].iloc[1:] == 1).all()
 
 
 def test_2000_N_push_is_a_clean_failed_result():

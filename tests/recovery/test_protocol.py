@@ -68,7 +68,7 @@ def test_a_full_stop_is_a_recovery_and_the_run_goes_to_its_duration():
     assert s["recovered"] and s["fall_reason"] is None and s["outcome"] == "recovered"
     # slow (< 0.05 m/s) from the push end (0.1 s) on, held 0.5 s
     assert s["time_to_stop_s"] == pytest.approx(0.1)
-    assert res.timeseries["t"].iloc[-1] == pytest.approx(1.0)
+    assert res.timeseries["t [s]"].iloc[-1] == pytest.approx(1.0)
     assert len(res.timeseries) == 101 and res.plans == [{"t_s": 0.1}]
     assert s["com_vel_after_push"][1] == pytest.approx(0.3 * np.exp(-2.0))
     # every period: the plant holds the controller's torques for 10 steps of 1 ms
@@ -80,7 +80,7 @@ def test_stop_early_ends_at_the_full_stop():
     plant = FakePlant(Q0, com_velocity_world=(0.0, 0.3, 0.0), decay_time_s=0.05)
     res = _steps(plant, stop_early=True)
     assert res.summary["recovered"]
-    assert res.timeseries["t"].iloc[-1] == pytest.approx(0.6)
+    assert res.timeseries["t [s]"].iloc[-1] == pytest.approx(0.6)
 
 
 def test_no_full_stop_within_the_duration():
@@ -96,14 +96,14 @@ def test_a_fall_ends_the_run_with_its_reason():
     assert not res.summary["recovered"]
     assert res.summary["fall_reason"] == "fall at t=0.30 s: pelvis below 0.6 m"
     assert res.summary["outcome"] == "fell"
-    assert res.timeseries["t"].iloc[-1] == pytest.approx(0.29)  # t = 0.3 is not logged
+    assert res.timeseries["t [s]"].iloc[-1] == pytest.approx(0.29)  # t = 0.3 is not logged
 
 
 def test_an_infeasible_plan_ends_the_run():
     res = _steps(FakePlant(Q0), Planner(infeasible_at=0.1))
     assert res.summary["fall_reason"] == "planner infeasible: no stabilising P"
     assert res.summary["outcome"] == "infeasible"
-    assert res.timeseries["t"].iloc[-1] == pytest.approx(0.09)
+    assert res.timeseries["t [s]"].iloc[-1] == pytest.approx(0.09)
     assert not res.summary["recovered"]
 
 
@@ -112,7 +112,7 @@ def test_a_diverged_plant_ends_the_run():
     assert res.summary["fall_reason"] == \
         "plant diverged: plant state diverged at t=0.200 s (scripted)"
     assert res.summary["outcome"] == "diverged"  # never a fall
-    assert res.timeseries["t"].iloc[-1] == pytest.approx(0.19)
+    assert res.timeseries["t [s]"].iloc[-1] == pytest.approx(0.19)
     assert res.summary["final_com"] is not None  # the last state observed
 
 
@@ -120,7 +120,7 @@ def test_a_failed_qp_ends_the_run():
     res = _steps(FakePlant(Q0), controller=Controller(fail_at=0.25))
     assert res.summary["fall_reason"] == "controller QP failed: t=0.250 s: infeasible"
     assert res.summary["outcome"] == "controller_failed"
-    assert res.timeseries["t"].iloc[-1] == pytest.approx(0.24)
+    assert res.timeseries["t [s]"].iloc[-1] == pytest.approx(0.24)
 
 
 def test_the_planner_gets_the_previous_established_contacts_and_the_stop():

@@ -3,7 +3,7 @@
 ``stand_in`` returns a summary made by :func:`stand_in_values` (a closed form of the run's
 push, independent of the paper's published values: the tests compute the verdicts that
 follow from it and the studies' ``[reference]``, or write references a known offset
-away) and a time series shaped like the closed loop's (``t``, ``q_*``, COM, energies, sole
+away) and a time series shaped like the closed loop's (``t [s]``, ``q.*``, COM, energies, sole
 forces, torques), with the real planner's decision at t_BR, so that every report section
 has data without depending on the closed loop's quality. ``always_infeasible`` records
 every run as failed.
@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from pushrec_cosim.errors import PlannerInfeasible
+from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.study.outcome import RunOutcome
 
 #: The stand-in's own model (not the paper's values): a point mass of MASS_KG at
@@ -54,21 +55,21 @@ def stand_in(run):
     n = len(t)
     q0 = np.concatenate([vh.standing_base_position_m, vh.standing_base_quaternion_xyzw,
                          np.zeros(len(vh.joint_names))])
-    cols = {"t": t}
-    for i, x in enumerate(q0):
-        cols[f"q_{i}"] = np.full(n, x)
+    cols = {C.T: t}
+    for c, x in zip(C.q_names(vh.joint_names), q0, strict=True):
+        cols[c] = np.full(n, x)
     decay = np.exp(-3.0 * np.clip(t - 0.1, 0.0, None))
     for i, ax in enumerate("xyz"):
-        cols[f"com_{ax}"] = com[i] + (P[i] - com[i]) * 0.5 * (1 - decay) if ax != "z" \
+        cols[C.COM[i]] = com[i] + (P[i] - com[i]) * 0.5 * (1 - decay) if ax != "z" \
             else np.full(n, com[2])
-        cols[f"com_v{ax}"] = vel[i] * decay
-    cols["e_kcom"] = 0.5 * 79.0 * (np.linalg.norm(vel) * decay) ** 2
-    cols["e_kint"] = 0.1 * cols["e_kcom"]
+        cols[C.COM_VEL[i]] = vel[i] * decay
+    cols[C.E_KCOM] = 0.5 * 79.0 * (np.linalg.norm(vel) * decay) ** 2
+    cols[C.E_KINT] = 0.1 * cols[C.E_KCOM]
     for limb in ("left_foot", "right_foot"):
-        cols[f"{limb}_fz"] = np.full(n, 387.0)
-        cols[f"{limb}_contact"] = np.ones(n)
-    for i in range(len(vh.joint_names)):
-        cols[f"tau_{i}"] = np.sin(t + i) * 10.0
+        cols[C.vec("force", limb)[2]] = np.full(n, 387.0)
+        cols[C.contact(limb)] = np.ones(n)
+    for i, c in enumerate(C.tau_names(vh.joint_names)):
+        cols[c] = np.sin(t + i) * 10.0
     summary = {"fall_reason": None, "support_change": True, "limb": "left_foot", **v,
                "t_BR": 0.1, "t_E": 0.3,
                "final_com": [P[0] / 2, P[1] / 2, com[2]], "time_to_stop_s": 0.9,

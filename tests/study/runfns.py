@@ -81,3 +81,15 @@ def mixed(run):
     out = simulate(run)
     out.summary["note"] = 1.5 if run.method.step_time == BAD_STEP_TIME else "text"
     return out
+
+
+def fake_loop(run):
+    """The closed loop (planner, controller, step protocol) on the fake plant: the real
+    time-series columns at a fraction of PyBullet's cost."""
+    from pushrec_cosim.plant.factory import plant_for_run
+    from pushrec_cosim.recovery import run_recovery
+    from pushrec_cosim.study.outcome import RunOutcome
+
+    _log(run)
+    res = run_recovery(run, plant=plant_for_run(run, engine="fake"))
+    return RunOutcome(summary={**res.summary, "plans": res.plans}, timeseries=res.timeseries)

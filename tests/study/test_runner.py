@@ -44,7 +44,14 @@ def test_run_status_and_load(small_study, tmp_path, run_fn):
     from pushrec_cosim.study import load_timeseries
 
     ts = load_timeseries(out, df["key"][0])
-    assert ts["time_s"].iloc[-1] == pytest.approx(2.0) and len(ts) == 201
+    assert ts["t [s]"].iloc[-1] == pytest.approx(2.0) and len(ts) == 201
+    # units in the schema: per field and as one map
+    import pyarrow.parquet as pq
+
+    schema = pq.read_schema(out / "runs" / f"{df['key'][0]}.parquet")
+    assert schema.field("com_vel.x [m/s]").metadata == {b"unit": b"m/s"}
+    units = json.loads(schema.metadata[b"pushrec.units"])
+    assert units["t [s]"] == "s" and units["push.y [N]"] == "N" and len(units) == len(ts.columns)
     # status, in Python and on the command line
     assert status(out)["done"] == 6
     proc = subprocess.run(pushrec("study", "status", str(out), "--json"), capture_output=True,

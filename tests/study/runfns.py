@@ -85,11 +85,17 @@ def mixed(run):
 
 def fake_loop(run):
     """The closed loop (planner, controller, step protocol) on the fake plant: the real
-    time-series columns at a fraction of PyBullet's cost."""
+    time-series columns at a fraction of PyBullet's cost. The VH is held standing; its COM
+    moves off at the push's impulse / mass (decaying in 0.5 s), so the planner plans."""
+    import json
+
     from pushrec_cosim.plant.factory import plant_for_run
     from pushrec_cosim.recovery import run_recovery
     from pushrec_cosim.study.outcome import RunOutcome
 
     _log(run)
-    res = run_recovery(run, plant=plant_for_run(run, engine="fake"))
+    push = run.scenario.push
+    vel = [f * push.duration / 79.0 for f in push.force]
+    engine = json.dumps({"engine": "fake", "com_velocity_world": vel, "decay_time_s": 0.5})
+    res = run_recovery(run, plant=plant_for_run(run, engine=engine))
     return RunOutcome(summary={**res.summary, "plans": res.plans}, timeseries=res.timeseries)

@@ -1,0 +1,74 @@
+"""``pushrec view RUN_DIR [--run KEY] [--html FILE]``: a run's interactive 3D replay.
+
+RUN_DIR is a results folder (``pushrec run --out``, or a study's with ``--run KEY`` when
+it holds several runs) or one run's ``runs/<key>.parquet``. Writes one self-contained HTML
+page (:mod:`pushrec_cosim.report.replay`; default ``RUN_DIR/view-<key>.html``). Exit 0
+when written, 2 for bad input (one line on stderr, nothing written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from pushrec_cosim.cli import print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``pushrec view`` to the sub-command parsers."""
+    p = sub.add_parser("view", help="a run's interactive 3D replay as one HTML page")
+    p.add_argument("source", type=Path, metavar="RUN_DIR",
+                   help="results folder, or one run's runs/<key>.parquet")
+    p.add_argument("--run", metavar="KEY", help="the run whose key starts with KEY")
+    p.add_argument("--html", type=Path, metavar="FILE",
+                   help="write the page here (default RUN_DIR/view-<key>.html)")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """``pushrec view``: build the replay of one run and write its page atomically."""
+    from pushrec_cosim.config.run import ResolvedRun
+    from pushrec_cosim.errors import StudySpecError, require_extra
+    from pushrec_cosim.study.export import collect
+    from pushrec_cosim.study.outdir import check_out_file
+    from pushrec_cosim.study.store import write_atomic
+
+    t0 = time.perf_counter()
+    require_extra("meshcat", "3D replays (pushrec view) need meshcat", "view")
+    if args.html is not None:
+        check_out_file(args.html, key="--html")
+    study, runs = collect(args.source, args.run)
+    if len(runs) > 1:
+        keys = ", ".join(r.key for r in runs[:3]) + (" ..." if len(runs) > 3 else "")
+        raise StudySpecError(f"{len(runs)} runs in this folder ({keys})", file=str(args.source),
+                             key="--run", fix="pick one with --run KEY (a key or its start)")
+    r = runs[0]
+    out = args.html
+    if out is None:
+        root = args.source.parent.parent if args.source.is_file() else args.source
+        out = check_out_file(root / f"view-{r.key}.html", key="--html")
+    if r.status != "done" or "params" not in r.meta:
+        raise StudySpecError(f"run {r.key} {r.status}: {r.reason or 'no result'}",
+                             file=str(args.source), key="--run",
+                             fix="replay a run that finished (status done)")
+    from pushrec_cosim.report.replay import replay_html
+    from pushrec_cosim.report.replay_scene import build_scene
+
+    resolved = ResolvedRun.model_validate(r.meta["params"])
+    scene = build_scene(r.frame, resolved, r.meta.get("summary") or {},
+                        title=f"{study}: run {r.key}")
+    page = replay_html(scene)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(out, page.encode())
+    size = len(page.encode())
+    res = {"html": str(out), "study": study, "key": r.key, "frames": int(len(scene.times)),
+           "size_bytes": size, "time_s": round(time.perf_counter() - t0, 3)}
+    if args.json:
+        print_json(res)
+    else:
+        sys.stderr.write(f"wrote {out} ({size / 1e6:.1f} MB, {len(scene.times)} "
+                         f"frames) in {res['time_s']:.1f} s\n")
+    return 0

@@ -35,6 +35,8 @@ def add_report_options(p: argparse.ArgumentParser, required_html: bool) -> None:
                    help="do not render the VH keyframes (faster)")
     p.add_argument("--no-landing-region", action="store_true",
                    help="do not sample the feasible landing region (faster)")
+    p.add_argument("--replays", action="store_true",
+                   help="also write each run's 3D replay beside the HTML and link it")
 
 
 def check_report_files(args: argparse.Namespace) -> None:
@@ -49,7 +51,7 @@ def check_report_files(args: argparse.Namespace) -> None:
 def report_options(args: argparse.Namespace) -> dict:
     """The keyword arguments of :func:`~pushrec_cosim.report.write_report` set by the options."""
     return {"keyframes": not args.no_keyframes, "landing": not args.no_landing_region,
-            "title": args.title}
+            "title": args.title, "replays": args.replays}
 
 
 def run(args: argparse.Namespace) -> int:

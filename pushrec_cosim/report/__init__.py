@@ -24,7 +24,10 @@ def write_report(dirs: Sequence[str | Path], html: str | Path | None = None,
 
     Raises :class:`~pushrec_cosim.errors.StudySpecError` for a missing or empty folder.
     ``options``: ``keyframes``, ``landing``, ``max_detailed_runs``, ``title`` (see
-    :func:`pushrec_cosim.report.assemble.build_context`).
+    :func:`pushrec_cosim.report.assemble.build_context`), and ``replays``: also write each
+    detailed run's 3D replay (``pushrec view``) to ``<html stem>-replays/<key>.html``
+    beside the HTML report, linked from the run's section (needs ``html`` and the ``view``
+    extra).
     """
     import time
 
@@ -34,8 +37,17 @@ def write_report(dirs: Sequence[str | Path], html: str | Path | None = None,
     from pushrec_cosim.study.store import write_atomic
 
     t0 = time.perf_counter()
+    replays = bool(options.pop("replays", False)) and html is not None
+    if replays:
+        from pushrec_cosim.errors import require_extra
+
+        require_extra("meshcat", "3D replays (pushrec report --replays) need meshcat", "view")
     studies = [read_results(d) for d in dirs]
     context = build_context(studies, **options)
+    t_replays = time.perf_counter()
+    if replays:
+        _write_replays(studies, context, Path(html))  # type: ignore[arg-type]
+    t_replays = time.perf_counter() - t_replays
     text = render_html(context)
     t_html = time.perf_counter()
     out: dict[str, Any] = {"html": None, "pdf": None,
@@ -50,6 +62,34 @@ def write_report(dirs: Sequence[str | Path], html: str | Path | None = None,
         from pushrec_cosim.report.pdf import write_pdf
 
         out["pdf"] = str(write_pdf(text, pdf))
-    out["timings"] = {"build_s": t_html - t0, "pdf_s": time.perf_counter() - t_html,
-                      "total_s": time.perf_counter() - t0}
+    out["timings"] = {"build_s": t_html - t0, "replays_s": t_replays,
+                      "pdf_s": time.perf_counter() - t_html, "total_s": time.perf_counter() - t0}
     return out
+
+
+def _write_replays(studies: Sequence[Any], context: dict[str, Any], html: Path) -> None:
+    """Write the replay page of every detailed run beside ``html``; set each run's
+    ``replay`` (the link, relative to the report) or ``replay_note`` (why there is none)."""
+    from pushrec_cosim.errors import PushRecError
+    from pushrec_cosim.report.replay import replay_html
+    from pushrec_cosim.report.replay_scene import build_scene
+    from pushrec_cosim.study.store import write_atomic
+
+    folder = html.parent / f"{html.stem}-replays"
+    for s, ctx in zip(studies, context["studies"], strict=True):
+        rows = {str(r["key"]): r for r in s.runs.to_dict("records")}
+        for run in ctx["runs"]:
+            run["replay"], run["replay_note"] = None, None
+            row, resolved = rows.get(run["key"]), s.resolved_run(run["key"])
+            if row is None or resolved is None or row.get("status") != "done":
+                run["replay_note"] = "no replay: the run did not finish"
+                continue
+            try:
+                page = replay_html(build_scene(s.timeseries(run["key"]), resolved, row,
+                                               title=f"{s.name}: run {run['key']}"))
+            except PushRecError as exc:
+                run["replay_note"] = f"no replay: {exc}"
+                continue
+            folder.mkdir(parents=True, exist_ok=True)
+            write_atomic(folder / f"{run['key']}.html", page.encode())
+            run["replay"] = f"{folder.name}/{run['key']}.html"

@@ -120,7 +120,8 @@ def _run(s: StudyResults, row: pd.Series, *, keyframes: bool, landing: bool) -> 
     title = f"{s.name}, run {int(row.get('point', 0))}"
     base = {"key": key, "point": int(row.get("point", 0)), "title": title,
             "status": row.get("status"), "figures": [], "keyframes": [],
-            "keyframes_note": None, "landing_source": "", "notes": [], "timings": {}}
+            "keyframes_note": None, "landing_source": "", "notes": [], "timings": {},
+            "replay": None, "replay_note": None}
     reason = row.get("reason") if row.get("status") == "failed" else row.get("fall_reason")
     base["reason"] = None if is_missing(reason) else " ".join(str(reason).split())
     ts = s.timeseries(key)

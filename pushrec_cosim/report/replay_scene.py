@@ -155,12 +155,15 @@ def build_scene(frame: pd.DataFrame, run, summary: dict[str, Any], title: str = 
         if model.existFrame(push.link) else None
     env = run.environment()
     patches = env.contact_patches(extent_m=PATCH_HALF_M)
-    limbs = [lb for lb in C.limbs_of(list(frame.columns)) if lb in vh.sole_frames]
+    limbs = [lb for lb in C.limbs_of(list(frame.columns)) if lb in vh.sole_frames
+             and set(C.wrench(lb)) <= set(frame.columns)]
     sole_ids = {lb: model.getFrameId(vh.sole_frames[lb]) for lb in limbs}
     force = np.asarray(push.force, float)
     push_tail, push_vec = np.zeros((n, 3)), np.zeros((n, 3))
     sole_tail = {lb: np.zeros((n, 3)) for lb in limbs}
     sole_vec = {lb: np.zeros((n, 3)) for lb in limbs}
+    wrenches = {lb: frame[C.wrench(lb)].to_numpy(float) for lb in limbs}
+    contacts = {lb: frame[C.contact(lb)].to_numpy(float) for lb in limbs}
     for k in range(n):
         pin.forwardKinematics(model, data, q_all[k])
         pin.updateFramePlacements(model, data)
@@ -174,10 +177,10 @@ def build_scene(frame: pd.DataFrame, run, summary: dict[str, Any], title: str = 
             push_vec[k] = force * ARROW_M_PER_N
             push_tail[k] = com_link - push_vec[k]
         for lb in limbs:
-            w = frame[C.wrench(lb)].iloc[k].to_numpy(float)
+            w = wrenches[lb][k]
             Msole = data.oMf[sole_ids[lb]]
             fl, ml = Msole.rotation.T @ w[:3], Msole.rotation.T @ w[3:]
-            if fl[2] <= LOADED_N or frame[C.contact(lb)].iloc[k] < 0.5:
+            if fl[2] <= LOADED_N or contacts[lb][k] < 0.5:
                 continue
             cop = np.array([-ml[1] / fl[2], ml[0] / fl[2], 0.0])
             sole_tail[lb][k] = Msole.act(cop)

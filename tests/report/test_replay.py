@@ -157,3 +157,22 @@ def test_a_run_without_configurations_is_refused(tmp_path, capsys):
     assert main(["view", str(tmp_path / "s"), "--html", str(tmp_path / "v.html")]) == 2
     assert "no logged configurations" in capsys.readouterr().err
     assert not (tmp_path / "v.html").exists()
+
+
+def test_the_report_links_each_runs_replay(table3, paper_like, tmp_path):
+    from pushrec_cosim.report import write_report
+
+    out = tmp_path / "rep" / "r.html"
+    res = write_report([table3, paper_like[0]], html=out, keyframes=False, landing=False,
+                       replays=True)
+    page = out.read_text()
+    links = re.findall(r'class="replay" data-replay="([^"]+)"', page)
+    assert len(links) == 2 and res["timings"]["replays_s"] > 0
+    for link in links:
+        replay = (out.parent / link).read_text()
+        assert link.startswith("r-replays/") and "MeshCat.Viewer" in replay
+        assert any(c["type"] == "set_animation" for c in _commands(replay))
+    # without --replays: no page, no link
+    write_report([table3], html=tmp_path / "plain.html", keyframes=False, landing=False)
+    assert 'class="replay"' not in (tmp_path / "plain.html").read_text()
+    assert not (tmp_path / "plain-replays").exists()

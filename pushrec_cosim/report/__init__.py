@@ -68,8 +68,11 @@ def write_report(dirs: Sequence[str | Path], html: str | Path | None = None,
 
 
 def _write_replays(studies: Sequence[Any], context: dict[str, Any], html: Path) -> None:
-    """Write the replay page of every detailed run beside ``html``; set each run's
-    ``replay`` (the link, relative to the report) or ``replay_note`` (why there is none)."""
+    """Write the replay page of every detailed run beside ``html``.
+
+    Sets each run's ``replay`` (the link, relative to the report) or ``replay_note`` (why
+    there is none).
+    """
     from pushrec_cosim.errors import PushRecError
     from pushrec_cosim.report.replay import replay_html
     from pushrec_cosim.report.replay_scene import build_scene

@@ -1,4 +1,4 @@
-"""``pushrec view RUN_DIR [--run KEY] [--html FILE]``: a run's interactive 3D replay.
+"""``pushrec view RUN_DIR [--run KEY] [--html FILE] [--landing-region]``: a run's 3D replay.
 
 RUN_DIR is a results folder (``pushrec run --out``, or a study's with ``--run KEY`` when
 it holds several runs) or one run's ``runs/<key>.parquet``. Writes one self-contained HTML
@@ -24,6 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--run", metavar="KEY", help="the run whose key starts with KEY")
     p.add_argument("--html", type=Path, metavar="FILE",
                    help="write the page here (default RUN_DIR/view-<key>.html)")
+    p.add_argument("--landing-region", action="store_true",
+                   help="also draw the feasible landing region (sampled: seconds more)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -59,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
 
     resolved = ResolvedRun.model_validate(r.meta["params"])
     scene = build_scene(r.frame, resolved, r.meta.get("summary") or {},
-                        title=f"{study}: run {r.key}")
+                        title=f"{study}: run {r.key}", landing=args.landing_region)
     page = replay_html(scene)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(out, page.encode())

@@ -29,7 +29,7 @@ from pushrec_cosim.report.replay_scene import Scene
 #: Colours (RGB hex): the VH's left side, right side, middle; push, contact forces, COM, P.
 COLOURS = {"left": 0x3b7dd8, "right": 0xe07b39, "middle": 0xb8b8b8, "push": 0xd62728,
            "force": 0x2ca02c, "com": 0xffd700, "P": 0xc51b8a, "ground": 0xd9d9d9,
-           "slope": 0xdcb77e, "box": 0x9c8f7a, "predicted": 0xff7f0e}
+           "slope": 0xdcb77e, "box": 0x9c8f7a, "predicted": 0xff7f0e, "landing": 0x1a9850}
 _HIDDEN = [1e-4, 1e-4, 1e-4]
 
 
@@ -200,6 +200,14 @@ def scene_commands(scene: Scene) -> _Commands:
                       COLOURS["P"], loop=True)
         if p["com_path"] is not None and len(p["com_path"]) >= 2:
             cmds.line(f"/plan/{i}/com_path", p["com_path"], COLOURS["predicted"])
+    if scene.landing is not None and len(scene.landing):
+        rgb = np.array([(COLOURS["landing"] >> k) & 0xFF for k in (16, 8, 0)]) / 255.0
+        vertex_rgb = np.tile(rgb, (len(scene.landing), 1)).astype(np.float32).T
+        pts = g.PointsGeometry((scene.landing + [0, 0, 0.004]).astype(np.float32).T,
+                               color=vertex_rgb)  # meshcat's PointsMaterial: vertex colours
+        cmds.add(cmds.mc.commands.SetObject(
+            g.Points(pts, g.PointsMaterial(size=0.025, color=COLOURS["landing"])),
+            path=_path(cmds.mc, "/plan/landing")).lower())
     dt = float(np.median(np.diff(scene.times))) if len(scene.times) > 1 else 0.01
     fps = 1.0 / dt
     cmds.add({"type": "set_animation", "path": "",
@@ -243,7 +251,8 @@ def replay_html(scene: Scene) -> str:
         for k, label in (("left", "VH left side"), ("right", "right side"),
                          ("push", "push (1 mm/N)"), ("force", "sole forces (1 mm/N)"),
                          ("com", "COM, line to its ground point"), ("P", "P and planned sole"),
-                         ("predicted", "predicted COM path")))
+                         ("predicted", "predicted COM path"))
+        + ((("landing", "feasible landing P"),) if scene.landing is not None else ()))
     return _PAGE.format(
         title=html.escape(scene.title or "pushrec replay"), js=js,
         commands=json.dumps(cmds.items), facts=json.dumps(facts), phase=_phase_js(scene),

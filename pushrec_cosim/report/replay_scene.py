@@ -12,7 +12,8 @@ parameters and its summary:
   measured force;
 * the COM, a vertical line to its projection on the highest environment patch below it,
   and that projection;
-* the planner's records: each plan's P, the planned sole at P and the predicted COM path;
+* the planner's records: each plan's P, the planned sole at P and the predicted COM path,
+  and (``landing=True``) the first plan's feasible landing region, sampled as in the report;
 * the environment: the patches of its planes (clipped to :data:`PATCH_HALF_M`) and its
   boxes.
 
@@ -77,6 +78,7 @@ class Scene:
     boxes: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]  # name, centre, size, R
     events: dict[str, float] = field(default_factory=dict)
     info: dict[str, Any] = field(default_factory=dict)
+    landing: np.ndarray | None = None  # (m, 3) feasible landing samples of the first plan
 
 
 def _quaternion_xyzw(R: np.ndarray) -> np.ndarray:
@@ -119,11 +121,14 @@ def _events(summary: dict[str, Any], push) -> dict[str, float]:
     return ev
 
 
-def build_scene(frame: pd.DataFrame, run, summary: dict[str, Any], title: str = "") -> Scene:
+def build_scene(frame: pd.DataFrame, run, summary: dict[str, Any], title: str = "", *,
+                landing: bool = False, spacing_m: float = 0.05) -> Scene:
     """The scene of one run (module docstring).
 
     ``run`` is its :class:`~pushrec_cosim.config.run.ResolvedRun`, ``summary`` its stored
-    summary (with the planner's ``plans``).
+    summary (with the planner's ``plans``). ``landing``: also sample the first plan's
+    feasible landing region every ``spacing_m`` (the report's, from the planner's recorded
+    inputs; seconds of solver time).
 
     Raises:
         StudySpecError: the time series has no configurations (a failed run, or the
@@ -213,5 +218,30 @@ def build_scene(frame: pd.DataFrame, run, summary: dict[str, Any], title: str = 
             "limb": summary.get("limb"), "outcome": summary.get("outcome"),
             "recovered": summary.get("recovered"), "fall_reason": summary.get("fall_reason"),
             "environment": env.name}
-    return Scene(title, t, shapes, arrows, com, ground, plans, drawn, boxes,
-                 _events(summary, push), info)
+    scene = Scene(title, t, shapes, arrows, com, ground, plans, drawn, boxes,
+                  _events(summary, push), info)
+    if landing:
+        scene.landing = _landing(summary, spacing_m, info)
+    return scene
+
+
+def _landing(summary: dict[str, Any], spacing_m: float, info: dict[str, Any]
+             ) -> np.ndarray | None:
+    """Feasible landing samples (m, 3) of the first plan with recorded inputs, or None."""
+    from pushrec_cosim.errors import PushRecError
+    from pushrec_cosim.simple_model.landing_region import landing_region_from_record
+
+    for rec in summary.get("plans") or []:
+        if rec.get("landing_inputs"):
+            try:
+                region = landing_region_from_record(rec, spacing_m)
+            except PushRecError as exc:
+                info["landing_note"] = f"landing region: {exc}"
+                return None
+            if region is None:
+                info["landing_note"] = "the plan records no landing region"
+                return None
+            pts = [p[region.feasible[n]] for n, p in region.points_world.items()]
+            return np.vstack(pts) if pts else np.zeros((0, 3))
+    info["landing_note"] = "no plan with recorded landing inputs"
+    return None

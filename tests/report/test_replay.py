@@ -192,3 +192,20 @@ def test_the_report_links_each_runs_replay(table3, paper_like, tmp_path):
     write_report([table3], html=tmp_path / "plain.html", keyframes=False, landing=False)
     assert 'class="replay"' not in (tmp_path / "plain.html").read_text()
     assert not (tmp_path / "plain-replays").exists()
+
+
+@pytest.mark.slow
+def test_the_landing_region_lies_on_the_patches_and_is_drawn(table3):
+    from pushrec_cosim.report.replay import scene_commands
+    from pushrec_cosim.report.replay_scene import build_scene
+
+    _, (r,) = collect(table3)
+    run = ResolvedRun.model_validate(r.meta["params"])
+    s = build_scene(r.frame, run, r.meta["summary"], landing=True, spacing_m=0.1)
+    assert s.landing is not None and len(s.landing) > 0
+    patches = run.environment().contact_patches()
+    assert all(any(p.contains(x, tol_m=1e-3) for p in patches) for x in s.landing)
+    import umsgpack
+
+    cmds = [umsgpack.unpackb(base64.b64decode(c)) for c in scene_commands(s).items]
+    assert any(c["type"] == "set_object" and c["path"] == "/plan/landing" for c in cmds)

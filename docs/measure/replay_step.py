@@ -17,25 +17,30 @@ from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.wbc.controller import ControllerParams, WholeBodyController
+from pushrec_cosim.recovery import columns as col
 
 root, key, t_s = sys.argv[1], sys.argv[2], float(sys.argv[3])
 res = read_results(root)
 run = res.resolved_run(key)
+if run is None:
+    sys.exit(f"{root}: run {key} is not a run of its study.toml on this tree (results of other "
+             "code: run the study again)")
 frame = res.timeseries(key)
 vh = build_vh(); model, _ = load_pinocchio(vh)
-k = int(np.argmin(np.abs(frame["t"].to_numpy() - t_s)))
-q = frame[[f"q_{i}" for i in range(model.nq)]].iloc[k].to_numpy()
-v = frame[[f"v_{i}" for i in range(model.nv)]].iloc[k].to_numpy()
-contact = {lb: bool(frame[f"{lb}_contact"].iloc[k] > 0.5) for lb in vh.sole_frames}
+T = col.name("t", "s")
+k = int(np.argmin(np.abs(frame[T].to_numpy() - t_s)))
+q = frame[col.q_names(vh.joint_names)].iloc[k].to_numpy()
+v = frame[col.v_names(vh.joint_names)].iloc[k].to_numpy()
+contact = {lb: bool(frame[col.contact(lb)].iloc[k] > 0.5) for lb in vh.sole_frames}
 base = ControllerParams.from_run(run)
-print(f"t = {frame['t'].iloc[k]:.3f} s, soles in contact: {contact}")
+print(f"t = {frame[T].iloc[k]:.3f} s, soles in contact: {contact}")
 for arg in ["default", *sys.argv[4:]]:
     kw = {} if arg == "default" else {arg.split("=")[0]: type(getattr(base, arg.split("=")[0]))(
         float(arg.split("=")[1]))}
     params = dataclasses.replace(base, **kw)
     ctrl = WholeBodyController(model, vh.sole_frames, params,
                                params.joint_limits(vh.lower_rad, vh.upper_rad, vh.effort_Nm))
-    out = ctrl.step(float(frame["t"].iloc[k]), q, v, contact)
+    out = ctrl.step(float(frame[T].iloc[k]), q, v, contact)
     force = sum(w[:3] for w in out.result.wrenches.values())
     a_com = force / out.terms.mass_kg - np.array([0.0, 0.0, GRAVITY_MPS2])
     print(f"{arg:28s} a_com {np.round(a_com, 2)} m/s^2 (v_com {np.round(out.terms.com_velocity_world, 3)})"

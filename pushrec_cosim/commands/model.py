@@ -56,7 +56,8 @@ def run_env(args: argparse.Namespace) -> int:
                for p in env.contact_patches()]
     if args.json:
         print_json({"name": env.name, "description": env.description, "file": env.file,
-                    "surfaces": [s.model_dump() for s in env.surfaces], "patches": patches,
+                    "surfaces": [s.model_dump() for s in env.surfaces],
+                    "solids": [s.model_dump() for s in env.solids], "patches": patches,
                     "start": {"supports": start.supports, "mu": start.mu}})
         return 0
     print(f"{env.name}: {env.description} ({env.file})")

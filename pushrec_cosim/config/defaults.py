@@ -87,3 +87,6 @@ MAX_STEPS = 3  # support changes commanded in one run at most (re-planning inclu
 REPLAN_PERIOD_S = 0.05  # the fall indicator watches the measured state this often, s
 OBSTACLE_CLEARANCE_M = 0.03  # a patch ends this far from a solid standing on it (>= COP_MARGIN_M)
 SWING_OBSTACLE_MARGIN_M = 0.03  # the swing sole passes this far above an obstacle's edge
+WALL_THICKNESS_M = 0.2  # environment file: a wall's depth behind its face, m
+RAIL_WIDTH_M = 0.1  # environment file: a rail's horizontal section (holds the palm), m
+RAIL_THICKNESS_M = 0.05  # environment file: a rail's vertical section, m

@@ -5,7 +5,22 @@ An environment is a list of rigid, static surfaces (world frame, metres):
 * ``plane``: the infinite half-space below a plane given by ``point`` and unit outward
   ``normal`` (level ground, the paper's 30 deg slope);
 * ``box``: a solid box given by ``center``, full edge lengths ``size`` and orientation
-  ``rpy_deg`` (steps, platforms, walls).
+  ``rpy_deg`` (steps, platforms, walls);
+* ``wall``: a vertical wall given by a ``point`` of its face (the middle of the face's
+  bottom edge), the face's horizontal unit ``normal`` (out of the wall, towards the VH), its
+  ``width``, ``height`` and ``thickness``: a box (:meth:`WallSpec.box`) whose face towards
+  the VH is the patch ``<name>.front`` (its other faces ``.back``, ``.top``, ``.left_end``,
+  ``.right_end``, left and right as seen facing the front);
+* ``rail``: a horizontal bar given by the ``center`` of its section's middle, its
+  ``length`` along the horizontal direction ``yaw_deg`` (0: along x), and the ``width``
+  (horizontal) and ``thickness`` (vertical) of its rectangular section: a thin box
+  (:meth:`RailSpec.box`) whose top and sides are patches (named as a box's faces:
+  ``<name>.top``, ``<name>.y_minus``..., in the rail's axes, x along it).
+
+Walls and rails are boxes for everyone downstream: :attr:`Environment.solids` lists the
+environment's planes and boxes with walls and rails as their boxes (same name), and the
+plant, the patches, the start check and the swing clearance read the solids. A rail is held
+in place by nothing (the plant's bodies are static): posts are left out.
 
 The plant builds collision shapes from it (:mod:`pushrec_cosim.plant`); the simple model
 takes its :meth:`Environment.contact_patches`: bounded, convex, planar patches where a
@@ -122,14 +137,7 @@ class PlaneSpec(_Spec):
     @field_validator("normal")
     @classmethod
     def _unit(cls, v: Vec3) -> Vec3:
-        n = math.sqrt(sum(x * x for x in v))
-        if not n > 1e-9:
-            raise ValueError("normal is the zero vector: give the unit normal pointing out "
-                             "of the solid, e.g. (0, 0, 1) for a ground")
-        if abs(n - 1.0) > _UNIT_TOL:
-            raise ValueError(f"normal must be a unit vector, its norm is {n:.6g}; "
-                             "divide it by its norm")
-        return v
+        return _unit_normal(v)
 
 
 class BoxSpec(_Spec):
@@ -150,7 +158,84 @@ class BoxSpec(_Spec):
         return v
 
 
-SurfaceSpec = Annotated[PlaneSpec | BoxSpec, Field(discriminator="type")]
+def _unit_normal(v: Vec3) -> Vec3:
+    n = math.sqrt(sum(x * x for x in v))
+    if not n > 1e-9:
+        raise ValueError("normal is the zero vector: give the unit normal pointing out "
+                         "of the solid, e.g. (0, 0, 1) for a ground")
+    if abs(n - 1.0) > _UNIT_TOL:
+        raise ValueError(f"normal must be a unit vector, its norm is {n:.6g}; "
+                         "divide it by its norm")
+    return v
+
+
+_Length = Annotated[float, Field(gt=0.0, le=MAX_EXTENT_M)]
+
+
+class WallSpec(_Spec):
+    """A ``wall`` surface of an environment file: a vertical slab (module docstring)."""
+
+    name: _SurfaceName
+    type: Literal["wall"]
+    point: Vec3 = Field(description="middle of the face's bottom edge, m, world frame")
+    normal: Vec3 = Field(description="horizontal unit normal of the face, out of the wall")
+    width: _Length = Field(description="horizontal extent of the face, m")
+    height: _Length = Field(description="vertical extent of the face from point, m")
+    thickness: _Length = Field(default=D.WALL_THICKNESS_M, description="depth behind the face, m")
+    mu: _Mu
+
+    @field_validator("normal")
+    @classmethod
+    def _horizontal(cls, v: Vec3) -> Vec3:
+        _unit_normal(v)
+        if abs(v[2]) > _UNIT_TOL:
+            raise ValueError(f"a wall is vertical: its normal must be horizontal (z = 0), "
+                             f"got z = {v[2]:.6g}; use a box with rpy_deg or a plane for a "
+                             "tilted surface")
+        return v
+
+    def box(self) -> BoxSpec:
+        """The wall as a box (same name and mu): box x axis = ``normal``, z up."""
+        n = np.asarray(self.normal, dtype=float)
+        c = np.asarray(self.point, float) - 0.5 * self.thickness * n \
+            + np.array([0.0, 0.0, 0.5 * self.height])
+        yaw = math.degrees(math.atan2(n[1], n[0]))
+        return BoxSpec(name=self.name, type="box", center=_vec(c),
+                       size=(self.thickness, self.width, self.height),
+                       rpy_deg=(0.0, 0.0, yaw), mu=self.mu)
+
+
+class RailSpec(_Spec):
+    """A ``rail`` surface of an environment file: a horizontal bar (module docstring)."""
+
+    name: _SurfaceName
+    type: Literal["rail"]
+    center: Vec3 = Field(description="centre of the bar, m, world frame")
+    length: _Length = Field(description="length along the bar's axis, m")
+    yaw_deg: Annotated[float, Field(ge=-360.0, le=360.0)] = Field(
+        default=0.0, description="direction of the bar's axis from x towards y, degrees")
+    width: _Length = Field(default=D.RAIL_WIDTH_M, description="horizontal section, m")
+    thickness: _Length = Field(default=D.RAIL_THICKNESS_M, description="vertical section, m")
+    mu: _Mu
+
+    def box(self) -> BoxSpec:
+        """The rail as a thin box (same name and mu): box x axis along the bar, z up."""
+        return BoxSpec(name=self.name, type="box", center=self.center,
+                       size=(self.length, self.width, self.thickness),
+                       rpy_deg=(0.0, 0.0, self.yaw_deg), mu=self.mu)
+
+
+def _vec(v: np.ndarray) -> tuple[float, float, float]:
+    x, y, z = (float(a) for a in v)
+    return x, y, z
+
+
+SurfaceSpec = Annotated[PlaneSpec | BoxSpec | WallSpec | RailSpec, Field(discriminator="type")]
+#: A solid as the plant and the patches see it: walls and rails are boxes.
+SolidSpec = PlaneSpec | BoxSpec
+#: Patch names of a wall's box faces (box x axis = the face normal, y = right seen facing it).
+_WALL_FACES = {"x_plus": "front", "x_minus": "back", "top": "top", "y_plus": "right_end",
+               "y_minus": "left_end"}
 
 
 class _EnvHeader(_Spec):
@@ -207,8 +292,14 @@ class Environment:
 
     name: str
     description: str
-    surfaces: tuple[PlaneSpec | BoxSpec, ...]
+    surfaces: tuple[PlaneSpec | BoxSpec | WallSpec | RailSpec, ...]
     file: str | None = field(default=None, compare=False)
+
+    @property
+    def solids(self) -> tuple[SolidSpec, ...]:
+        """The surfaces as planes and boxes: a wall or a rail as its box (module doc)."""
+        return tuple(s.box() if isinstance(s, WallSpec | RailSpec) else s
+                     for s in self.surfaces)
 
     def contact_patches(self, extent_m: float = 5.0,
                         clearance_m: float = D.OBSTACLE_CLEARANCE_M) -> list[ContactPatch]:
@@ -218,6 +309,11 @@ class Environment:
         patch ends from a solid standing on it, m.
         """
         return list(_contact_patches(self.surfaces, float(extent_m), float(clearance_m)))
+
+    def surface_of(self, patch: ContactPatch) -> PlaneSpec | BoxSpec | WallSpec | RailSpec:
+        """The surface (as written in the file) a patch belongs to."""
+        name = (patch.base_name or patch.name).split(".")[0]
+        return next(s for s in self.surfaces if s.name == name)
 
     def start_surface_mu(self) -> float:
         """Friction coefficient of the surface the VH starts on.
@@ -241,22 +337,23 @@ class Environment:
 
 
 @functools.lru_cache(maxsize=64)
-def _contact_patches(surfaces: tuple[PlaneSpec | BoxSpec, ...], extent_m: float,
-                     clearance_m: float) -> tuple[ContactPatch, ...]:
+def _contact_patches(surfaces: tuple[PlaneSpec | BoxSpec | WallSpec | RailSpec, ...],
+                     extent_m: float, clearance_m: float) -> tuple[ContactPatch, ...]:
     """The patches of :meth:`Environment.contact_patches`, computed once per environment.
 
     Their arrays are made read-only: the same patches are handed to every caller.
     """
-    planes = [s for s in surfaces if isinstance(s, PlaneSpec)]
-    boxes = [s for s in surfaces if isinstance(s, BoxSpec)]
+    solids = [s.box() if isinstance(s, WallSpec | RailSpec) else s for s in surfaces]
+    planes = [s for s in solids if isinstance(s, PlaneSpec)]
+    boxes = [s for s in solids if isinstance(s, BoxSpec)]
     patches: list[ContactPatch] = []
-    for s in surfaces:
+    for spec, s in zip(surfaces, solids, strict=True):
         if isinstance(s, PlaneSpec):
             others = [p for p in planes if p is not s]
             patch = _plane_patch(s, others, extent_m)
             own = [] if patch is None else [patch]
         else:
-            own = _box_patches(s)
+            own = _box_patches(s, _WALL_FACES if isinstance(spec, WallSpec) else None)
         obstacles = [b for b in boxes if b is not s]
         for p in own:
             patches.extend(clip_by_solids(p, obstacles, clearance_m))
@@ -314,7 +411,10 @@ _FACES = {"top": (2, 1.0), "y_plus": (1, 1.0), "y_minus": (1, -1.0),
           "x_plus": (0, 1.0), "x_minus": (0, -1.0)}
 
 
-def _box_patches(s: BoxSpec) -> list[ContactPatch]:
+def _box_patches(s: BoxSpec, face_names: dict[str, str] | None = None
+                 ) -> list[ContactPatch]:
+    """The top and the four sides of a box; ``face_names`` renames the faces (walls)."""
+    face_names = face_names or {}
     rot_box = box_rotation(s.rpy_deg)
     half = np.asarray(s.size) / 2.0
     patches = []
@@ -328,7 +428,7 @@ def _box_patches(s: BoxSpec) -> list[ContactPatch]:
             a, b = others
             off = c0 * half[a] * rot_box[:, a] + c1 * half[b] * rot_box[:, b]
             corners.append(off @ rot[:, :2])
-        patches.append(ContactPatch(f"{s.name}.{face}", center, rot,
+        patches.append(ContactPatch(f"{s.name}.{face_names.get(face, face)}", center, rot,
                                     sort_counterclockwise(np.array(corners)), s.mu))
     return patches
 
@@ -386,7 +486,7 @@ def parse_environment(data: dict, file: str | None = None) -> Environment:
         spec = EnvironmentSpec.model_validate(data)
     except ValidationError as exc:
         raise pydantic_error_to_spec_error(
-            exc, file=file, skip=("plane", "box"),  # discriminator tags: not user keys
+            exc, file=file, skip=("plane", "box", "wall", "rail"),  # discriminator tags: not user keys
             fix="see studies/environments/env2.toml for the format") from None
     names = [s.name for s in spec.surface]
     if len(set(names)) != len(names):

@@ -36,6 +36,8 @@ from pushrec_cosim.model.environment import (
     ContactPatch,
     Environment,
     PlaneSpec,
+    RailSpec,
+    WallSpec,
     box_rotation,
 )
 
@@ -121,9 +123,11 @@ def _key(env: Environment, keys: dict[str, str], patch: ContactPatch, field: str
     if spec is None:
         return "surface"
     if field == "position":
-        field = "point" if isinstance(spec, PlaneSpec) else "center"
+        field = "point" if isinstance(spec, PlaneSpec | WallSpec) else "center"
     elif field == "normal" and isinstance(spec, BoxSpec):
         field = "rpy_deg"
+    elif field == "normal" and isinstance(spec, RailSpec):
+        field = "yaw_deg"
     return f"{keys[name]}.{field}"
 
 
@@ -132,7 +136,7 @@ def _check_volume(env: Environment, keys: dict[str, str], kind: type) -> None:
     centre, half = (lo + hi) / 2.0, (hi - lo) / 2.0
     corners = centre + np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
                                  for sz in (-1, 1)]) * half
-    for s in env.surfaces:
+    for written, s in zip(env.surfaces, env.solids, strict=True):  # walls, rails: boxes
         key = keys[s.name]
         if not isinstance(s, kind):
             continue
@@ -155,10 +159,12 @@ def _check_volume(env: Environment, keys: dict[str, str], kind: type) -> None:
         elif isinstance(s, BoxSpec) and boxes_overlap(
                 centre, np.eye(3), half, np.asarray(s.center), box_rotation(s.rpy_deg),
                 np.asarray(s.size) / 2.0, VOLUME_TOL_M):
+            where = "point" if isinstance(written, WallSpec) else "center"
             raise StudySpecError(
-                f"box {s.name!r} intersects the VH's start volume (x {lo[0]:.2f}..{hi[0]:.2f}"
-                f", y {lo[1]:.2f}..{hi[1]:.2f}, z 0..{hi[2]:.2f} m)", file=env.file,
-                key=f"{key}.center", fix="move or shrink the box out of that volume")
+                f"{written.type} {s.name!r} intersects the VH's start volume (x "
+                f"{lo[0]:.2f}..{hi[0]:.2f}, y {lo[1]:.2f}..{hi[1]:.2f}, z 0..{hi[2]:.2f} m)",
+                file=env.file, key=f"{key}.{where}",
+                fix=f"move or shrink the {written.type} out of that volume")
 
 
 def _support(env: Environment, keys: dict[str, str], limb: str, ankle: np.ndarray,

@@ -35,7 +35,12 @@ from pushrec_cosim.geometry.polygon import (
 )
 from pushrec_cosim.geometry.solid import box_corners
 from pushrec_cosim.model import body_geometry as bg
-from pushrec_cosim.model.environment import BoxSpec, Environment, box_rotation
+from pushrec_cosim.model.environment import (
+    CLIP_HEIGHT_M,
+    BoxSpec,
+    Environment,
+    box_rotation,
+)
 
 #: Overlaps of less than this area between the swept region and a box do not count, m^2.
 _MIN_OVERLAP_M2 = 1e-8
@@ -89,11 +94,13 @@ def swing_obstacles(environment: Environment, start_world: np.ndarray,
                                target_rotation)
     z0 = float(np.asarray(start_world, float)[2])
     out = []
-    for s in environment.surfaces:
+    for s in environment.solids:
         if not isinstance(s, BoxSpec):
             continue
         corners = box_corners(np.asarray(s.center), box_rotation(s.rpy_deg),
                               np.asarray(s.size) / 2.0)
+        if float(corners[:, 2].min()) - z0 >= CLIP_HEIGHT_M:
+            continue  # a raised solid (a rail): the sole passes under it
         footprint = convex_hull(corners[:, :2])
         if len(footprint) < 3:
             continue

@@ -87,7 +87,7 @@ class PyBulletPlant:
                                      numSolverIterations=solver_iterations,
                                      deterministicOverlappingPairs=1, physicsClientId=c)
         pb.setGravity(*self.gravity_world, physicsClientId=c)
-        self._env_bodies = [self._add_surface(s) for s in environment.surfaces]
+        self._env_bodies = [self._add_surface(s) for s in environment.solids]  # walls, rails: boxes
         self.self_collision = bool(self_collision)
         flags = pb.URDF_USE_INERTIA_FROM_FILE
         if self.self_collision:

@@ -11,7 +11,7 @@ import re
 from typing import Any
 
 from pushrec_cosim.cli import print_json
-from pushrec_cosim.config.settings import AUTO_LIMB, FEET
+from pushrec_cosim.config.settings import AUTO_LIMB, LIMBS
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
 
 
@@ -40,8 +40,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--com-vel", type=_triple, required=True, help="COM velocity, m/s")
     p.add_argument("--study", default=None,
                    help="study TOML: its times, reaction, limb and environment")
-    p.add_argument("--limb", default=None, choices=[*FEET, AUTO_LIMB],
-                   help="the stepping foot, or auto (default: the study's, else left_foot)")
+    p.add_argument("--limb", default=None, choices=[*LIMBS, AUTO_LIMB],
+                   help="the stepping foot, a hand (a contact addition) or auto: the feet "
+                        "and the hands with a surface in reach (default: the study's, else "
+                        "left_foot)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(func=run)
 

@@ -26,6 +26,13 @@ ANKLE_HEIGHT_M = 0.06
 THIGH_RADIUS_M = 0.07
 SHANK_RADIUS_M = 0.05
 
+#: The hand's collision box (hand link frame at the wrist joint centre, the box along -z
+#: from it): thickness (palm to back, link x), width (link y) and length with the fingers
+#: (link z), m. The length is not a de Leva landmark length (de Leva's hand ends at MET3).
+HAND_THICKNESS_M = 0.03
+HAND_WIDTH_M = 0.08
+HAND_LENGTH_M = 0.15
+
 #: Ankle (sole frame) positions at the initial posture, world frame, m (paper Table I).
 ANKLE_LEFT_WORLD_M = np.array([-0.1, 0.0, 0.0])
 ANKLE_RIGHT_WORLD_M = np.array([0.1, 0.0, 0.0])

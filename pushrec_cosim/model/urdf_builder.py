@@ -187,7 +187,7 @@ def _bodies() -> list[_Body]:
         sole_box = Shape("box", (2 * geo.SOLE_HALF_WIDTH_M, geo.SOLE_HEEL_M + geo.SOLE_TOE_M,
                                  geo.ANKLE_HEIGHT_M),
                          (0.0, (geo.SOLE_TOE_M - geo.SOLE_HEEL_M) / 2, geo.ANKLE_HEIGHT_M / 2))
-        hand_len = 0.15  # hand box with fingers, m (not a de Leva landmark length)
+        hand_len = geo.HAND_LENGTH_M  # hand box with fingers, m (not a de Leva length)
         out += [
             _Body(p + "thigh", "thigh", "pelvis", tuple(leg[:3]), m * lm["hip"],
                   m * _down(lm["hip"], "thigh"), (cyl(geo.THIGH_RADIUS_M, ln("thigh")),)),
@@ -205,7 +205,8 @@ def _bodies() -> list[_Body]:
                   swap=True),
             _Body(p + "hand", "hand", p + "forearm", tuple(arm[7:]), m * lm["wrist"],
                   m * _down(lm["wrist"], "hand"),
-                  (Shape("box", (0.03, 0.08, hand_len), (0.0, 0.0, -hand_len / 2)),),
+                  (Shape("box", (geo.HAND_THICKNESS_M, geo.HAND_WIDTH_M, hand_len),
+                         (0.0, 0.0, -hand_len / 2)),),
                   swap=True),
         ]
     return out

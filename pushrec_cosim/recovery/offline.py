@@ -24,7 +24,11 @@ from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import ContactPatch, Environment
 from pushrec_cosim.model.swing_clearance import swing_obstacles
 from pushrec_cosim.simple_model.contact import ContactSurface, sole_contact
-from pushrec_cosim.simple_model.limb_choice import LimbCandidate, choose_limb
+from pushrec_cosim.simple_model.limb_choice import (
+    LimbCandidate,
+    choose_limb,
+    hands_in_reach,
+)
 from pushrec_cosim.simple_model.support_change import default_limb
 from pushrec_cosim.simple_model.timeline import Plan, TimelineConfig, plan_recovery
 from pushrec_cosim.wbc import SupportChangeCommand
@@ -93,13 +97,17 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
                  contacts: list[ContactSurface], environment: Environment, limb: str,
                  config: TimelineConfig, mass_kg: float, sole_local: np.ndarray | None = None,
                  friction_fraction: float = 1.0,
-                 swing_leg_clearance_m: float | None = D.SWING_LEG_CLEARANCE_M
-                 ) -> OfflineResult:
+                 swing_leg_clearance_m: float | None = D.SWING_LEG_CLEARANCE_M,
+                 hands: bool = False) -> OfflineResult:
     """Run the simple-model timeline from the state at t_BR; never raises on infeasibility.
 
     ``limb = "auto"`` plans a change of each foot in contact (an addition of each foot off
     the ground) and picks one
     (:mod:`pushrec_cosim.simple_model.limb_choice`; the record is ``limb_choice``).
+    ``hands``: with ``auto``, also a contact addition of each hand with a surface in reach
+    (:func:`~pushrec_cosim.simple_model.limb_choice.hands_in_reach`). Off by default: the
+    controller has no hand contact yet (it refuses a hand command), so the closed loop
+    does not offer hands (issue 18).
 
     ``friction_fraction``: the new contact's patches get this fraction of their friction
     coefficient, as the current contacts of :func:`current_contacts` (the command keeps
@@ -129,7 +137,7 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
         try:
             limb_spec = dataclasses.replace(default_limb(name, mass_kg),
                                             swing_leg_clearance_m=swing_leg_clearance_m)
-            if sole_local is not None:
+            if sole_local is not None and limb_spec.kind == "foot":
                 # the stance soles and the new sole are both reduced: widen the clearance
                 # between them by the two margins, so that the real soles keep theirs
                 sole = np.asarray(sole_local, float)
@@ -143,7 +151,11 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
 
     choice = None
     if limb == AUTO_LIMB:
-        chosen, choice = choose_limb(list(FEET), plan_for)
+        reach = hands_in_reach(contacts, patches, com_world, com_vel_world,
+                               config.step_time_s, mass_kg) if hands else {}
+        chosen, choice = choose_limb([*FEET, *reach], plan_for)
+        if reach:
+            choice["hands_in_reach"] = reach
     else:
         chosen = plan_for(limb)
     if chosen.plan is None:

@@ -21,7 +21,12 @@ from pushrec_cosim.config.settings import AUTO_LIMB
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
 from pushrec_cosim.model.environment import Environment, load_environment
 from pushrec_cosim.simple_model.contact import table1_contacts
-from pushrec_cosim.simple_model.limb_choice import LimbCandidate, choose_limb
+from pushrec_cosim.model.hand import HANDS
+from pushrec_cosim.simple_model.limb_choice import (
+    LimbCandidate,
+    choose_limb,
+    hands_in_reach,
+)
 from pushrec_cosim.simple_model.support_change import LimbSpec, default_limb
 from pushrec_cosim.simple_model.timeline import Plan, TimelineConfig, plan_recovery
 
@@ -43,9 +48,10 @@ def plan(env: str | Path | Environment | None, com: npt.ArrayLike, com_vel: npt.
     """Plan the recovery from the COM state at t_BR (m, m/s, world frame).
 
     ``limb`` is a limb name (its hip offset and reach from the VH, else the brief's
-    defaults: :func:`.support_change.default_limb`), ``"auto"`` (a contact change of
-    either foot, chosen by :mod:`.limb_choice`; the plan's ``limb_choice`` says why) or a
-    :class:`LimbSpec`.
+    defaults: :func:`.support_change.default_limb`; a hand's support change is a contact
+    addition), ``"auto"`` (a contact change of either foot, or an addition of a hand with
+    a surface in reach, chosen by :mod:`.limb_choice`; the plan's ``limb_choice`` says
+    why) or a :class:`LimbSpec`.
     Raises :class:`StudySpecError` for bad input and :class:`PlannerInfeasible` when no
     stabilising support change exists.
     """
@@ -70,20 +76,27 @@ def plan(env: str | Path | Environment | None, com: npt.ArrayLike, com_vel: npt.
             if p.contains(com + np.array([0.0, 0.0, t]), tol_m=1e-6):
                 raise StudySpecError(f"the COM {com.tolist()} is below surface {p.name!r}",
                                      key="com", fix="move the COM above the environment")
+    # a hand is never in contact at t_BR here: its support change is a contact addition
+    add = dataclasses.replace(cfg, reaction="contact_addition")
     if isinstance(limb, LimbSpec):
-        return plan_recovery(contacts, mass_kg, com, com_vel, patches, limb, cfg)
+        return plan_recovery(contacts, mass_kg, com, com_vel, patches, limb,
+                             add if limb.kind == "hand" else cfg)
     if limb != AUTO_LIMB:
         return plan_recovery(contacts, mass_kg, com, com_vel, patches,
-                             default_limb(limb, mass_kg), cfg)
+                             default_limb(limb, mass_kg), add if limb in HANDS else cfg)
 
     def plan_for(name: str) -> LimbCandidate:
         try:
             return LimbCandidate(name, plan_recovery(contacts, mass_kg, com, com_vel, patches,
-                                                     default_limb(name, mass_kg), cfg))
+                                                     default_limb(name, mass_kg),
+                                                     add if name in HANDS else cfg))
         except PlannerInfeasible as exc:
             return LimbCandidate(name, None, str(exc))
 
-    chosen, record = choose_limb([c.name for c in contacts], plan_for)
+    hands = hands_in_reach(contacts, patches, com, com_vel, cfg.step_time_s, mass_kg)
+    chosen, record = choose_limb([*(c.name for c in contacts), *hands], plan_for)
+    if hands:
+        record["hands_in_reach"] = hands
     if chosen.plan is None:
         raise PlannerInfeasible(str(chosen.reason), reason="no_limb")
     return dataclasses.replace(chosen.plan, limb_choice=record)

@@ -173,7 +173,10 @@ def landing_region_from_record(plan_json: dict, spacing_m: float = DEFAULT_SPACI
     lb = inp["limb"]
     limb = LimbSpec(lb["name"], tuple(lb["hip_offset_from_com_m"]), lb["reach_m"],
                     np.asarray(lb["sole_local"], float), lb["ankle_height_m"], lb["f_max_n"],
-                    lb["min_normal_z"], lb["clearance_m"], lb.get("source", "custom"))
+                    lb["min_normal_z"], lb["clearance_m"], lb.get("source", "custom"),
+                    **({"swing_leg_clearance_m": None, "kind": "hand",
+                        "max_rise_m": lb.get("max_rise_m")}
+                       if lb.get("kind") == "hand" else {}))
     c = dict(inp["config"])  # a Parquet round trip turns the integers into floats
     c["h_pst"], c["n_facets"] = int(c["h_pst"]), int(c["n_facets"])
     cfg = SupportChangeConfig(**c)

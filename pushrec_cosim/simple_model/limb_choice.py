@@ -10,10 +10,19 @@ plan that stays stable under the largest error of the final state, which is what
 between the simple model and the whole body produces. A plan that needs no support change
 is taken as is (the fall indicator's decision does not depend on the limb). The record
 names the chosen limb, the runner-up and every candidate's margin or reason.
+
+Hands (:func:`hands_in_reach`): a contact addition of a hand joins the candidates when a
+patch a hand may use (a wall, a rail, a top: ``HAND_MIN_NORMAL_Z``) has a point where the
+whole palm fits within the arm's reach from the shoulder at t_BR grown by the COM's travel
+bound over the step (``|Xd_BR| step_time``) and below the hand's height cap; the support
+change then decides with the exact reach at t_E. The record's ``hands_in_reach`` says which
+patch made each hand a candidate (only when one did: without a surface in reach the record
+and the choice are the feet's alone).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -21,6 +30,8 @@ from typing import Any
 import numpy as np
 
 from pushrec_cosim.geometry.polygon import halfplanes_of_polygon
+from pushrec_cosim.model.environment import ContactPatch
+from pushrec_cosim.simple_model.contact import ContactSurface
 from pushrec_cosim.simple_model.timeline import Plan
 
 CRITERION = ("largest static margin: the planned final COM's horizontal distance inside "
@@ -97,3 +108,44 @@ def choose_limb(limbs: Sequence[str], plan_for: Callable[[str], LimbCandidate]
     record.update(chosen=ranked[0].limb,
                   runner_up=ranked[1].limb if len(ranked) > 1 else None)
     return ranked[0], record
+
+
+def hands_in_reach(stance: Sequence[ContactSurface], patches: Sequence[ContactPatch],
+                   com_world: np.ndarray, com_vel_world: np.ndarray, step_time_s: float,
+                   mass_kg: float) -> dict[str, str]:
+    """The hands that are candidates (module docstring): ``{hand: why}``, in HANDS order.
+
+    ``why`` names the nearest patch in reach and its distance from the shoulder, m.
+    """
+    import dataclasses
+
+    from pushrec_cosim.model.hand import HANDS
+    from pushrec_cosim.simple_model.support_change import candidate_regions, hand_limb
+
+    if not stance:
+        return {}
+    com = np.asarray(com_world, float)
+    travel = float(np.linalg.norm(np.asarray(com_vel_world, float)[:2])) * step_time_s
+    out = {}
+    for name in HANDS:
+        limb = hand_limb(name, mass_kg)
+        grown = dataclasses.replace(limb, reach_m=limb.reach_m + travel)
+        shoulder = com + np.asarray(limb.hip_offset_from_com_m)
+        cands = candidate_regions(stance, patches, grown, shoulder)
+        if not cands:
+            continue
+        dist = {id(c): _distance(c, shoulder) for c in cands}
+        best = min(cands, key=lambda c: dist[id(c)])
+        out[name] = (f"{best['patch'].name} within reach: {dist[id(best)]:.3f} m from "
+                     f"the shoulder at t_BR (arm reach {limb.reach_m:.3f} m + COM travel "
+                     f"bound {travel:.3f} m)")
+    return out
+
+
+def _distance(cand: dict, shoulder: np.ndarray) -> float:
+    """Distance from the shoulder to the nearest palm-centre axis point of a candidate, m."""
+    from pushrec_cosim.geometry.polygon import point_polygon_distance
+
+    plane = abs(cand["patch"].signed_distance(shoulder - cand["ank"]))
+    inplane = point_polygon_distance(cand["disk"][0], cand["reg"])
+    return math.hypot(plane, inplane)

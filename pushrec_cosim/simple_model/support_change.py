@@ -86,6 +86,13 @@ class LimbSpec:
         leg_footprint_m: ``(half_width, heel, toe)`` of a leg's horizontal footprint about
             its ankle, m (:func:`pushrec_cosim.model.body_geometry.leg_footprint_local`),
             for the swing and the stance leg alike.
+        kind: ``"foot"`` or ``"hand"``. A hand (:func:`hand_limb`): ``hip_offset_from_com_m``
+            is the shoulder's, ``reach_m`` the arm's, ``sole_local`` the palm,
+            ``ankle_height_m`` the palm centre's offset from the surface; it has no
+            stance-sole separation (one candidate per patch: the palm is not beside a
+            foot) but a height cap (:func:`hand_height_cap`).
+        max_rise_m: a hand's palm centre (axis point) at most this high above the
+            shoulder, m (negative: below it); None: no cap.
 
     Reach is measured from the hip joint centre to the ankle point ``P + ankle_height_m n``,
     as :class:`pushrec_cosim.model.vh.LimbGeometry` defines it.
@@ -102,12 +109,32 @@ class LimbSpec:
     source: str = "custom"
     swing_leg_clearance_m: float | None = D.SWING_LEG_CLEARANCE_M
     leg_footprint_m: tuple[float, float, float] = LEG_FOOTPRINT_M
+    kind: str = "foot"
+    max_rise_m: float | None = None
+
+
+def hand_limb(name: str, mass_kg: float = VH_MASS_KG) -> LimbSpec:
+    """A hand of the VH as a contact limb (:mod:`pushrec_cosim.model.hand`)."""
+    from pushrec_cosim.model import hand
+
+    return LimbSpec(name, hand.shoulder_offset_from_com_m(name), hand.arm_reach_m(),
+                    hand.palm_rectangle_local(), hand.PALM_OFFSET_M,
+                    hand.HAND_F_MAX_BODY_WEIGHT_FRACTION * mass_kg * GRAVITY_MPS2,
+                    min_normal_z=hand.HAND_MIN_NORMAL_Z, clearance_m=0.0, source="vh",
+                    swing_leg_clearance_m=None, kind="hand", max_rise_m=hand.max_rise_m())
 
 
 def default_limb(name: str = "left_foot", mass_kg: float = VH_MASS_KG) -> LimbSpec:
-    """The VH's limb (hip offset and reach from :func:`pushrec_cosim.model.vh.build_vh`)."""
+    """The VH's limb (hip offset and reach from :func:`pushrec_cosim.model.vh.build_vh`).
+
+    A hand: :func:`hand_limb` (shoulder offset, arm reach, palm).
+    """
     from pushrec_cosim.model import body_geometry as bg
+    from pushrec_cosim.model.hand import HANDS
     from pushrec_cosim.model.vh import build_vh
+
+    if name in HANDS:
+        return hand_limb(name, mass_kg)
 
     limbs = build_vh().limbs
     if name not in limbs:
@@ -279,9 +306,10 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
                                     limb.sole_local)
         r2 = patch.rotation_world[:, :2]
         shrunk = halfplane_intersection(pa, pb_s)
-        for ge, hp in separating_halfplanes(ref, limb, r2, (ea, eb)):
-            gu = ge @ r2[:2]
-            hu = hp - ge @ patch.origin_world[:2]
+        halfplanes = [hand_height_cap(patch, limb, hip)] if limb.kind == "hand" else [
+            (ge @ r2[:2], hp - ge @ patch.origin_world[:2], ge)
+            for ge, hp in separating_halfplanes(ref, limb, r2, (ea, eb))]
+        for gu, hu, ge in halfplanes:
             reg = clip_by_halfplane(shrunk, -gu, -hu)
             if len(reg) < 3:
                 continue
@@ -302,6 +330,21 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
                           "ank": ank, "reg": reg, "reg_xy": reg_xy, "bound_xy": bound_xy,
                           "edge": ge, "disk": (centre, rad)})
     return cands
+
+
+def hand_height_cap(patch: ContactPatch, limb: LimbSpec, hip: np.ndarray
+                    ) -> tuple[np.ndarray, float, np.ndarray]:
+    """A hand's one half-plane ``gu . u >= hu`` on P (patch coordinates u, m).
+
+    The palm centre's axis point no higher than ``limb.max_rise_m`` above the shoulder
+    ``hip``: ``z(P + ank) <= hip_z + max_rise`` (always true without a cap). Returns
+    ``(gu, hu, edge)`` with ``edge`` the world direction recorded in the candidate log.
+    """
+    if limb.max_rise_m is None:
+        return np.zeros(2), -1.0, np.zeros(2)
+    ank_z = limb.ankle_height_m * float(patch.normal_world[2])
+    top = float(hip[2]) + limb.max_rise_m - ank_z - float(patch.origin_world[2])
+    return -np.asarray(patch.rotation_world[2, :2], float), -top, np.zeros(2)
 
 
 def separating_halfplanes(ref: ContactSurface, limb: LimbSpec, r2: np.ndarray,

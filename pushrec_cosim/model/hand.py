@@ -1,0 +1,111 @@
+"""The hand as a contact limb: palm patch, reach set from the shoulder (issue 18).
+
+All from the VH's anthropometry (:mod:`.anthropometry`, de Leva 1996, scaled to 1.46 m) and
+its collision geometry (:mod:`.body_geometry`), world frame of the paper (x right, y forward,
+z up), m.
+
+* **Palm** (:func:`palm_rectangle_local`): the rectangle of the palm in the contact frame
+  (t1, t2, n) of the surface it lies on, centred on the palm centre P: ``HAND_WIDTH_M``
+  (0.08 m, the hand box's width) along t1 and de Leva's hand length wrist joint centre
+  (WJC) to the 3rd metacarpale (MET3), 0.0723 m, along t2: the palm without the fingers.
+  On a wall t2 is vertical (the fingers up or down), on a level top forward.
+* **Palm centre**: on the hand's long axis, half the WJC-MET3 length from the wrist
+  (:data:`PALM_CENTRE_FROM_WRIST_M`), and ``HAND_THICKNESS_M / 2`` from the palm's surface
+  (:data:`PALM_OFFSET_M`): with the palm flat on a surface of normal n at P, the axis point
+  is ``P + PALM_OFFSET_M n`` (as the ankle is ``P + ankle_height n`` for a sole).
+* **Reach** (:func:`arm_reach_m`): the largest distance from the shoulder joint centre (the
+  origin of the first shoulder joint) to the palm centre's axis point, upper arm + forearm
+  + :data:`PALM_CENTRE_FROM_WRIST_M` = 0.498 m. Every joint centre of the chain and the axis
+  point lie on one line when the arm is straight, so by the triangle inequality no
+  configuration reaches farther and the straight arm reaches exactly this far
+  (``tests/model/test_hand.py`` checks both with Pinocchio). The clavicle joints move the
+  shoulder centre itself by a few cm: not counted (the reach set is conservative there),
+  nor is any trunk lean (unlike the leg's 0.08 m pelvis allowance).
+* **Shoulder offset** (:func:`shoulder_offset_from_com_m`): shoulder joint centre minus the
+  whole-body COM in the standing posture (zero angles), held during the step as the hip's
+  is for a foot.
+* **Maximal normal force** (:data:`HAND_F_MAX_BODY_WEIGHT_FRACTION`): half the body
+  weight, an engineering bound of the order of what one braced arm carries (in a push-up
+  the two hands carry about two thirds of the body weight); not a measured value. The
+  controller's torque limits are the real bound once the hand is in the QP (not done).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from pushrec_cosim.model import anthropometry as anth
+from pushrec_cosim.model import body_geometry as bg
+
+#: The hands that can make a contact, and the side of the body each is on.
+HANDS = {"left_hand": "left", "right_hand": "right"}
+#: Palm centre from the wrist joint centre along the hand's axis, m (half WJC-MET3).
+PALM_CENTRE_FROM_WRIST_M = 0.5 * anth.segment_length_m("hand")
+#: Palm centre's axis point above the palm surface, m (half the hand's thickness).
+PALM_OFFSET_M = 0.5 * bg.HAND_THICKNESS_M
+#: Maximal normal force of a hand contact, fraction of m g (module docstring).
+HAND_F_MAX_BODY_WEIGHT_FRACTION = 0.5
+#: A hand is offered the patches whose normal has a z component at least this: walls
+#: (0), tops (1), sides of rails; not ceilings or undersides.
+HAND_MIN_NORMAL_Z = -0.1
+
+
+def max_rise_m() -> float:
+    """Height cap of the palm centre above the shoulder, m (negative: below it).
+
+    The straight arm abducted to the shoulder abduction's upper limit (60 deg,
+    :data:`~pushrec_cosim.model.joint_limits.ARM`, also the plant's stop): the palm no
+    higher than ``-reach cos(60 deg)`` = -0.249 m, so that the side of a wall is reached
+    with an arm the shoulder can hold (without it the support change, whose cost is
+    horizontal, leaves the height free and put the palm above the head).
+    """
+    from pushrec_cosim.model.joint_limits import ARM
+
+    upper = next(j.upper_deg for j in ARM if j.name == "shoulder_abduction")
+    return -arm_reach_m() * math.cos(math.radians(upper))
+
+
+def palm_rectangle_local() -> np.ndarray:
+    """(4, 2) palm corners about the palm centre in the contact frame, counter-clockwise, m."""
+    w = 0.5 * bg.HAND_WIDTH_M
+    half = 0.5 * anth.segment_length_m("hand")
+    return np.array([[-w, -half], [w, -half], [w, half], [-w, half]])
+
+
+def arm_reach_m() -> float:
+    """Largest shoulder-joint-centre to palm-centre (axis point) distance, m (module doc)."""
+    return (anth.segment_length_m("upper_arm") + anth.segment_length_m("forearm")
+            + PALM_CENTRE_FROM_WRIST_M)
+
+
+def shoulder_joint_link(hand: str) -> str:
+    """The URDF link whose origin is the hand's shoulder joint centre."""
+    return f"{_side(hand)}_shoulder_flexion_link"
+
+
+@functools.cache
+def _shoulder_offsets() -> dict[str, tuple[float, float, float]]:
+    from pushrec_cosim.model.urdf_builder import build_tree
+    from pushrec_cosim.model.vh import build_vh
+
+    tree, com = build_tree(), build_vh().com_position_world_m
+    out = {}
+    for hand in HANDS:
+        x, y, z = (float(v) for v in tree.link(shoulder_joint_link(hand)).origin_world - com)
+        out[hand] = (x, y, z)
+    return out
+
+
+def shoulder_offset_from_com_m(hand: str) -> tuple[float, float, float]:
+    """Shoulder joint centre minus the whole-body COM, standing, world axes, m."""
+    _side(hand)
+    return _shoulder_offsets()[hand]
+
+
+def _side(hand: str) -> str:
+    if hand not in HANDS:
+        raise ValueError(f"unknown hand {hand!r}: use one of {', '.join(HANDS)}")
+    return HANDS[hand]

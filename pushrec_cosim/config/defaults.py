@@ -90,3 +90,4 @@ SWING_OBSTACLE_MARGIN_M = 0.03  # the swing sole passes this far above an obstac
 WALL_THICKNESS_M = 0.2  # environment file: a wall's depth behind its face, m
 RAIL_WIDTH_M = 0.1  # environment file: a rail's horizontal section (holds the palm), m
 RAIL_THICKNESS_M = 0.05  # environment file: a rail's vertical section, m
+MAX_STEP_OVER_M = 0.5  # a taller box blocks the patches behind it from a limb, m (model/blocked.py)

@@ -486,7 +486,7 @@ def parse_environment(data: dict, file: str | None = None) -> Environment:
         spec = EnvironmentSpec.model_validate(data)
     except ValidationError as exc:
         raise pydantic_error_to_spec_error(
-            exc, file=file, skip=("plane", "box", "wall", "rail"),  # discriminator tags: not user keys
+            exc, file=file, skip=("plane", "box", "wall", "rail"),  # discriminator tags
             fix="see studies/environments/env2.toml for the format") from None
     names = [s.name for s in spec.surface]
     if len(set(names)) != len(names):

@@ -21,6 +21,7 @@ from pushrec_cosim.config.settings import AUTO_LIMB, FEET
 from pushrec_cosim.errors import PlannerInfeasible
 from pushrec_cosim.geometry.polygon import inset_rectangle
 from pushrec_cosim.model import body_geometry as bg
+from pushrec_cosim.model.blocked import unblocked_patches
 from pushrec_cosim.model.environment import ContactPatch, Environment
 from pushrec_cosim.model.swing_clearance import swing_obstacles
 from pushrec_cosim.simple_model.contact import ContactSurface, sole_contact
@@ -119,7 +120,8 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
     the margin (the reduced one lies inside the patch).
     """
     t0 = time.perf_counter()
-    patches = environment.contact_patches()
+    # no limb reaches a patch through a wall (model/blocked.py; the same list without one)
+    patches = unblocked_patches(environment, environment.contact_patches(), com_world)
     if friction_fraction != 1.0:
         patches = [dataclasses.replace(p, mu=friction_fraction * p.mu) for p in patches]
 

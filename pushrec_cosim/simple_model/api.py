@@ -19,9 +19,10 @@ from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import VH_MASS_KG
 from pushrec_cosim.config.settings import AUTO_LIMB
 from pushrec_cosim.errors import PlannerInfeasible, StudySpecError
+from pushrec_cosim.model.blocked import unblocked_patches
 from pushrec_cosim.model.environment import Environment, load_environment
-from pushrec_cosim.simple_model.contact import table1_contacts
 from pushrec_cosim.model.hand import HANDS
+from pushrec_cosim.simple_model.contact import table1_contacts
 from pushrec_cosim.simple_model.limb_choice import (
     LimbCandidate,
     choose_limb,
@@ -76,6 +77,8 @@ def plan(env: str | Path | Environment | None, com: npt.ArrayLike, com_vel: npt.
             if p.contains(com + np.array([0.0, 0.0, t]), tol_m=1e-6):
                 raise StudySpecError(f"the COM {com.tolist()} is below surface {p.name!r}",
                                      key="com", fix="move the COM above the environment")
+    # no limb reaches a patch through a wall (model/blocked.py; the same list without one)
+    patches = unblocked_patches(environment, patches, com)
     # a hand is never in contact at t_BR here: its support change is a contact addition
     add = dataclasses.replace(cfg, reaction="contact_addition")
     if isinstance(limb, LimbSpec):

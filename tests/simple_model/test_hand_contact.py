@@ -98,9 +98,16 @@ def test_auto_chooses_the_hand_towards_the_wall_and_says_why():
     rec = p.limb_choice
     assert p.limb == rec["chosen"] == "right_hand" and p.surface == "wall.front"
     assert "right_hand" in rec["hands_in_reach"]
-    margins = {c["limb"]: c["margin_m"] for c in rec["candidates"]}
-    assert margins["right_hand"] == max(m for m in margins.values() if m is not None)
-    assert rec["runner_up"] == "right_foot"
+    # the feet alone have no P: the ground ends before the wall, the rest is behind it
+    feet = [c for c in rec["candidates"] if c["limb"].endswith("foot")]
+    assert [c["feasible"] for c in feet] == [False, False]
+    assert all("no stabilising support change" in c["reason"] for c in feet)
+    assert rec["runner_up"] is None
+    # a softer push: the right foot steps in front of the wall, the hand has the margin
+    p = plan("env3", COM, [0.5, 0.0, 0.0], limb="auto")
+    margins = {c["limb"]: c["margin_m"] for c in p.limb_choice["candidates"]}
+    assert p.limb == "right_hand" and p.limb_choice["runner_up"] == "right_foot"
+    assert margins["right_hand"] > margins["right_foot"] > 0
 
 
 def test_auto_away_from_the_wall_keeps_the_feet_choice():
@@ -121,3 +128,12 @@ def test_the_hand_limb_is_the_vhs():
     limb = hand_limb("left_hand")
     assert limb.kind == "hand" and limb.reach_m == hand.arm_reach_m()
     assert limb.hip_offset_from_com_m == hand.shoulder_offset_from_com_m("left_hand")
+
+
+def test_a_forward_push_puts_a_hand_on_env4s_rail():
+    p = plan("env4", [0.0, 0.06, 0.86], [0.0, 0.6, 0.0], limb="auto")
+    assert p.limb in hand.HANDS and p.surface == "rail.top"
+    assert set(p.limb_choice["hands_in_reach"]) == set(hand.HANDS)
+    rail = load_environment("env4").patch("rail.top")
+    assert all(rail.contains(c, tol_m=1e-6) for c in p.new_contact.vertices_world)
+    assert p.P[2] == pytest.approx(0.80, abs=1e-9)

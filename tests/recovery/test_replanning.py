@@ -65,3 +65,23 @@ def test_a_fixed_limb_not_in_contact_is_named_as_such():
                     {"left_foot": False, "right_foot": True}, FZ, frozenset(SOLES), False)
     assert out.infeasible_reason.startswith(
         "planner infeasible (limb_not_in_contact): left_foot not in contact at t=0.10 s")
+
+
+def test_a_landing_is_watched_from_the_touch_down_on():
+    """After a touch-down the fall indicator watches at once (every replan_period), so a
+    landing the whole body cannot stop on gets its successive step before t_F."""
+    unit, vh = _unit()
+    q, com = _state(vh)
+    falling = np.array([0.0, 0.9, 0.0])
+    out = unit.step(0.1, q, com, falling, SOLES, FZ, frozenset(SOLES), False)
+    limb = out.command.limb
+    swing = {**SOLES, limb: False}
+    others = frozenset(k for k in SOLES if k != limb)
+    unit.step(0.2, q, com, falling, swing, FZ, others, False)  # released
+    out = unit.step(0.3, q, com, falling, SOLES, FZ, frozenset(SOLES), False)  # landed
+    assert out.landed and out.command_id == 1
+    assert unit.next_watch_s == pytest.approx(0.35)
+    assert unit.next_plan_s == pytest.approx(0.3 + unit.run.method.effective_post_step_time)
+    out = unit.step(0.35, q, com, falling, SOLES, FZ, frozenset(SOLES), False)
+    assert out.command_id == 2 and out.command.lift_off_s == 0.35  # long before t_F
+    assert unit.plans[-1]["t_s"] == pytest.approx(0.35)

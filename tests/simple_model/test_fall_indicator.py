@@ -44,3 +44,13 @@ def test_agrees_with_capture_point_on_level_ground():
 def test_small_forward_push_needs_no_support_change():
     p = plan("env1", (0.0, 0.0, 0.86), (0.0, 0.1, 0.0))
     assert not p.support_change and p.P is None and p.status == "stable"
+
+
+def test_a_measured_vertical_velocity_is_taken_as_the_papers_negligible_one():
+    """With hold_height, a sinking COM (re-planning reads measured states) is judged by its
+    horizontal motion: a still COM sinking at 0.3 m/s needs no step, as a still one."""
+    contacts = table1_contacts(79.0)
+    com = np.array([0.0, 0.06, 0.86])
+    for vel in ([0.0, 0.05, -0.3], [0.0, 0.05, 0.0]):
+        res = solve_fall_indicator(contacts, 79.0, com, np.array(vel))
+        assert res.status == "stable" and res.reason == "stopped_inside"

@@ -34,8 +34,7 @@ from pushrec_cosim.geometry.polygon import (
     point_polygon_distance,
     subtract_convex,
 )
-from pushrec_cosim.geometry.solid import box_corners
-from pushrec_cosim.model.environment import BoxSpec, ContactPatch, Environment, box_rotation
+from pushrec_cosim.model.environment import BoxSpec, ContactPatch, Environment
 
 #: A segment counts as running through a footprint over more than this length, m.
 _INSIDE_M = 1e-6
@@ -80,8 +79,7 @@ def unblocked_patches(environment: Environment, patches: Sequence[ContactPatch],
     for s in environment.solids:
         if not isinstance(s, BoxSpec):
             continue
-        corners = box_corners(np.asarray(s.center), box_rotation(s.rpy_deg),
-                              np.asarray(s.size) / 2.0)
+        corners = s.corners_world()
         footprint = convex_hull(corners[:, :2])
         if len(footprint) >= 3 and np.ptp(corners[:, 2]) > max_step_over_m:
             tall.append((float(corners[:, 2].max()), footprint,

@@ -1,49 +1,25 @@
 """Geometric environments: one TOML definition feeds the plant and the simple model.
 
-An environment is a list of rigid, static surfaces (world frame, metres):
-
-* ``plane``: the infinite half-space below a plane given by ``point`` and unit outward
-  ``normal`` (level ground, the paper's 30 deg slope);
-* ``box``: a solid box given by ``center``, full edge lengths ``size`` and orientation
-  ``rpy_deg`` (steps, platforms, walls);
-* ``wall``: a vertical wall given by a ``point`` of its face (the middle of the face's
-  bottom edge), the face's horizontal unit ``normal`` (out of the wall, towards the VH), its
-  ``width``, ``height`` and ``thickness``: a box (:meth:`WallSpec.box`) whose face towards
-  the VH is the patch ``<name>.front`` (its other faces ``.back``, ``.top``, ``.left_end``,
-  ``.right_end``, left and right as seen facing the front);
-* ``rail``: a horizontal bar given by the ``center`` of its section's middle, its
-  ``length`` along the horizontal direction ``yaw_deg`` (0: along x), and the ``width``
-  (horizontal) and ``thickness`` (vertical) of its rectangular section: a thin box
-  (:meth:`RailSpec.box`) whose top and sides are patches (named as a box's faces:
-  ``<name>.top``, ``<name>.y_minus``..., in the rail's axes, x along it).
-
-Walls and rails are boxes for everyone downstream: :attr:`Environment.solids` lists the
-environment's planes and boxes with walls and rails as their boxes (same name), and the
-plant, the patches, the start check and the swing clearance read the solids. A rail is held
-in place by nothing (the plant's bodies are static): posts are left out.
+An environment is a list of rigid, static surfaces (world frame, metres): ``plane`` (the
+half-space below a plane: ground, the paper's slope), ``box`` (a solid box: steps,
+platforms), ``wall`` (a vertical box given by its face, :meth:`WallSpec.box`) and ``rail``
+(a thin horizontal bar, :meth:`RailSpec.box`). Walls and rails are boxes for everyone
+downstream: :attr:`Environment.solids` lists planes and boxes, and the plant, the
+patches, the start check and the swing clearance read the solids. The keys of each type
+and the names of the patches they give: ``docs/studies.md``.
 
 The plant builds collision shapes from it (:mod:`pushrec_cosim.plant`); the simple model
 takes its :meth:`Environment.contact_patches`: bounded, convex, planar patches where a
 limb may land (the planner puts the *whole* sole inside one). A plane's patch is a large
-square (``extent_m``) clipped by every other plane's solid, so on Env2 the ground patch ends
-where the slope rises (y = 0.5 m) and the slope patch starts there. A box gives its top and
-its four side faces, named by the box axis of their outward normal (``step.y_minus`` faces
--y: towards a VH behind a box ahead of it; the planner offers feet only the faces whose
-normal points up).
+square (``extent_m``) clipped by every other plane's solid; a box gives its top and its
+four side faces, named by the box axis of their outward normal (``step.y_minus``).
 
-Solids standing on a patch are cut out of it: the footprint, seen along the patch normal, of
-the part of each other box that lies less than a sole box's height above the patch
-(:data:`CLIP_HEIGHT_M`), grown by ``clearance_m`` (default
-:data:`~pushrec_cosim.config.defaults.OBSTACLE_CLEARANCE_M`). What is left is not convex;
-it is split into the convex pieces beyond each footprint edge
-(:func:`~pushrec_cosim.geometry.polygon.subtract_convex`), which overlap near the
-footprint's corners. A patch left whole keeps its name (``ground``, ``slope``,
-``step.top``); the pieces of a cut patch are ``<name>#1``, ``<name>#2``... (in the order of
-the footprint edges), each recording its :attr:`ContactPatch.base_name` and the solids
-that cut it (:attr:`ContactPatch.clipped_by`).
-
-The footprint is grown by the clearance only, not by the sole: the planner already keeps
-the whole sole inside a piece (why, and what the clearance covers: ``docs/studies.md``).
+Solids standing on a patch are cut out of it: the footprint of the part of each other box
+less than :data:`CLIP_HEIGHT_M` above the patch, grown by ``clearance_m`` (default
+:data:`~pushrec_cosim.config.defaults.OBSTACLE_CLEARANCE_M`), split into convex pieces
+``<name>#1``, ``<name>#2``... (:func:`~pushrec_cosim.geometry.polygon.subtract_convex`),
+each recording its :attr:`ContactPatch.base_name` and :attr:`ContactPatch.clipped_by`.
+Why the footprint is grown by the clearance only: ``docs/studies.md``.
 """
 
 from __future__ import annotations
@@ -75,7 +51,7 @@ from pushrec_cosim.geometry.polygon import (
     sort_counterclockwise,
     subtract_convex,
 )
-from pushrec_cosim.geometry.solid import box_slab_footprint
+from pushrec_cosim.geometry.solid import box_corners, box_slab_footprint
 from pushrec_cosim.model.body_geometry import ANKLE_HEIGHT_M
 from pushrec_cosim.spec_errors import path_is, pydantic_error_to_spec_error, read_toml
 
@@ -156,6 +132,11 @@ class BoxSpec(_Spec):
         if min(v) <= 0.0:
             raise ValueError("every edge length must be > 0 m")
         return v
+
+    def corners_world(self) -> np.ndarray:
+        """(8, 3) corners of the box, m, world."""
+        return box_corners(np.asarray(self.center), box_rotation(self.rpy_deg),
+                           np.asarray(self.size) / 2.0)
 
 
 def _unit_normal(v: Vec3) -> Vec3:

@@ -33,13 +33,11 @@ from pushrec_cosim.geometry.polygon import (
     halfplanes_of_polygon,
     signed_area,
 )
-from pushrec_cosim.geometry.solid import box_corners
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.environment import (
     CLIP_HEIGHT_M,
     BoxSpec,
     Environment,
-    box_rotation,
 )
 
 #: Overlaps of less than this area between the swept region and a box do not count, m^2.
@@ -97,8 +95,7 @@ def swing_obstacles(environment: Environment, start_world: np.ndarray,
     for s in environment.solids:
         if not isinstance(s, BoxSpec):
             continue
-        corners = box_corners(np.asarray(s.center), box_rotation(s.rpy_deg),
-                              np.asarray(s.size) / 2.0)
+        corners = s.corners_world()
         if float(corners[:, 2].min()) - z0 >= CLIP_HEIGHT_M:
             continue  # a raised solid (a rail): the sole passes under it
         footprint = convex_hull(corners[:, :2])

@@ -9,6 +9,7 @@ import sys
 
 import numpy as np
 import pytest
+from helpers.fake_run import fake_paper_results
 from report.util import PAPER
 
 from pushrec_cosim.cli import main
@@ -24,17 +25,7 @@ pytest.importorskip("meshcat", reason="the [view] extra is not installed")
 @pytest.fixture(scope="module")
 def table3(tmp_path_factory):
     """Table III for 0.9 s, closed loop on the fake plant (the VH held standing)."""
-    mp = pytest.MonkeyPatch()
-    root = tmp_path_factory.mktemp("replay")
-    study = root / "t3.toml"
-    study.write_text(re.sub(r"(?m)^duration = [0-9.]+", "duration = 0.9",
-                            (PAPER / "table3.toml").read_text(), count=1))
-    mp.setenv("PUSHREC_RUN_FN", "study.runfns:fake_loop")
-    try:
-        run_study(load_study(study), root / "r", progress=False)
-    finally:
-        mp.undo()
-    return root / "r"
+    return fake_paper_results(tmp_path_factory.mktemp("replay"), 3)
 
 
 @pytest.fixture(scope="module")

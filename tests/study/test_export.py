@@ -3,35 +3,24 @@
 from __future__ import annotations
 
 import json
-import re
 
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
-from report.util import PAPER
+from helpers.fake_run import fake_paper_results
 
 from pushrec_cosim.cli import main
 from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.recovery import columns as C
-from pushrec_cosim.study import load_study, load_timeseries, run_study
+from pushrec_cosim.study import load_timeseries
 from pushrec_cosim.study.results import read_parquet
 
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     """Table IV for 0.9 s, closed loop on the fake plant (real log columns)."""
-    mp = pytest.MonkeyPatch()
-    root = tmp_path_factory.mktemp("export")
-    study = root / "t4.toml"
-    study.write_text(re.sub(r"(?m)^duration = [0-9.]+", "duration = 0.9",
-                            (PAPER / "table4.toml").read_text(), count=1))
-    mp.setenv("PUSHREC_RUN_FN", "study.runfns:fake_loop")
-    try:
-        run_study(load_study(study), root / "r", progress=False)
-    finally:
-        mp.undo()
-    return root / "r"
+    return fake_paper_results(tmp_path_factory.mktemp("export"), 4)
 
 
 def _only_run(results):

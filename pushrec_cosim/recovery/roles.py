@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from pushrec_cosim.config.run import ResolvedRun
-from pushrec_cosim.config.settings import FEET
+from pushrec_cosim.config.settings import AUTO_LIMB, FEET
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import VirtualHuman
 from pushrec_cosim.recovery.offline import (
@@ -208,16 +208,24 @@ class PlannerUnit:
         if self.n_changes == 0 and not (lifted and self.plans):
             limb, reaction = self.run.method.limb, self.run.method.reaction
         else:  # after a step, or re-planning with a foot off the ground: add that foot
-            limb, reaction = self._successive_limb(in_contact, sole_fz)
+            limb, reaction = self._successive_limb(in_contact, sole_fz,
+                                                   self.run.method.limb)
         contacts = self._contacts(q, in_contact)
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
                            contacts, self.env, limb, TimelineConfig.from_run(self.run, reaction),
                            self.mass_kg, self.sole_local, self.friction_fraction,
                            self.run.method.controller.swing_leg_clearance_m)
         o.offline_time_s += off.wall_time_s
+        first = not self.plans
         self.plans.append(_plan_record(t, limb, off))
-        if off.infeasible_reason is not None:
-            o.infeasible_reason = off.infeasible_reason
+        if off.infeasible_reason is not None and first:
+            o.infeasible_reason = off.infeasible_reason  # no plan at t_BR: the run ends
+        elif off.infeasible_reason is not None:
+            # a successive change found no P: the body goes on braking on its contacts
+            # (the plant, not the simple model, says whether it stops) and the measured
+            # state is watched again for a later change
+            if self.run.method.replan_period > 0:
+                self.next_watch_s = t + self.run.method.replan_period
         elif off.command is not None:
             self.n_changes += 1
             o.command, o.command_id = off.command, o.command_id + 1
@@ -247,12 +255,22 @@ class PlannerUnit:
         return bool(fi.support_change)
 
     @staticmethod
-    def _successive_limb(in_contact: dict[str, bool], sole_fz: dict[str, float]
+    def _successive_limb(in_contact: dict[str, bool], sole_fz: dict[str, float],
+                         first_limb: str = "left_foot"
                          ) -> tuple[str, Literal["contact_change", "contact_addition"]]:
+        """The limb and reaction of a successive support change.
+
+        A foot off the ground is added. Else, when the run chose its first limb
+        automatically, each foot's change is planned and the limb choice picks one; with a
+        stated first limb, the foot with the smaller normal force changes contact (the
+        paper's "body applying minimum contact force").
+        """
         feet = [lb for lb in FEET if lb in in_contact]
         lifted = [lb for lb in feet if not in_contact[lb]]
         if lifted:
             return lifted[0], "contact_addition"
+        if first_limb == AUTO_LIMB:
+            return AUTO_LIMB, "contact_change"
         return min(feet, key=lambda lb: sole_fz[lb]), "contact_change"
 
 

@@ -85,3 +85,29 @@ def test_a_landing_is_watched_from_the_touch_down_on():
     out = unit.step(0.35, q, com, falling, SOLES, FZ, frozenset(SOLES), False)
     assert out.command_id == 2 and out.command.lift_off_s == 0.35  # long before t_F
     assert unit.plans[-1]["t_s"] == pytest.approx(0.35)
+
+
+def test_a_successive_change_without_p_leaves_the_outcome_to_the_plant():
+    """Only the plan at t_BR ends a run as infeasible: a later change that finds no P is
+    recorded and the measured state watched again, the body braking meanwhile."""
+    unit, vh = _unit()
+    q, com = _state(vh)
+    out = unit.step(0.1, q, com, np.array([0.0, 0.9, 0.0]), SOLES, FZ, frozenset(SOLES), False)
+    limb = out.command.limb
+    others = frozenset(k for k in SOLES if k != limb)
+    unit.step(0.2, q, com, np.zeros(3), {**SOLES, limb: False}, FZ, others, False)
+    unit.step(0.3, q, com, np.zeros(3), SOLES, FZ, frozenset(SOLES), False)  # landed
+    hopeless = np.array([0.0, 6.0, 0.0])  # no step of a leg's length stops 6 m/s
+    out = unit.step(0.35, q, com, hopeless, SOLES, FZ, frozenset(SOLES), False)
+    assert unit.plans[-1]["t_s"] == pytest.approx(0.35)
+    assert unit.plans[-1]["infeasible_reason"] is not None
+    assert out.infeasible_reason is None and out.command_id == 1
+    assert unit.next_watch_s == pytest.approx(0.4)
+    assert unit.plans[-1]["limb"] == "auto"  # each foot's change was planned
+
+
+def test_an_infeasible_plan_at_t_br_ends_the_run():
+    unit, vh = _unit()
+    q, com = _state(vh)
+    out = unit.step(0.1, q, com, np.array([0.0, 6.0, 0.0]), SOLES, FZ, frozenset(SOLES), False)
+    assert out.infeasible_reason is not None and out.command is None

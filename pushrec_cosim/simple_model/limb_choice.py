@@ -3,18 +3,13 @@
 A contact change of each foot in contact (a contact addition of each foot off the ground)
 is planned and one is picked by a stated criterion.
 
-Criterion (:data:`CRITERION`): among the feasible plans, a step that does not cross over
-(:func:`crosses_over`: the swing foot lands beyond the stance foot, its leg passing in
-front of or behind the stance leg) before one that does, then the largest static margin,
-the distance of the planned final COM (the end of the predicted trajectory, t_F) inside
-the static region after the step (stance contacts plus the new one), horizontal, m. The
-margin is the plan that stays stable under the largest error of the final state, which is
-what the gap between the simple model and the whole body produces; a crossover is planned
-by the simple model, whose legs have no volume, but the whole body's swing leg must pass
-around the stance leg and its stance then twists (docs/robustness.md). A plan that needs
-no support change is taken as is (the fall indicator's decision does not depend on the
-limb). The record names the chosen limb, the runner-up and every candidate's margin,
-crossover or reason.
+Criterion (:data:`CRITERION`): among the feasible plans, the largest static margin, the
+distance of the planned final COM (the end of the predicted trajectory, t_F) inside the
+static region after the step (stance contacts plus the new one), horizontal, m. It is the
+plan that stays stable under the largest error of the final state, which is what the gap
+between the simple model and the whole body produces. A plan that needs no support change
+is taken as is (the fall indicator's decision does not depend on the limb). The record
+names the chosen limb, the runner-up and every candidate's margin or reason.
 
 Hands (:func:`hands_in_reach`): a contact addition of a hand joins the candidates when a
 patch a hand may use (a wall, a rail, a top: ``HAND_MIN_NORMAL_Z``) has a point where the
@@ -34,15 +29,13 @@ from typing import Any
 
 import numpy as np
 
-from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.geometry.polygon import halfplanes_of_polygon
 from pushrec_cosim.model.environment import ContactPatch
 from pushrec_cosim.simple_model.contact import ContactSurface
 from pushrec_cosim.simple_model.timeline import Plan
 
-CRITERION = ("no crossover before a crossover, then the largest static margin: the "
-             "planned final COM's horizontal distance inside the static region after the "
-             "step")
+CRITERION = ("largest static margin: the planned final COM's horizontal distance inside "
+             "the static region after the step")
 
 
 @dataclass(frozen=True)
@@ -73,42 +66,16 @@ def static_margin_m(plan: Plan) -> float | None:
     return float(np.min(b - A @ x))
 
 
-def crosses_over(plan: Plan) -> bool:
-    """Whether a foot's step lands beyond a stance foot (its leg crossing the stance leg).
-
-    Beyond: P's horizontal offset from a stance foot's origin points away from the side the
-    swing foot starts on (negative along the unit vector from the stance foot to the swing
-    foot at t_BR). False for a plan without a step, for a hand, and for a foot added from
-    the air (its start is not known to the simple model).
-    """
-    if not plan.support_change or plan.P is None or plan.limb not in FEET:
-        return False
-    by_name = {c.name: np.asarray(c.origin_world, float) for c in plan.contacts}
-    start = by_name.get(plan.limb)
-    if start is None:
-        return False
-    P = np.asarray(plan.P, float)
-    for name in FEET:
-        if name == plan.limb or name not in by_name:
-            continue
-        side = (start - by_name[name])[:2]
-        norm = float(np.linalg.norm(side))
-        if norm > 1e-9 and float((P - by_name[name])[:2] @ side) / norm < 0.0:
-            return True
-    return False
-
-
-def _score(c: LimbCandidate) -> tuple[float, float]:
+def _score(c: LimbCandidate) -> float:
     """Rank of a candidate, larger is better.
 
-    A stable plan first, then a step without crossover before one with, each by the
-    static margin (m), a plan whose region after the step is unknown or unbounded last.
+    A stable plan first, then the static margin (m), then a plan whose region after the
+    step is unknown or unbounded.
     """
     if c.plan is not None and not c.plan.support_change:
-        return (np.inf, np.inf)
+        return np.inf
     margin = c.margin_m
-    crossing = c.plan is not None and crosses_over(c.plan)
-    return (0.0 if crossing else 1.0, -np.inf if margin is None else margin)
+    return -np.inf if margin is None else margin
 
 
 def choose_limb(limbs: Sequence[str], plan_for: Callable[[str], LimbCandidate]
@@ -131,9 +98,7 @@ def choose_limb(limbs: Sequence[str], plan_for: Callable[[str], LimbCandidate]
                               "support_change": None if c.plan is None
                               else c.plan.support_change,
                               "margin_m": None if c.margin_m is None
-                              else round(c.margin_m, 6),
-                              "crosses_over": c.plan is not None and crosses_over(c.plan),
-                              "reason": c.reason}
+                              else round(c.margin_m, 6), "reason": c.reason}
                              for c in candidates]}
     if not ranked:
         reason = "; ".join(f"{c.limb}: {c.reason}" for c in candidates)

@@ -12,7 +12,6 @@ from pushrec_cosim.simple_model.limb_choice import (
     CRITERION,
     LimbCandidate,
     choose_limb,
-    crosses_over,
     static_margin_m,
 )
 
@@ -91,25 +90,3 @@ def test_an_infeasible_limb_leaves_the_other():
 def test_auto_infeasible_raises_planner_infeasible():
     with pytest.raises(PlannerInfeasible, match="no limb"):
         plan("env1", COM, (0.0, 6.0, 0.0), limb="auto")
-
-
-BACK_LEFT = (-0.45, -0.45, 0.0)  # m/s: a push towards the back left (x: right, y: forward)
-
-
-def test_a_step_beyond_the_stance_foot_is_a_crossover():
-    across = plan("env1", COM, BACK_LEFT, limb="right_foot")
-    same_side = plan("env1", COM, BACK_LEFT, limb="left_foot")
-    assert across.P[0] < min(c.origin_world[0] for c in across.contacts)  # beyond the left foot
-    assert crosses_over(across) and not crosses_over(same_side)
-    forward = plan("env1", COM, (0.0, 0.6, 0.0), limb="left_foot")
-    assert not crosses_over(forward)  # ahead, on its own side of the right foot
-
-
-def test_auto_prefers_a_step_without_crossover():
-    # the state at t_BR of a 70 N s thorax push towards the back left (push grid): the
-    # right foot's crossover behind the left has the larger static margin
-    p = plan("env1", (-0.031, 0.029, 0.858), (-0.634, -0.641, -0.008), limb="auto")
-    cands = {c["limb"]: c for c in p.limb_choice["candidates"]}
-    assert cands["right_foot"]["crosses_over"] and not cands["left_foot"]["crosses_over"]
-    assert cands["right_foot"]["margin_m"] > cands["left_foot"]["margin_m"]
-    assert p.limb == "left_foot" and p.limb_choice["runner_up"] == "right_foot"

@@ -85,6 +85,7 @@ PLANNER_STEP_PERIOD_S = 0.05  # kinetic-energy QPs during the step
 MAX_SUPPORT_CHANGES = 2  # successive touch-down attempts within one plan (timeline)
 MAX_STEPS = 3  # support changes commanded in one run at most (re-planning included)
 REPLAN_PERIOD_S = 0.05  # the fall indicator watches the measured state this often, s
+MAX_FAILED_PLANS = 3  # successive plans without a P in one run at most (then no more re-planning)
 OBSTACLE_CLEARANCE_M = 0.03  # a patch ends this far from a solid standing on it (>= COP_MARGIN_M)
 SWING_OBSTACLE_MARGIN_M = 0.03  # the swing sole passes this far above an obstacle's edge
 WALL_THICKNESS_M = 0.2  # environment file: a wall's depth behind its face, m

@@ -86,6 +86,9 @@ class ResolvedMethod(_Resolved):
     replan_period: float = Field(default=D.REPLAN_PERIOD_S, description="s, how often the "
                                  "fall indicator checks the measured state when no step is "
                                  "under way (0: never; plans only at t_BR and after a step)")
+    max_failed_plans: int = Field(default=D.MAX_FAILED_PLANS, description="successive "
+                                  "plans that found no P in one run at most; then the body "
+                                  "brakes on its contacts without re-planning")
     planner_step: float = Field(description="s, one planner horizon step on the controller "
                                 "clock: planner_step_periods x controller_period")
     planner_step_periods: int

@@ -160,6 +160,7 @@ class PlannerUnit:
         self.next_plan_s: float | None = self.t_br
         self.next_watch_s: float | None = None  # the fall indicator on the measured state
         self.n_changes = 0
+        self.n_failed = 0  # successive plans that found no P
         self.out = PlannerOutput()
         self.plans: list[dict] = []
         self._released = False  # the swing limb was seen not established since its command
@@ -223,8 +224,10 @@ class PlannerUnit:
         elif off.infeasible_reason is not None:
             # a successive change found no P: the body goes on braking on its contacts
             # (the plant, not the simple model, says whether it stops) and the measured
-            # state is watched again for a later change
-            if self.run.method.replan_period > 0:
+            # state is watched again for a later change, up to max_failed_plans of them
+            self.n_failed += 1
+            if self.run.method.replan_period > 0 \
+                    and self.n_failed < self.run.method.max_failed_plans:
                 self.next_watch_s = t + self.run.method.replan_period
         elif off.command is not None:
             self.n_changes += 1

@@ -20,8 +20,9 @@ default: ``docs/studies.md``.
   ``reaction``, ``limb``, ``horizon_rounding`` ("nearest" | "floor" | "ceil" | "exact":
   how post_step_time / h_pst is put on the controller clock; "exact" refuses a step that
   is not a whole number of periods), ``max_steps`` (support changes commanded in a run at
-  most) and ``replan_period`` (s: how often the fall indicator checks the measured state
-  when no step is under way; 0: never). ``[method.gains]``: PD gains of eq. (6), ``kp_lin``,
+  most), ``replan_period`` (s: how often the fall indicator checks the measured state
+  when no step is under way; 0: never) and ``max_failed_plans`` (successive plans without
+  a P in a run at most). ``[method.gains]``: PD gains of eq. (6), ``kp_lin``,
   ``kp_rot`` (1/s^2), ``kd_lin``, ``kd_rot`` (1/s), the values of ``wbc.swing.PDGains``.
 * ``[plant]``: ``time_step`` (s; divides the controller period), ``solver_iterations``,
   ``self_collision`` (default true).
@@ -156,6 +157,7 @@ class MethodFile(_Spec):
     horizon_rounding: Literal["nearest", "floor", "ceil", "exact"] = D.HORIZON_ROUNDING
     max_steps: int = Field(default=D.MAX_STEPS, ge=1, le=20)
     replan_period: float = Field(default=D.REPLAN_PERIOD_S, ge=0.0, le=10.0)
+    max_failed_plans: int = Field(default=D.MAX_FAILED_PLANS, ge=0, le=20)
 
 
 PlantFile = PlantSettings

@@ -104,6 +104,12 @@ def test_a_successive_change_without_p_leaves_the_outcome_to_the_plant():
     assert out.infeasible_reason is None and out.command_id == 1
     assert unit.next_watch_s == pytest.approx(0.4)
     assert unit.plans[-1]["limb"] == "auto"  # each foot's change was planned
+    for t in (0.4, 0.45):  # up to max_failed_plans (3) plans without a P, then no more
+        unit.step(t, q, com, hopeless, SOLES, FZ, frozenset(SOLES), False)
+    assert len(unit.plans) == 4 and unit.n_failed == unit.run.method.max_failed_plans == 3
+    assert unit.next_watch_s is None and unit.next_plan_s is None
+    unit.step(0.5, q, com, hopeless, SOLES, FZ, frozenset(SOLES), False)
+    assert len(unit.plans) == 4
 
 
 def test_an_infeasible_plan_at_t_br_ends_the_run():

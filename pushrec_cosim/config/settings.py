@@ -67,6 +67,13 @@ class ControllerSettings(StrictSpec):
     touchdown_min_phase: float = Field(default=D.TOUCHDOWN_MIN_PHASE, ge=0.0, le=1.0)
     touchdown_depth_m: float = Field(default=D.TOUCHDOWN_DEPTH_M, ge=0.0, description="m")
     midpoint_tracking: bool = D.MIDPOINT_TRACKING
+    com_centring_weight: float = Field(default=D.COM_CENTRING_WEIGHT, ge=0.0,
+                                       description="J/(m/s^2)^2, the stance COM-centring "
+                                                   "task (0: off)")
+    com_centring_kp: float = Field(default=D.COM_CENTRING_KP_1_S2, ge=0.0,
+                                   description="1/s^2, its stiffness")
+    com_centring_kd: float = Field(default=D.COM_CENTRING_KD_1_S, ge=0.0,
+                                   description="1/s, its damping")
     solver: Literal["daqp", "proxsuite", "clarabel"] = D.QP_SOLVER
     reg_vdot: float = Field(default=D.REG_VDOT, ge=0.0, description="fraction of dt^2")
     reg_force: float = Field(default=D.REG_FORCE_J_N2, ge=0.0, description="J/N^2")

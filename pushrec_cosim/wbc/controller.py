@@ -36,6 +36,7 @@ from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import PAPER_MU
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
+from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
@@ -44,6 +45,7 @@ from pushrec_cosim.wbc.qp import (
     QPResult,
     QPSolver,
     QPWeights,
+    ComTask,
     SwingTask,
     build_qp,
     build_relaxed_qp,
@@ -104,6 +106,9 @@ class ControllerParams:
     joint_speed_horizon_s: float = D.JOINT_SPEED_HORIZON_S
     touchdown_min_phase: float = D.TOUCHDOWN_MIN_PHASE
     midpoint_tracking: bool = D.MIDPOINT_TRACKING
+    com_centring_weight: float = D.COM_CENTRING_WEIGHT
+    com_centring_kp: float = D.COM_CENTRING_KP_1_S2
+    com_centring_kd: float = D.COM_CENTRING_KD_1_S
     touchdown_depth_m: float = D.TOUCHDOWN_DEPTH_M
     cop_margin_m: float = D.COP_MARGIN_M
     contact_velocity_gain: float = D.CONTACT_VELOCITY_GAIN_1_S
@@ -131,6 +136,8 @@ class ControllerParams:
             joint_speed_max=c.joint_speed_max, joint_speed_horizon_s=c.joint_speed_horizon_s,
             touchdown_min_phase=c.touchdown_min_phase,
             midpoint_tracking=c.midpoint_tracking, touchdown_depth_m=c.touchdown_depth_m,
+            com_centring_weight=c.com_centring_weight, com_centring_kp=c.com_centring_kp,
+            com_centring_kd=c.com_centring_kd,
             cop_margin_m=c.cop_margin_m, contact_velocity_gain=c.contact_velocity_gain,
             energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
             relaxation=QPRelaxation(
@@ -162,6 +169,10 @@ class ControllerParams:
         return QPWeights(w_v=self.w_v, w_omega=self.w_omega, w_t=self.w_t,
                          rotation_weight=self.rotation_weight, reg_vdot=self.reg_vdot,
                          reg_force=self.reg_force, energy_horizon_s=self.energy_horizon_s)
+
+
+#: The sole rectangle's centre in the sole frame (m): halfway from heel to toe.
+_SOLE_CENTRE_LOCAL = np.array([0.0, 0.5 * (bg.SOLE_TOE_M - bg.SOLE_HEEL_M), 0.0])
 
 
 @dataclass(frozen=True)
@@ -322,6 +333,24 @@ class WholeBodyController:
                     for k in self.sole_frames if k in established}
         return contacts, swing
 
+    def _com_centring(self, terms: DynamicsTerms, contacts: dict) -> ComTask | None:
+        """The stance COM-centring task (None: off, or no contact).
+
+        Towards the mean of the established soles' centres, horizontal, as a critically
+        damped spring: ``a_des = kp (centre - com) - kd v_com``. Only while no limb swings:
+        the paper's cost alone decides the push response and the step.
+        """
+        p = self.params
+        if p.com_centring_weight <= 0.0 or not contacts:
+            return None
+        centres = [terms.frames[frame].position_world
+                   + terms.frames[frame].rotation_world @ _SOLE_CENTRE_LOCAL
+                   for frame, _ in contacts.values()]
+        err = np.mean(centres, axis=0) - terms.com_world
+        a_des = p.com_centring_kp * err - p.com_centring_kd * terms.com_velocity_world
+        a_des[2] = 0.0
+        return ComTask(a_des_world=a_des, weight=p.com_centring_weight)
+
     def _keep_out(self, limb: str, established: set[str], terms: DynamicsTerms
                   ) -> StanceKeepOut | None:
         """The keep-out box of the stance sole nearest the swing sole (None: no rule)."""
@@ -361,10 +390,12 @@ class WholeBodyController:
         v = np.asarray(v, dtype=float)
 
         weights = self._weights()
+        com_task = None if swing is not None else self._com_centring(terms, contacts)
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
                            contacts=contacts, limits=self.limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,
-                           min_normal_force_N=self.params.min_normal_force_N)
+                           min_normal_force_N=self.params.min_normal_force_N,
+                           com_task=com_task)
         t1 = time.perf_counter()
         self.stats["steps"] += 1
         relaxed_now = False

@@ -36,6 +36,7 @@ from pushrec_cosim.wbc.qp.problem import (
     QPResult,
     QPWeights,
     RelaxedLayout,
+    ComTask,
     SwingTask,
     cost_terms,
     residuals,
@@ -45,6 +46,6 @@ from pushrec_cosim.wbc.qp.solvers import DEFAULT_SOLVER, SOLVERS, QPSolver, inst
 
 __all__ = [
     "DEFAULT_SOLVER", "SOLVERS", "JointLimits", "QPProblem", "QPRelaxation", "QPResult",
-    "QPSolver", "QPWeights", "RelaxedLayout", "SwingTask", "build_qp", "build_relaxed_qp",
+    "ComTask", "QPSolver", "QPWeights", "RelaxedLayout", "SwingTask", "build_qp", "build_relaxed_qp",
     "cost_terms", "installed_solvers", "joint_limit_bounds", "residuals",
 ]

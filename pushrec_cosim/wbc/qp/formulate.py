@@ -10,7 +10,8 @@ import numpy as np
 
 from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
-from pushrec_cosim.wbc.qp.problem import JointLimits, QPProblem, QPWeights, SwingTask
+from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
+from pushrec_cosim.wbc.qp.problem import ComTask, JointLimits, QPProblem, QPWeights, SwingTask
 
 
 def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.ndarray,
@@ -65,8 +66,8 @@ def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.n
 def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_s: float,
              dt: float, contacts: dict[str, tuple[str, SupportSurface]],
              limits: JointLimits, weights: QPWeights, swing: SwingTask | None = None,
-             contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0
-             ) -> QPProblem:
+             contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0,
+             com_task: ComTask | None = None) -> QPProblem:
     """Build the QP of one control step.
 
     Args:
@@ -83,6 +84,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
             ``J_c vdot + Jdot_c v = -k_c J_c v`` (0: the paper's zero acceleration).
         min_normal_force_N: each established contact presses with at least this normal
             force (N) (one inequality row per contact, after the torque rows).
+        com_task: a horizontal COM acceleration task on the contact forces (None: none).
     """
     nv = terms.M.shape[0]
     na = nv - 6
@@ -162,6 +164,15 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         g[:nv] += 2.0 * JW @ r
         c += float(r @ (Wd * r))
         track = (Js, r, Wd)
+    if com_task is not None and nc and com_task.weight > 0.0:
+        # a_com,xy = S lambda / m + g_xy: S holds the rays' world x, y force components
+        S = np.hstack([Gi[:2] for Gi in Gs]) / terms.mass_kg
+        r = np.asarray(GRAVITY_WORLD_MPS2, float)[:2] - np.asarray(com_task.a_des_world,
+                                                                    float)[:2]
+        w = com_task.weight
+        H[nv:nv + nl, nv:nv + nl] += 2.0 * w * (S.T @ S)
+        g[nv:nv + nl] += 2.0 * w * (S.T @ r)
+        c += w * float(r @ r)
     # bounds
     lb[:6] = -np.inf
     ub[:6] = np.inf

@@ -92,6 +92,18 @@ class SwingTask:
 
 
 @dataclass(frozen=True)
+class ComTask:
+    """A horizontal COM acceleration task: ``weight |a_com,xy - a_des_xy|^2`` (J).
+
+    ``a_com = sum of the contact forces / m + g`` (the floating-base rows of the dynamics);
+    ``a_des_world`` (3,) m/s^2, its z ignored; ``weight`` J/(m/s^2)^2.
+    """
+
+    a_des_world: np.ndarray
+    weight: float
+
+
+@dataclass(frozen=True)
 class RelaxedLayout:
     """Where the relaxation variables of a relaxed :class:`QPProblem` are.
 

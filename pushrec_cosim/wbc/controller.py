@@ -40,12 +40,12 @@ from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
+    ComTask,
     JointLimits,
     QPRelaxation,
     QPResult,
     QPSolver,
     QPWeights,
-    ComTask,
     SwingTask,
     build_qp,
     build_relaxed_qp,

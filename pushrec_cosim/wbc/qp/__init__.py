@@ -31,12 +31,12 @@ terms), :mod:`.formulate` (:func:`build_qp`), :mod:`.relax`, :mod:`.solvers`
 
 from pushrec_cosim.wbc.qp.formulate import build_qp, joint_limit_bounds
 from pushrec_cosim.wbc.qp.problem import (
+    ComTask,
     JointLimits,
     QPProblem,
     QPResult,
     QPWeights,
     RelaxedLayout,
-    ComTask,
     SwingTask,
     cost_terms,
     residuals,

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
 from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
-from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
 from pushrec_cosim.wbc.qp.problem import ComTask, JointLimits, QPProblem, QPWeights, SwingTask
 
 

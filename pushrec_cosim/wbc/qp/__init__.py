@@ -45,7 +45,8 @@ from pushrec_cosim.wbc.qp.relax import QPRelaxation, build_relaxed_qp
 from pushrec_cosim.wbc.qp.solvers import DEFAULT_SOLVER, SOLVERS, QPSolver, installed_solvers
 
 __all__ = [
-    "DEFAULT_SOLVER", "SOLVERS", "JointLimits", "QPProblem", "QPRelaxation", "QPResult",
-    "ComTask", "QPSolver", "QPWeights", "RelaxedLayout", "SwingTask", "build_qp", "build_relaxed_qp",
+    "DEFAULT_SOLVER", "SOLVERS", "ComTask", "JointLimits", "QPProblem", "QPRelaxation",
+    "QPResult", "QPSolver", "QPWeights", "RelaxedLayout", "SwingTask", "build_qp",
+    "build_relaxed_qp",
     "cost_terms", "installed_solvers", "joint_limit_bounds", "residuals",
 ]

@@ -1,0 +1,72 @@
+"""The stance COM-centring task: on the contact forces, consistent with the dynamics, off
+by default (the paper's QP unchanged)."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
+from pushrec_cosim.wbc.contacts import SupportSurface
+from pushrec_cosim.wbc.controller import ControllerParams, WholeBodyController
+from pushrec_cosim.wbc.dynamics import DynamicsComputer
+from pushrec_cosim.wbc.qp import ComTask, JointLimits, QPSolver, QPWeights, build_qp, residuals
+
+DT = 0.01
+
+
+def _build(test_model, com_task, seed=0):
+    rng = np.random.default_rng(seed)
+    model = test_model.model
+    q = test_model.q_standing.copy()
+    q[7:] += rng.normal(scale=0.02, size=model.nv - 6)
+    v = rng.normal(scale=0.05, size=model.nv)
+    frames = test_model.sole_frames
+    terms = DynamicsComputer(model, list(frames.values())).compute(q, v)
+    contacts = {k: (frames[k], SupportSurface()) for k in sorted(frames)}
+    limits = JointLimits(q_min=np.array(model.lowerPositionLimit[7:]),
+                         q_max=np.array(model.upperPositionLimit[7:]),
+                         tau_max=np.array(model.effortLimit[6:]))
+    problem = build_qp(terms, v, q[7:], time_s=0.0, dt=DT, contacts=contacts, limits=limits,
+                       weights=QPWeights(), com_task=com_task)
+    return problem, terms, q, v
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_heavy_task_gets_its_com_acceleration_within_the_dynamics(test_model, seed):
+    a_des = np.array([0.4, -0.3, 5.0])  # z is ignored
+    problem, terms, q, v = _build(test_model, ComTask(a_des, weight=100.0), seed)
+    res = QPSolver("daqp").solve(problem)
+    r = residuals(problem, np.concatenate([res.vdot, res.lam]))
+    assert max(r.values()) <= 1e-6
+    force = sum(w[:3] for w in res.wrenches.values())
+    a_com = force / terms.mass_kg + np.asarray(GRAVITY_WORLD_MPS2)
+    assert a_com[:2] == pytest.approx(a_des[:2], abs=0.02)
+    # the same acceleration from the generalised one (Pinocchio's COM kinematics)
+    data = test_model.model.createData()
+    pin.centerOfMass(test_model.model, data, q, v, res.vdot)
+    assert data.acom[0] == pytest.approx(a_com, abs=1e-6)
+
+
+def test_without_weight_the_qp_is_the_papers(test_model):
+    with_task = _build(test_model, ComTask(np.array([1.0, 1.0, 0.0]), weight=0.0))[0]
+    without = _build(test_model, None)[0]
+    assert np.array_equal(with_task.H, without.H) and np.array_equal(with_task.g, without.g)
+    assert with_task.c == without.c
+
+
+def test_the_controller_pulls_the_com_towards_the_soles_centre(test_model):
+    model = test_model.model
+    frames = test_model.sole_frames
+    q = test_model.q_standing.copy()
+    v = np.zeros(model.nv)
+    off = WholeBodyController(model, frames, ControllerParams())
+    on = WholeBodyController(model, frames, ControllerParams(com_centring_weight=1.0))
+    terms = on.dynamics.compute(q, v)
+    contacts = {k: (f, SupportSurface()) for k, f in frames.items()}
+    assert off._com_centring(terms, contacts) is None  # off by default
+    task = on._com_centring(terms, contacts)
+    centre = np.mean([terms.frames[f].position_world
+                      + terms.frames[f].rotation_world @ np.array([0.0, 0.06, 0.0])
+                      for f in frames.values()], axis=0)
+    assert task.a_des_world[:2] == pytest.approx(9.0 * (centre - terms.com_world)[:2])
+    assert task.a_des_world[2] == 0.0 and task.weight == 1.0

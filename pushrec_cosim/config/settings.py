@@ -68,8 +68,8 @@ class ControllerSettings(StrictSpec):
     touchdown_depth_m: float = Field(default=D.TOUCHDOWN_DEPTH_M, ge=0.0, description="m")
     midpoint_tracking: bool = D.MIDPOINT_TRACKING
     com_centring_weight: float = Field(default=D.COM_CENTRING_WEIGHT, ge=0.0,
-                                       description="J/(m/s^2)^2, the stance COM-centring "
-                                                   "task (0: off)")
+                                       description="J/(m/s^2)^2, the post-step "
+                                                   "COM-centring task (0: off)")
     com_centring_kp: float = Field(default=D.COM_CENTRING_KP_1_S2, ge=0.0,
                                    description="1/s^2, its stiffness")
     com_centring_kd: float = Field(default=D.COM_CENTRING_KD_1_S, ge=0.0,

@@ -337,11 +337,12 @@ class WholeBodyController:
         """The stance COM-centring task (None: off, or no contact).
 
         Towards the mean of the established soles' centres, horizontal, as a critically
-        damped spring: ``a_des = kp (centre - com) - kd v_com``. Only while no limb swings:
-        the paper's cost alone decides the push response and the step.
+        damped spring: ``a_des = kp (centre - com) - kd v_com``. Only on the stance after a
+        step (the command's limb has landed, no new swing): the paper's cost alone decides
+        the push response and the step.
         """
         p = self.params
-        if p.com_centring_weight <= 0.0 or not contacts:
+        if p.com_centring_weight <= 0.0 or not contacts or not self._landed:
             return None
         centres = [terms.frames[frame].position_world
                    + terms.frames[frame].rotation_world @ _SOLE_CENTRE_LOCAL

@@ -1,4 +1,4 @@
-"""The stance COM-centring task: on the contact forces, consistent with the dynamics, off
+"""The post-step COM-centring task: on the contact forces, consistent with the dynamics, off
 by default (the paper's QP unchanged)."""
 
 import numpy as np
@@ -63,7 +63,10 @@ def test_the_controller_pulls_the_com_towards_the_soles_centre(test_model):
     on = WholeBodyController(model, frames, ControllerParams(com_centring_weight=1.0))
     terms = on.dynamics.compute(q, v)
     contacts = {k: (f, SupportSurface()) for k, f in frames.items()}
+    off._landed = True
     assert off._com_centring(terms, contacts) is None  # off by default
+    assert on._com_centring(terms, contacts) is None  # before a step: the paper's cost
+    on._landed = True  # the stance after a step
     task = on._com_centring(terms, contacts)
     centre = np.mean([terms.frames[f].position_world
                       + terms.frames[f].rotation_world @ np.array([0.0, 0.06, 0.0])

@@ -59,12 +59,12 @@ def test_the_controller_pulls_the_com_towards_the_soles_centre(test_model):
     frames = test_model.sole_frames
     q = test_model.q_standing.copy()
     v = np.zeros(model.nv)
-    off = WholeBodyController(model, frames, ControllerParams())
-    on = WholeBodyController(model, frames, ControllerParams(com_centring_weight=1.0))
+    off = WholeBodyController(model, frames, ControllerParams(com_centring_weight=0.0))
+    on = WholeBodyController(model, frames, ControllerParams())
     terms = on.dynamics.compute(q, v)
     contacts = {k: (f, SupportSurface()) for k, f in frames.items()}
     off._landed = True
-    assert off._com_centring(terms, contacts) is None  # off by default
+    assert off._com_centring(terms, contacts) is None  # without weight
     assert on._com_centring(terms, contacts) is None  # before a step: the paper's cost
     on._landed = True  # the stance after a step
     task = on._com_centring(terms, contacts)

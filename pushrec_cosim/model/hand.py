@@ -24,6 +24,14 @@ z up), m.
 * **Shoulder offset** (:func:`shoulder_offset_from_com_m`): shoulder joint centre minus the
   whole-body COM in the standing posture (zero angles), held during the step as the hip's
   is for a foot.
+* **Palm frame** (:func:`palm_frame_in_hand_link`, ``left_palm`` / ``right_palm``, a
+  Pinocchio frame on the hand body; no URDF link, so the plant's and the dynamics' bodies
+  are unchanged): origin on the palm surface at the palm centre, z out of the surface into
+  the hand (as a sole frame's z points from the sole into the foot), x along the hand's
+  width. The contact face is the hand box's *lateral* face in the standing posture
+  (anatomically the back of the hanging hand, whose palm faces the thigh): the box is
+  symmetric, so this only picks the face that meets a wall beside the VH without turning
+  the forearm half a turn (docs/deviations.md).
 * **Maximal normal force** (:data:`HAND_F_MAX_BODY_WEIGHT_FRACTION`): half the body
   weight, an engineering bound of the order of what one braced arm carries (in a push-up
   the two hands carry about two thirds of the body weight); not a measured value. The
@@ -66,6 +74,32 @@ def max_rise_m() -> float:
 
     upper = next(j.upper_deg for j in ARM if j.name == "shoulder_abduction")
     return -arm_reach_m() * math.cos(math.radians(upper))
+
+
+def palm_frame_name(hand: str) -> str:
+    """The Pinocchio frame of the hand's palm (module docstring)."""
+    return f"{_side(hand)}_palm"
+
+
+def hand_link(hand: str) -> str:
+    """The URDF link carrying the hand's collision box."""
+    return f"{_side(hand)}_hand"
+
+
+def palm_frame_in_hand_link(hand: str) -> tuple[np.ndarray, np.ndarray]:
+    """(rotation (3, 3), origin (3,) m) of the palm frame in the hand link's frame.
+
+    The hand link frame sits at the wrist joint centre, the box along its -z, the thickness
+    along its x (:data:`~pushrec_cosim.model.body_geometry.HAND_THICKNESS_M`). The palm is
+    the face on the lateral side (link +x for the right hand, -x for the left); its frame's
+    z points into the hand, x along the link's y (the width).
+    """
+    s = 1.0 if _side(hand) == "right" else -1.0
+    z = np.array([-s, 0.0, 0.0])
+    x = np.array([0.0, 1.0, 0.0])
+    rot = np.column_stack([x, np.cross(z, x), z])
+    origin = np.array([s * 0.5 * bg.HAND_THICKNESS_M, 0.0, -PALM_CENTRE_FROM_WRIST_M])
+    return rot, origin
 
 
 def palm_rectangle_local() -> np.ndarray:

@@ -4,7 +4,10 @@ Conventions (Pinocchio): ``q = (p_base_world (3), quat_base_xyzw (4), joints (39
 ``v = (v_base_local (3), omega_base_local (3), joint rates (39))``: the root twist is
 expressed in the base (``pelvis``) frame, linear part first. The ``pelvis`` frame is at
 the pelvis COM with world-parallel axes when standing. Fixed links (the soles) are
-merged into their parent body and appear as frames (``left_sole``, ``right_sole``).
+merged into their parent body and appear as frames (``left_sole``, ``right_sole``). The
+palm frames (``left_palm``, ``right_palm``,
+:func:`pushrec_cosim.model.hand.palm_frame_in_hand_link`) are added here as operational
+frames on the hand bodies (they have no URDF link).
 
 PyBullet correspondence (checked in ``tests/model/test_vh_pinocchio_pybullet.py``):
 
@@ -45,7 +48,18 @@ def load_pinocchio(vh: VirtualHuman | None = None) -> tuple[pin.Model, pin.Data]
     for frame in vh.sole_frames.values():
         if not model.existFrame(frame):
             raise ModelError(f"sole frame {frame!r} missing from the Pinocchio model")
+    _add_palm_frames(model)
     return model, model.createData()
+
+
+def _add_palm_frames(model: pin.Model) -> None:
+    from pushrec_cosim.model.hand import HANDS, hand_link, palm_frame_in_hand_link, palm_frame_name
+
+    for hand in HANDS:
+        body = model.frames[model.getFrameId(hand_link(hand))]
+        rot, origin = palm_frame_in_hand_link(hand)
+        model.addFrame(pin.Frame(palm_frame_name(hand), body.parentJoint, model.getFrameId(
+            hand_link(hand)), body.placement * pin.SE3(rot, origin), pin.FrameType.OP_FRAME))
 
 
 def standing_configuration(model: pin.Model, vh: VirtualHuman | None = None) -> np.ndarray:

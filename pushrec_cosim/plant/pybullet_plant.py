@@ -24,6 +24,11 @@ Choices that matter for fidelity (each one is a PyBullet default we override):
   A self-contact deeper than :data:`SELF_PENETRATION_TOLERANCE_M` is a fall
   (``fall_reason = "self_collision: <linkA>/<linkB> <depth> mm"``).
 
+* hands: each hand's box touching the environment is reported like a sole, under the
+  limb's name (``right_hand``), its wrench about the palm frame's origin
+  (:func:`pushrec_cosim.model.hand.palm_frame_in_hand_link`). A hand on a wall or a rail
+  is a brace; a hand touching any other surface (the ground, a step) is a fall as before.
+
 Determinism: one private DIRECT client per plant, a fixed step, no sub-stepping and
 ``deterministicOverlappingPairs``: the same inputs give the same outputs bit for bit.
 """
@@ -37,14 +42,15 @@ import numpy as np
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import FALL_PELVIS_HEIGHT_M, GRAVITY_WORLD_MPS2
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
-from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec
+from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec, RailSpec, WallSpec
+from pushrec_cosim.model.hand import HANDS, hand_link, palm_frame_in_hand_link
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
 from pushrec_cosim.plant.quiet import import_pybullet_quietly
 
 pb = import_pybullet_quietly()
 
 # A fall: the pelvis below FALL_PELVIS_HEIGHT_M (config.constants), or a link other than
-# the feet touching the environment.
+# the feet touching the environment (a hand may touch a wall or a rail).
 
 #: PyBullet silently clamps joint rates to 100 rad/s; lift the clamp far above human rates
 #: so that it never shapes the motion (a divergence is reported instead, see observe()).
@@ -87,6 +93,10 @@ class PyBulletPlant:
                                      deterministicOverlappingPairs=1, physicsClientId=c)
         pb.setGravity(*self.gravity_world, physicsClientId=c)
         self._env_bodies = [self._add_surface(s) for s in environment.solids]  # walls, rails: boxes
+        #: the bodies a hand may brace on without falling (walls and rails)
+        self._brace_bodies = {b for b, s in zip(self._env_bodies, environment.surfaces,
+                                                strict=True)
+                              if isinstance(s, WallSpec | RailSpec)}
         self.self_collision = bool(self_collision)
         flags = pb.URDF_USE_INERTIA_FROM_FILE
         if self.self_collision:
@@ -158,6 +168,16 @@ class PyBulletPlant:
             raise StudySpecError("a sole frame is the base link", key="vh.sole_frames")
         self._feet = set().union(*self.foot_links.values())
         self._limb_of = {li: limb for limb, ls in self.foot_links.items() for li in ls}
+        #: limb -> (link index, its contact frame's origin in that link's frame): the sole
+        #: frames are links, a palm frame is an offset on the hand link
+        self._contact_origin: dict[str, tuple[int, np.ndarray | None]] = {
+            limb: (li, None) for limb, li in self.sole_links.items()}
+        self.hand_links: dict[str, int] = {}
+        for hand in HANDS:
+            li = self.link_index[hand_link(hand)]
+            self.hand_links[hand] = li
+            self._limb_of[li] = hand
+            self._contact_origin[hand] = (li, palm_frame_in_hand_link(hand)[1])
 
     def _index_self_collision_pairs(self) -> None:
         """Shaped links, adjacent bodies (excluded from self-collision), the other pairs."""
@@ -310,11 +330,11 @@ class PyBulletPlant:
         # the poses of the last step, as getLinkState gives them)
         states = pb.getLinkStates(b, self._link_ids, computeLinkVelocity=1, physicsClientId=c)
         com, com_vel = self._com(pos_com_t, vlin_t, states)
-        wrenches, cops, in_contact, touching = self._contacts(states)
+        wrenches, cops, in_contact, touching, braced = self._contacts(states)
         fallen, reason = False, None
         if pos[2] < FALL_PELVIS_HEIGHT_M:
             fallen, reason = True, f"pelvis below {FALL_PELVIS_HEIGHT_M} m"
-        others = sorted({self.link_names[i] for i in touching if i not in self._feet})
+        others = sorted({self.link_names[i] for i in touching - braced if i not in self._feet})
         if others:
             fallen, reason = True, f"{others[0]} touches the environment"
         extras: dict = {}
@@ -352,27 +372,42 @@ class PyBulletPlant:
         w = self._mass_weights
         return w @ pos, w @ vel
 
-    def _contacts(self, states):
-        """Per sole: wrench, COP, contact flag; and the links touching the environment.
+    def _origin(self, limb: str, states) -> tuple[float, float, float]:
+        """World position of the limb's contact frame origin (sole frame or palm), m."""
+        li, offset = self._contact_origin[limb]
+        if offset is None:
+            return states[li][4]
+        o = np.asarray(states[li][4]) + quat_to_matrix(states[li][5]) @ offset
+        return float(o[0]), float(o[1]), float(o[2])
 
-        Wrenches in world axes, torques about the sole origin. Sums run over the contact
-        points in PyBullet's order, in float64 scalars (the same operations as 3-vector
-        numpy).
+    def _contacts(self, states):
+        """Per limb (soles and hands): wrench, COP, contact flag; links touching, braced.
+
+        Wrenches in world axes, torques about the sole (palm) origin. Sums run over the
+        contact points in PyBullet's order, in float64 scalars (the same operations as
+        3-vector numpy). ``braced``: the hand links touching only walls and rails.
         """
         c, b = self._cid, self.body
         # per limb: force (3), torque (3), sum of fn * point (3), sum of fn
-        acc = {limb: [0.0] * 10 for limb in self.sole_links}
+        acc = {limb: [0.0] * 10 for limb in self._contact_origin}
+        origins: dict[str, tuple[float, float, float]] = {}
         touching: set[int] = set()
+        braces: set[int] = set()
+        not_braces: set[int] = set()
         limb_of = self._limb_of
         for env in self._env_bodies:
+            brace = env in self._brace_bodies
             for cp in pb.getContactPoints(b, env, physicsClientId=c):
                 link = cp[3]
                 touching.add(link)
+                (braces if brace else not_braces).add(link)
                 limb = limb_of.get(link)
                 if limb is None:
                     continue
                 a = acc[limb]
-                ox, oy, oz = states[self.sole_links[limb]][4]
+                if limb not in origins:
+                    origins[limb] = self._origin(limb, states)
+                ox, oy, oz = origins[limb]
                 px, py, pz = cp[6]
                 fn, (nx, ny, nz) = cp[9], cp[7]
                 f1, (d1x, d1y, d1z) = cp[10], cp[11]
@@ -396,7 +431,8 @@ class PyBulletPlant:
         cops = {limb: (np.array(a[6:9]) / a[9] if a[9] > 1e-9 else None)
                 for limb, a in acc.items()}
         in_contact = {limb: a[9] > 1e-6 for limb, a in acc.items()}
-        return wrenches, cops, in_contact, touching
+        braced = (braces - not_braces) & set(self.hand_links.values())
+        return wrenches, cops, in_contact, touching, braced
 
 
 def quat_to_matrix(quat_xyzw) -> np.ndarray:

@@ -16,6 +16,10 @@ is the COP constraint. Unilaterality is ``n . f_i >= 0``.
 
 The wrench of one contact is given at the sole frame origin, world axes
 (force N, torque about the origin N m): ``w = G lambda`` with ``G`` (6, 16).
+
+A hand contact (issue 18) is the same with the palm's rectangle
+(:func:`pushrec_cosim.model.hand.palm_rectangle_local`, 0.080 x 0.072 m about the palm
+frame's origin) in place of the sole's: :attr:`SupportSurface.patch` says which.
 """
 
 from __future__ import annotations
@@ -27,12 +31,15 @@ import numpy as np
 import numpy.typing as npt
 
 from pushrec_cosim.geometry.polygon import inset_rectangle
-from pushrec_cosim.model.body_geometry import SOLE_HALF_WIDTH_M, sole_rectangle_local
+from pushrec_cosim.model.body_geometry import sole_rectangle_local
+from pushrec_cosim.model.hand import palm_rectangle_local
 
 #: Number of pyramid edges per corner and of corners per sole.
 N_EDGES = 4
 N_CORNERS = 4
 N_RAYS = N_EDGES * N_CORNERS
+#: The contact rectangles in their frames, (4, 2) m: a sole, a palm.
+PATCH_RECTANGLES = {"sole": sole_rectangle_local(), "palm": palm_rectangle_local()}
 
 
 @dataclass(frozen=True)
@@ -49,11 +56,14 @@ class SupportSurface:
         cop_margin_m: the corner forces act at the sole corners moved this far inwards
             (m, >= 0), so that the centre of pressure stays at least this far inside the
             sole edges (0: the paper's COP anywhere in the sole).
+        patch: the contact rectangle, a key of :data:`PATCH_RECTANGLES` (``"sole"``;
+            ``"palm"`` for a hand).
     """
 
     normal_world: tuple[float, float, float] = (0.0, 0.0, 1.0)
     mu: float = 0.8
     cop_margin_m: float = 0.0
+    patch: str = "sole"
 
     def __post_init__(self) -> None:
         n = np.asarray(self.normal_world, dtype=float)
@@ -62,9 +72,13 @@ class SupportSurface:
                              f"got {self.normal_world}")
         if not (np.isfinite(self.mu) and self.mu >= 0.0):
             raise ValueError(f"mu must be finite and >= 0, got {self.mu}")
-        if not (0.0 <= self.cop_margin_m < SOLE_HALF_WIDTH_M):
-            raise ValueError(f"cop_margin_m must be in [0, {SOLE_HALF_WIDTH_M}) m (inside "
-                             f"the sole), got {self.cop_margin_m}")
+        if self.patch not in PATCH_RECTANGLES:
+            raise ValueError(f"patch must be one of {sorted(PATCH_RECTANGLES)}, got "
+                             f"{self.patch!r}")
+        half = float(np.ptp(PATCH_RECTANGLES[self.patch], axis=0).min()) / 2
+        if not (0.0 <= self.cop_margin_m < half):
+            raise ValueError(f"cop_margin_m must be in [0, {half:g}) m (inside the "
+                             f"{self.patch}), got {self.cop_margin_m}")
 
 
 def _skew(r: np.ndarray) -> np.ndarray:
@@ -100,20 +114,20 @@ def pyramid_edges(normal: npt.ArrayLike, mu: float) -> np.ndarray:
     return _edges_cached(tuple(float(x) for x in np.asarray(normal).reshape(3)), float(mu))
 
 
-@lru_cache(maxsize=8)
-def _corners_cached(margin_m: float) -> np.ndarray:
-    c2 = inset_rectangle(sole_rectangle_local(), margin_m)
+@lru_cache(maxsize=16)
+def _corners_cached(margin_m: float, patch: str = "sole") -> np.ndarray:
+    c2 = inset_rectangle(PATCH_RECTANGLES[patch], margin_m)
     c = np.hstack([c2, np.zeros((N_CORNERS, 1))])
     c.flags.writeable = False
     return c
 
 
-def sole_corners_local(margin_m: float = 0.0) -> np.ndarray:
-    """(4, 3) sole corners (m) in the sole frame, moved ``margin_m`` inwards (read-only).
+def sole_corners_local(margin_m: float = 0.0, patch: str = "sole") -> np.ndarray:
+    """(4, 3) sole (or palm) corners (m) in its frame, moved ``margin_m`` inwards (read-only).
 
-    z = 0 on the sole plane.
+    z = 0 on the contact plane.
     """
-    return _corners_cached(float(margin_m))
+    return _corners_cached(float(margin_m), patch)
 
 
 def contact_wrench_matrix(rotation_world: np.ndarray, surface: SupportSurface,
@@ -125,7 +139,7 @@ def contact_wrench_matrix(rotation_world: np.ndarray, surface: SupportSurface,
     edge ``j`` at corner ``i``. ``out``: optional C-contiguous (6, 16) array to write into.
     """
     edges = pyramid_edges(surface.normal_world, surface.mu)
-    K = (_corner_skews(surface.cop_margin_m) if corners_local is None
+    K = (_corner_skews(surface.cop_margin_m, surface.patch) if corners_local is None
          else _skews(np.asarray(corners_local)))
     if out is None:
         G = np.empty((6, N_RAYS))
@@ -146,9 +160,9 @@ def _skews(corners: np.ndarray) -> np.ndarray:
     return np.vstack([_skew(c) for c in corners])
 
 
-@lru_cache(maxsize=8)
-def _corner_skews(margin_m: float = 0.0) -> np.ndarray:
-    return _skews(sole_corners_local(margin_m))
+@lru_cache(maxsize=16)
+def _corner_skews(margin_m: float = 0.0, patch: str = "sole") -> np.ndarray:
+    return _skews(sole_corners_local(margin_m, patch))
 
 
 def corner_forces(G_lambda: np.ndarray, surface: SupportSurface) -> np.ndarray:

@@ -14,6 +14,12 @@ pose at that instant to the target; the first contact reported after
 the touch-down: the new contact is added and tracking stops (``s = 0``). If the step time
 ends first, the task keeps tracking the target until the plant reports the contact.
 
+Hands (issue 18): ``palm_frames`` names a contact frame per hand. A hand is a limb like a
+foot, with the palm's rectangle for its corner pyramids (``SupportSurface.patch =
+"palm"``); it is never established at the start, only after the touch-down of its own
+support-change command, on the command's surface (a hand the plant reports touching
+something else is not a contact the QP counts on).
+
 Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`: a COP
 margin, a minimum normal force, a friction margin, a contact velocity gain, an energy
 horizon of two periods, soft joint limits with a joint-speed damper, an optional
@@ -214,16 +220,20 @@ class WholeBodyController:
         model: Pinocchio model with a free-flyer root (Pinocchio q/v conventions).
         sole_frames: limb -> sole frame name, e.g. ``{"left_foot": "left_sole", ...}``.
         params: controller parameters.
+        palm_frames: hand -> palm frame name (``{"right_hand": "right_palm"}``): the hands
+            that may make a contact (none by default).
         limits: joint and torque limits; by default from the model (``lowerPositionLimit``,
             ``upperPositionLimit``, ``effortLimit``).
     """
 
     def __init__(self, model: pin.Model, sole_frames: Mapping[str, str],
-                 params: ControllerParams | None = None, limits: JointLimits | None = None
-                 ) -> None:
+                 params: ControllerParams | None = None, limits: JointLimits | None = None,
+                 palm_frames: Mapping[str, str] | None = None) -> None:
         self.model = model
         self.params = params or ControllerParams()
-        self.sole_frames = dict(sorted(sole_frames.items()))
+        self.feet = tuple(sorted(sole_frames))
+        #: limb -> contact frame, the soles' and the palms'
+        self.sole_frames = dict(sorted({**sole_frames, **(palm_frames or {})}.items()))
         if model.nq - 7 != model.nv - 6:
             raise ControllerInputError("the controller supports a free flyer plus 1-dof "
                                        "joints only (nq - 7 == nv - 6)")
@@ -241,7 +251,7 @@ class WholeBodyController:
         """Forget the command, the swing and the contact surfaces."""
         surf = SupportSurface(mu=self.params.friction_fraction * self.params.mu,
                               cop_margin_m=self.params.cop_margin_m)
-        self.surfaces: dict[str, SupportSurface] = {k: surf for k in self.sole_frames}
+        self.surfaces: dict[str, SupportSurface] = dict.fromkeys(self.feet, surf)
         self.command: SupportChangeCommand | None = None
         self.trajectory: SwingTrajectory | None = None
         self._airborne_seen = False
@@ -273,7 +283,9 @@ class WholeBodyController:
             raise ControllerInputError(
                 f"contact state names limbs {unknown} that the model has no sole frame for; "
                 f"the model's limbs are {sorted(self.sole_frames)}")
-        established = {k for k, c in in_contact.items() if bool(c)}
+        # a limb counts once its surface is known: the feet from the start, a hand from
+        # the touch-down of its command
+        established = {k for k, c in in_contact.items() if bool(c) and k in self.surfaces}
         swing = None
         cmd = self.command
         if cmd is not None and time_s >= cmd.lift_off_s - 1e-9 and not self._landed:
@@ -292,10 +304,10 @@ class WholeBodyController:
                 if cmd.over_z_m > NO_OBSTACLE:
                     self.trajectory = over_obstacle(self.trajectory, cmd.over_z_m,
                                                     cmd.over_from, cmd.over_to)
-                else:
+                elif limb in self.feet:
                     self.trajectory = around_stance(self.trajectory,
                                                     self._keep_out(limb, established, terms))
-            contact_now = limb in established
+            contact_now = bool(in_contact.get(limb, False))
             if not contact_now:
                 self._airborne_seen = True
             tr = self.trajectory
@@ -304,9 +316,10 @@ class WholeBodyController:
                     self._airborne_seen or phase >= 1.0 - 1e-9):
                 self._landed = True
                 nx, ny, nz = cmd.target_normal_world
-                self.surfaces[limb] = SupportSurface((nx, ny, nz),
-                                                     self.params.friction_fraction * cmd.mu,
-                                                     self.params.cop_margin_m)
+                self.surfaces[limb] = SupportSurface(
+                    (nx, ny, nz), self.params.friction_fraction * cmd.mu,
+                    self.params.cop_margin_m, "sole" if limb in self.feet else "palm")
+                established.add(limb)
             else:
                 established.discard(limb)
                 # The torques are held over the period: aim at the middle of it (desired
@@ -326,7 +339,7 @@ class WholeBodyController:
                   ) -> StanceKeepOut | None:
         """The keep-out box of the stance sole nearest the swing sole (None: no rule)."""
         c = self.params.swing_leg_clearance_m
-        others = [k for k in sorted(established) if k != limb]
+        others = [k for k in sorted(established) if k != limb and k in self.feet]
         if c is None or not others:
             return None
         start = terms.frames[self.sole_frames[limb]].position_world

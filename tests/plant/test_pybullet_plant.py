@@ -95,15 +95,17 @@ def test_standing_with_holding_pd_on_env1(env1, pin_model):
             plant.step(pd(obs.q, obs.v), 10)
         obs = plant.observe()
     assert not obs.fallen
-    assert all(obs.sole_in_contact.values())
+    assert obs.sole_in_contact == {"left_foot": True, "right_foot": True,
+                                   "left_hand": False, "right_hand": False}
     drift = np.linalg.norm(obs.com_world - obs0.com_world)
     print(f"COM drift after 2 s: {drift * 1e3:.3f} mm")
     assert drift < 5e-3
-    total = sum(w[:3] for w in obs.sole_wrench_world.values())
+    total = sum(obs.sole_wrench_world[s][:3] for s in ("left_foot", "right_foot"))
     np.testing.assert_allclose(total[2], plant.mass_kg * 9.81, rtol=0.02)
     # at t = 0, before the first physics step, each sole has a reading and it is zero: no
     # contact has been solved yet (the weight above is the solver's, not a preset value)
-    assert set(soles0) == set(obs.sole_wrench_world) == {"left_foot", "right_foot"}
+    assert set(soles0) == set(obs.sole_wrench_world) == {"left_foot", "right_foot",
+                                                         "left_hand", "right_hand"}
     for w in soles0.values():
         assert w.shape == (6,)
         np.testing.assert_array_equal(w, 0.0)

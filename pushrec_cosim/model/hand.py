@@ -56,6 +56,20 @@ PALM_CENTRE_FROM_WRIST_M = 0.5 * anth.segment_length_m("hand")
 PALM_OFFSET_M = 0.5 * bg.HAND_THICKNESS_M
 #: Maximal normal force of a hand contact, fraction of m g (module docstring).
 HAND_F_MAX_BODY_WEIGHT_FRACTION = 0.5
+#: While a hand holds a contact its wrist flexion is kept at least this far bent (deg; the
+#: joint's range is -70 to 80). A flat palm with a straighter wrist puts
+#: the forearm's collision cylinder (radius 0.035 m, against the hand box's 0.015 m
+#: half-thickness) on the surface first: the rim clears the palm's plane only with the
+#: hand at about 58 deg or more to the forearm.
+WRIST_FLEXION_MIN_DEG = 60.0
+#: ... and tracked to this during the swing, deg, with a minimum-jerk law over this first
+#: fraction of the step time (the wrist is bent before the palm nears the surface).
+WRIST_FLEXION_TARGET_DEG = 70.0
+WRIST_BEND_PHASE = 0.5
+#: The palm's swing is raised off the target surface, along its normal, by up to this at
+#: mid-swing (m; a foot's raise is up): the palm meets a wall from in front of it, after
+#: the wrist has had most of the step time to bend.
+SWING_CLEARANCE_M = 0.10
 #: A hand is offered the patches whose normal has a z component at least this: walls
 #: (0), tops (1), sides of rails; not ceilings or undersides.
 HAND_MIN_NORMAL_Z = -0.1
@@ -100,6 +114,11 @@ def palm_frame_in_hand_link(hand: str) -> tuple[np.ndarray, np.ndarray]:
     rot = np.column_stack([x, np.cross(z, x), z])
     origin = np.array([s * 0.5 * bg.HAND_THICKNESS_M, 0.0, -PALM_CENTRE_FROM_WRIST_M])
     return rot, origin
+
+
+def wrist_flexion_joint(hand: str) -> str:
+    """The joint :data:`WRIST_FLEXION_MIN_DEG` bounds."""
+    return f"{_side(hand)}_wrist_flexion"
 
 
 def palm_rectangle_local() -> np.ndarray:

@@ -73,14 +73,21 @@ def effective_sole_local(cop_margin_m: float = 0.0) -> np.ndarray:
 def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],
                      in_contact: dict[str, bool], patches: list[ContactPatch],
                      mass_kg: float, sole_local: np.ndarray | None = None,
-                     friction_fraction: float = 1.0) -> list[ContactSurface]:
+                     friction_fraction: float = 1.0,
+                     cop_margin_m: float = 0.0) -> list[ContactSurface]:
     """Simple-model contacts from the plant: each sole in contact, at its measured pose.
 
     ``sole_poses`` maps a limb to (position, rotation) of its sole frame, world. The friction
     coefficient is ``friction_fraction`` times the one of the patch under the sole (the
     controller's friction margin); f_max = m g (feet). ``sole_local``: the sole polygon
     (default: the full sole, :func:`effective_sole_local` with margin 0).
+
+    A hand in ``sole_poses`` (its palm frame's pose) is a palm contact: the palm
+    rectangle shrunk by ``cop_margin_m`` and the hand's f_max
+    (:func:`~pushrec_cosim.simple_model.support_change.hand_limb`).
     """
+    from pushrec_cosim.model.hand import HANDS
+
     sole = effective_sole_local() if sole_local is None else np.asarray(sole_local, float)
     out = []
     for limb, (pos, rot) in sole_poses.items():
@@ -89,8 +96,11 @@ def current_contacts(sole_poses: dict[str, tuple[np.ndarray, np.ndarray]],
         patch = patch_under(pos, patches)
         if patch is None:  # e.g. a sole on a patch border: the nearest plane's friction
             patch = min(patches, key=lambda p: abs(p.signed_distance(pos)))
-        out.append(sole_contact(limb, pos, rot, sole, friction_fraction * patch.mu,
-                                mass_kg * GRAVITY_MPS2))
+        polygon, f_max = sole, mass_kg * GRAVITY_MPS2
+        if limb in HANDS:
+            hand = default_limb(limb, mass_kg)
+            polygon, f_max = inset_rectangle(hand.sole_local, cop_margin_m), hand.f_max_n
+        out.append(sole_contact(limb, pos, rot, polygon, friction_fraction * patch.mu, f_max))
     return out
 
 

@@ -150,7 +150,9 @@ class PlannerUnit:
         self.run = run
         self.env = run.environment()
         self.mass_kg = vh.mass_kg
-        self.sole_frames = dict(vh.sole_frames)
+        # the contact frames: the soles', and the palms' (a hand counts once the controller
+        # has established it)
+        self.sole_frames = {**vh.sole_frames, **{h: palm_frame_name(h) for h in HANDS}}
         self.model, self.data = load_pinocchio(vh)
         self.frame_ids = {lb: self.model.getFrameId(f) for lb, f in self.sole_frames.items()}
         # the simple model plans with the soles and friction the controller can use (its
@@ -191,6 +193,8 @@ class PlannerUnit:
             self.next_plan_s = self.next_watch_s = None
         if o.swing_limb is not None and not o.landed and o.swing_limb not in established:
             self._released = True  # the controller has let the swing limb go
+        # the hands the controller has established are contacts of the simple model too
+        in_contact = {lb: c for lb, c in in_contact.items() if lb in FEET or lb in established}
         if o.swing_limb is not None and not o.landed and self._released \
                 and o.swing_limb in established:
             o.landed = True
@@ -232,7 +236,8 @@ class PlannerUnit:
     def _contacts(self, q: np.ndarray, in_contact: dict[str, bool]) -> list:
         """The simple model's contacts: the soles in contact at their poses at ``q``."""
         return current_contacts(self.sole_poses(q), in_contact, self.env.contact_patches(),
-                                self.mass_kg, self.sole_local, self.friction_fraction)
+                                self.mass_kg, self.sole_local, self.friction_fraction,
+                                self.run.method.controller.cop_margin_m)
 
     def _falling(self, t: float, q: np.ndarray, com: np.ndarray, com_vel: np.ndarray,
                  in_contact: dict[str, bool]) -> bool:

@@ -18,7 +18,11 @@ Hands (issue 18): ``palm_frames`` names a contact frame per hand. A hand is a li
 foot, with the palm's rectangle for its corner pyramids (``SupportSurface.patch =
 "palm"``); it is never established at the start, only after the touch-down of its own
 support-change command, on the command's surface (a hand the plant reports touching
-something else is not a contact the QP counts on).
+something else is not a contact the QP counts on). During the hand's swing its wrist
+flexion is tracked too, to :data:`~pushrec_cosim.model.hand.WRIST_FLEXION_TARGET_DEG` (the
+swing gains' orientation law), and from the touch-down on it is bounded below by
+:data:`~pushrec_cosim.model.hand.WRIST_FLEXION_MIN_DEG` (soft, like any tight joint bound):
+the flat palm, not the forearm, meets the surface and stays on it.
 
 Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`: a COP
 margin, a minimum normal force, a friction margin, a contact velocity gain, an energy
@@ -33,7 +37,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -243,6 +247,10 @@ class WholeBodyController:
                                               model.upperPositionLimit[7:],
                                               model.effortLimit[6:])
         self.limits = limits
+        #: hand -> its wrist flexion (actuated joint index) and the joint limits with it
+        #: kept bent (module docstring)
+        self._wrist = {h: self._wrist_index(h) for h in (palm_frames or {})}
+        self._hand_limits = {h: self._wrist_bent(limits, h) for h in (palm_frames or {})}
         self.solver = QPSolver(self.params.solver)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
@@ -254,6 +262,7 @@ class WholeBodyController:
         self.surfaces: dict[str, SupportSurface] = dict.fromkeys(self.feet, surf)
         self.command: SupportChangeCommand | None = None
         self.trajectory: SwingTrajectory | None = None
+        self._wrist_start: float | None = None   # a swinging hand's wrist at lift-off, rad
         self._airborne_seen = False
         self._landed = False
         self.solver.reset()
@@ -273,11 +282,13 @@ class WholeBodyController:
                 f"{sorted(self.sole_frames)}")
         self.command = command
         self.trajectory = None
+        self._wrist_start = None
         self._airborne_seen = False
         self._landed = False
 
     def _contact_set(self, time_s: float, in_contact: Mapping[str, bool],
-                     terms: DynamicsTerms) -> tuple[dict, SwingTask | None]:
+                     terms: DynamicsTerms, q: np.ndarray, v: np.ndarray
+                     ) -> tuple[dict, SwingTask | None]:
         unknown = sorted(set(in_contact) - set(self.sole_frames))
         if unknown:
             raise ControllerInputError(
@@ -301,6 +312,12 @@ class WholeBodyController:
                                                     fs.rotation_world),
                     lift_off_s=cmd.lift_off_s, duration_s=cmd.step_time_s,
                     clearance_m=self.params.clearance_m)
+                if limb not in self.feet:   # a hand: raised off the surface, not up
+                    from pushrec_cosim.model.hand import SWING_CLEARANCE_M
+
+                    self.trajectory = replace(
+                        self.trajectory, clearance_m=SWING_CLEARANCE_M,
+                        raise_direction=np.asarray(cmd.target_normal_world, dtype=float))
                 if cmd.over_z_m > NO_OBSTACLE:
                     self.trajectory = over_obstacle(self.trajectory, cmd.over_z_m,
                                                     cmd.over_from, cmd.over_to)
@@ -331,9 +348,50 @@ class WholeBodyController:
                 a_des = desired_acceleration(sample, p_pred, R_pred, fs.twist_world,
                                              self.params.gains)
                 swing = SwingTask(frame=frame, a_des=a_des)
+                if limb in self._wrist:
+                    swing = self._wrist_task(swing, limb, time_s + h, q, v)
         contacts = {k: (self.sole_frames[k], self.surfaces[k])
                     for k in self.sole_frames if k in established}
         return contacts, swing
+
+    def _wrist_index(self, hand: str) -> int:
+        from pushrec_cosim.model.hand import wrist_flexion_joint
+
+        return self.model.joints[self.model.getJointId(wrist_flexion_joint(hand))].idx_v - 6
+
+    def _wrist_bent(self, limits: JointLimits, hand: str) -> JointLimits:
+        from pushrec_cosim.model.hand import WRIST_FLEXION_MIN_DEG
+
+        k = self._wrist_index(hand)
+        q_min = limits.q_min.copy()
+        q_min[k] = min(max(q_min[k], np.radians(WRIST_FLEXION_MIN_DEG)), limits.q_max[k])
+        return replace(limits, q_min=q_min)
+
+    def _limits_now(self, contacts: Mapping[str, object]) -> JointLimits:
+        """The joint limits of this step: an established hand's wrist kept bent."""
+        for hand, limits in self._hand_limits.items():
+            if hand in contacts:
+                return limits
+        return self.limits
+
+    def _wrist_task(self, swing: SwingTask, hand: str, t: float, q: np.ndarray,
+                    v: np.ndarray) -> SwingTask:
+        """``swing`` with the hand's wrist flexion tracked to its target (module doc)."""
+        from pushrec_cosim.model.hand import WRIST_BEND_PHASE, WRIST_FLEXION_TARGET_DEG
+        from pushrec_cosim.wbc.swing import staggered
+
+        k, g, tr = self._wrist[hand], self.params.gains, self.trajectory
+        assert tr is not None
+        if self._wrist_start is None:
+            self._wrist_start = float(q[7 + k])
+        # minimum jerk from the lift-off angle to the target over the first part of the step
+        d = np.radians(WRIST_FLEXION_TARGET_DEG) - self._wrist_start
+        T = tr.duration_s
+        sig, dsig, ddsig = staggered(min(max((t - tr.lift_off_s) / T, 0.0), 1.0),
+                                     WRIST_BEND_PHASE, lead=True)
+        a = (ddsig * d / T**2 + g.kp_rot * (self._wrist_start + sig * d - q[7 + k])
+             + g.kd_rot * (dsig * d / T - v[6 + k]))
+        return replace(swing, joint=k, joint_a_des=float(a))
 
     def _keep_out(self, limb: str, established: set[str], terms: DynamicsTerms
                   ) -> StanceKeepOut | None:
@@ -369,13 +427,14 @@ class WholeBodyController:
             terms = self.dynamics.compute(q, v)
         except ValueError as exc:
             raise ControllerInputError(f"t={time_s:.3f} s: {exc}") from exc
-        contacts, swing = self._contact_set(time_s, in_contact, terms)
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
+        contacts, swing = self._contact_set(time_s, in_contact, terms, q, v)
 
         weights = self._weights()
+        limits = self._limits_now(contacts)
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
-                           contacts=contacts, limits=self.limits, weights=weights,
+                           contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,
                            min_normal_force_N=self.params.min_normal_force_N)
         t1 = time.perf_counter()
@@ -390,7 +449,7 @@ class WholeBodyController:
             # failure here is a solver failure or a broken state.
             relaxed = build_relaxed_qp(
                 terms, v, q[7:], time_s=time_s, dt=self.params.period_s, contacts=contacts,
-                limits=self.limits, weights=weights, swing=swing,
+                limits=limits, weights=weights, swing=swing,
                 contact_velocity_gain=self.params.contact_velocity_gain,
                 min_normal_force_N=self.params.min_normal_force_N,
                 relaxation=self.params.relaxation)

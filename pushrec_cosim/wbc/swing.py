@@ -2,7 +2,9 @@
 
 Position: minimum-jerk interpolation from the lift-off position to the target ``P`` plus a
 mid-swing raise ``clearance * 64 s^3 (1 - s)^3`` along the world vertical (zero velocity
-and acceleration of the raise at both ends, peak ``clearance`` at mid-swing). Orientation:
+and acceleration of the raise at both ends, peak ``clearance`` at mid-swing); a hand's
+raise is along the target surface's normal (``raise_direction``), so that the palm comes
+to a wall from in front of it. Orientation:
 slerp (constant body axis) from the lift-off rotation to the target rotation with the same
 minimum-jerk time law. After the step time the trajectory holds the target pose.
 
@@ -32,7 +34,7 @@ from pushrec_cosim.config import defaults as D
 _EZ = np.array([0.0, 0.0, 1.0])
 
 
-def _min_jerk(s: float) -> tuple[float, float, float]:
+def minimum_jerk(s: float) -> tuple[float, float, float]:
     """sigma, dsigma/ds, d2sigma/ds2 of the minimum-jerk law on s in [0, 1]."""
     s2, s3 = s * s, s * s * s
     return (10 * s3 - 15 * s3 * s + 6 * s3 * s2,
@@ -69,14 +71,14 @@ def target_rotation(normal_world: np.ndarray, start_rotation: np.ndarray) -> np.
     return tilt @ Rz
 
 
-def _staggered(s: float, a: float, lead: bool) -> tuple[float, float, float]:
+def staggered(s: float, a: float, lead: bool) -> tuple[float, float, float]:
     """Minimum-jerk law on ``[0, a]`` (``lead``) or ``[1 - a, 1]``, and its s-derivatives."""
     u = s / a if lead else (s - (1.0 - a)) / a
     if u <= 0.0:
         return 0.0, 0.0, 0.0
     if u >= 1.0:
         return 1.0, 0.0, 0.0
-    sig, dsig, ddsig = _min_jerk(u)
+    sig, dsig, ddsig = minimum_jerk(u)
     return sig, dsig / a, ddsig / (a * a)
 
 
@@ -130,6 +132,7 @@ class SwingTrajectory:
         clearance_m: mid-swing raise above the straight line, m.
         stagger: ``a`` of the module docstring, in (0.5, 1]; 1: the straight path.
         sagittal_world: the leading axis when ``stagger < 1`` (unit, horizontal).
+        raise_direction: the direction of the mid-swing raise (unit, world; None: up).
     """
 
     start_position: np.ndarray
@@ -141,6 +144,7 @@ class SwingTrajectory:
     clearance_m: float = 0.05
     stagger: float = 1.0
     sagittal_world: np.ndarray | None = None
+    raise_direction: np.ndarray | None = None   # unit, world; None: the world vertical
 
     def __post_init__(self) -> None:
         if not self.duration_s > 0.0:
@@ -149,6 +153,10 @@ class SwingTrajectory:
             raise ValueError(f"stagger must be in [0.5, 1], got {self.stagger}")
         if self.stagger < 1.0 and self.sagittal_world is None:
             raise ValueError("a staggered path needs its sagittal_world axis")
+
+    @property
+    def _up(self) -> np.ndarray:
+        return _EZ if self.raise_direction is None else np.asarray(self.raise_direction)
 
     @property
     def end_s(self) -> float:
@@ -163,7 +171,7 @@ class SwingTrajectory:
         s = np.clip(np.asarray(s, float), 0.0, 1.0)[:, None]
         start = np.asarray(self.start_position, float)
         dp = np.asarray(self.target_position, float) - start
-        b = 64 * s**3 * (1.0 - s)**3 * self.clearance_m * _EZ
+        b = 64 * s**3 * (1.0 - s)**3 * self.clearance_m * self._up
         if self.stagger == 1.0 or self.sagittal_world is None:
             return start + _min_jerk_v(s) * dp + b
         a = self.stagger
@@ -176,10 +184,10 @@ class SwingTrajectory:
         """The desired sole pose, twist and acceleration at ``time_s`` (held after t_E)."""
         T = self.duration_s
         s = min(max((time_s - self.lift_off_s) / T, 0.0), 1.0)
-        sig, dsig, ddsig = _min_jerk(s)
+        sig, dsig, ddsig = minimum_jerk(s)
         b, db, ddb = _raise(s)
         dp = np.asarray(self.target_position) - np.asarray(self.start_position)
-        h = self.clearance_m * _EZ
+        h = self.clearance_m * self._up
         if self.stagger == 1.0:
             pos = self.start_position + sig * dp + b * h
             vel = (dsig * dp + db * h) / T
@@ -188,8 +196,8 @@ class SwingTrajectory:
             assert self.sagittal_world is not None
             sag = float(dp @ self.sagittal_world) * self.sagittal_world
             rest = dp - sag
-            s1, ds1, dds1 = _staggered(s, self.stagger, lead=True)
-            s2, ds2, dds2 = _staggered(s, self.stagger, lead=False)
+            s1, ds1, dds1 = staggered(s, self.stagger, lead=True)
+            s2, ds2, dds2 = staggered(s, self.stagger, lead=False)
             pos = self.start_position + s1 * sag + s2 * rest + b * h
             vel = (ds1 * sag + ds2 * rest + db * h) / T
             acc = (dds1 * sag + dds2 * rest + ddb * h) / T**2

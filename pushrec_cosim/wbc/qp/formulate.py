@@ -157,6 +157,12 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         Js = terms.frames[swing.frame].jacobian
         r = terms.frames[swing.frame].drift - swing.a_des
         Wd = np.array([1.0, 1.0, 1.0] + [weights.rotation_weight] * 3) * weights.w_t
+        if swing.joint is not None:   # one joint row: vdot_j - a_des_j
+            row = np.zeros((1, nv))
+            row[0, 6 + swing.joint] = 1.0
+            Js = np.vstack([Js, row])
+            r = np.append(r, -swing.joint_a_des)
+            Wd = np.append(Wd, weights.rotation_weight * weights.w_t)
         JW = Js.T * Wd
         Hv += 2.0 * JW @ Js
         g[:nv] += 2.0 * JW @ r

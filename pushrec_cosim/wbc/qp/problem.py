@@ -85,10 +85,17 @@ class JointLimits:
 
 @dataclass(frozen=True)
 class SwingTask:
-    """Tracking task of the swing sole: its frame name and desired acceleration (6,)."""
+    """Tracking task of the swing sole: its frame name and desired acceleration (6,).
+
+    ``joint``: optionally one actuated joint (index into the joints, 0-based) tracked too,
+    at the desired acceleration ``joint_a_des`` (rad/s^2), weighed like a rotation (a
+    swinging hand's wrist, :mod:`pushrec_cosim.wbc.controller`).
+    """
 
     frame: str
     a_des: np.ndarray
+    joint: int | None = None
+    joint_a_des: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -65,11 +65,13 @@ WRIST_FLEXION_MIN_DEG = 60.0
 #: ... and tracked to this during the swing, deg, with a minimum-jerk law over this first
 #: fraction of the step time (the wrist is bent before the palm nears the surface).
 WRIST_FLEXION_TARGET_DEG = 70.0
-WRIST_BEND_PHASE = 0.5
+WRIST_BEND_PHASE = 0.35
+#: The swinging hand's wrist may turn this fast (rad/s; every joint's damper is at 15).
+WRIST_SWING_SPEED_MAX_RAD_S = 30.0
 #: The palm's swing is raised off the target surface, along its normal, by up to this at
 #: mid-swing (m; a foot's raise is up): the palm meets a wall from in front of it, after
 #: the wrist has had most of the step time to bend.
-SWING_CLEARANCE_M = 0.10
+SWING_CLEARANCE_M = 0.0
 #: A hand is offered the patches whose normal has a z component at least this: walls
 #: (0), tops (1), sides of rails; not ceilings or undersides.
 HAND_MIN_NORMAL_Z = -0.1

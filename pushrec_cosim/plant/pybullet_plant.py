@@ -24,10 +24,12 @@ Choices that matter for fidelity (each one is a PyBullet default we override):
   A self-contact deeper than :data:`SELF_PENETRATION_TOLERANCE_M` is a fall
   (``fall_reason = "self_collision: <linkA>/<linkB> <depth> mm"``).
 
-* hands: each hand's box touching the environment is reported like a sole, under the
-  limb's name (``right_hand``), its wrench about the palm frame's origin
-  (:func:`pushrec_cosim.model.hand.palm_frame_in_hand_link`). A hand on a wall or a rail
-  is a brace; a hand touching any other surface (the ground, a step) is a fall as before.
+* hands: each hand's box and its forearm (as a foot's sole box and foot link make the
+  foot's contact) touching the environment are reported like a sole, under the limb's
+  name (``right_hand``), their wrench about the palm frame's origin
+  (:func:`pushrec_cosim.model.hand.palm_frame_in_hand_link`). A hand or forearm on a wall
+  or a rail is a brace; touching any other surface (the ground, a step) is a fall as
+  before.
 
 Determinism: one private DIRECT client per plant, a fixed step, no sub-stepping and
 ``deterministicOverlappingPairs``: the same inputs give the same outputs bit for bit.
@@ -172,11 +174,13 @@ class PyBulletPlant:
         #: frames are links, a palm frame is an offset on the hand link
         self._contact_origin: dict[str, tuple[int, np.ndarray | None]] = {
             limb: (li, None) for limb, li in self.sole_links.items()}
-        self.hand_links: dict[str, int] = {}
+        #: hand -> its hand and forearm links (as a foot's are its sole and foot links)
+        self.hand_links: dict[str, set[int]] = {}
         for hand in HANDS:
             li = self.link_index[hand_link(hand)]
-            self.hand_links[hand] = li
-            self._limb_of[li] = hand
+            forearm = self.link_index[hand_link(hand).replace("hand", "forearm")]
+            self.hand_links[hand] = {li, forearm}
+            self._limb_of.update({li: hand, forearm: hand})
             self._contact_origin[hand] = (li, palm_frame_in_hand_link(hand)[1])
 
     def _index_self_collision_pairs(self) -> None:
@@ -431,7 +435,7 @@ class PyBulletPlant:
         cops = {limb: (np.array(a[6:9]) / a[9] if a[9] > 1e-9 else None)
                 for limb, a in acc.items()}
         in_contact = {limb: a[9] > 1e-6 for limb, a in acc.items()}
-        braced = (braces - not_braces) & set(self.hand_links.values())
+        braced = (braces - not_braces) & set().union(*self.hand_links.values())
         return wrenches, cops, in_contact, touching, braced
 
 

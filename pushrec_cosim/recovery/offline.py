@@ -116,9 +116,9 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
     the ground) and picks one
     (:mod:`pushrec_cosim.simple_model.limb_choice`; the record is ``limb_choice``).
     ``hands``: with ``auto``, also a contact addition of each hand with a surface in reach
-    (:func:`~pushrec_cosim.simple_model.limb_choice.hands_in_reach`). Off by default: the
-    controller has no hand contact yet (it refuses a hand command), so the closed loop
-    does not offer hands (issue 18).
+    (:func:`~pushrec_cosim.simple_model.limb_choice.hands_in_reach`; the closed loop's
+    planner unit offers them, where no surface is in a hand's reach the choice is the
+    feet's as before).
 
     ``friction_fraction``: the new contact's patches get this fraction of their friction
     coefficient, as the current contacts of :func:`current_contacts` (the command keeps

@@ -219,7 +219,7 @@ class PlannerUnit:
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
                            contacts, self.env, limb, TimelineConfig.from_run(self.run, reaction),
                            self.mass_kg, self.sole_local, self.friction_fraction,
-                           self.run.method.controller.swing_leg_clearance_m)
+                           self.run.method.controller.swing_leg_clearance_m, hands=True)
         o.offline_time_s += off.wall_time_s
         self.plans.append(_plan_record(t, limb, off))
         if off.infeasible_reason is not None:

@@ -251,6 +251,7 @@ class WholeBodyController:
         #: kept bent (module docstring)
         self._wrist = {h: self._wrist_index(h) for h in (palm_frames or {})}
         self._hand_limits = {h: self._wrist_bent(limits, h) for h in (palm_frames or {})}
+        self._swing_limits = {h: self._wrist_fast(limits, h) for h in (palm_frames or {})}
         self.solver = QPSolver(self.params.solver)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
@@ -329,7 +330,10 @@ class WholeBodyController:
                 self._airborne_seen = True
             tr = self.trajectory
             phase = (time_s - tr.lift_off_s) / tr.duration_s
-            if contact_now and (phase >= self.params.touchdown_min_phase - 1e-9) and (
+            # a foot touches down after touchdown_min_phase of the step (not while it scuffs
+            # off), a hand at its first touch once it has left where it was
+            min_phase = self.params.touchdown_min_phase if limb in self.feet else 0.0
+            if contact_now and (phase >= min_phase - 1e-9) and (
                     self._airborne_seen or phase >= 1.0 - 1e-9):
                 self._landed = True
                 nx, ny, nz = cmd.target_normal_world
@@ -367,8 +371,20 @@ class WholeBodyController:
         q_min[k] = min(max(q_min[k], np.radians(WRIST_FLEXION_MIN_DEG)), limits.q_max[k])
         return replace(limits, q_min=q_min)
 
-    def _limits_now(self, contacts: Mapping[str, object]) -> JointLimits:
-        """The joint limits of this step: an established hand's wrist kept bent."""
+    def _wrist_fast(self, limits: JointLimits, hand: str) -> JointLimits:
+        from pushrec_cosim.model.hand import WRIST_SWING_SPEED_MAX_RAD_S
+
+        vmax = np.broadcast_to(np.asarray(limits.velocity_max, float),
+                               limits.q_min.shape).copy()
+        k = self._wrist_index(hand)
+        vmax[k] = max(vmax[k], WRIST_SWING_SPEED_MAX_RAD_S)
+        return replace(limits, velocity_max=vmax)
+
+    def _limits_now(self, contacts: Mapping[str, object], swing: SwingTask | None
+                    ) -> JointLimits:
+        """This step's joint limits: a swinging hand's wrist faster, a held one's bent."""
+        if swing is not None and swing.joint is not None and self.command is not None:
+            return self._swing_limits[self.command.limb]
         for hand, limits in self._hand_limits.items():
             if hand in contacts:
                 return limits
@@ -432,7 +448,7 @@ class WholeBodyController:
         contacts, swing = self._contact_set(time_s, in_contact, terms, q, v)
 
         weights = self._weights()
-        limits = self._limits_now(contacts)
+        limits = self._limits_now(contacts, swing)
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
                            contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,

@@ -14,8 +14,9 @@ import hashlib
 from functools import cache
 from pathlib import Path
 
-RESULT_FORMAT = 4  # 3: summaries on the controller clock, without float noise; 4: time-series
-#                    columns named by quantity, joint and unit (`q.left_knee [rad]`)
+RESULT_FORMAT = 5  # 3: summaries on the controller clock, without float noise; 4: time-series
+#                    columns named by quantity, joint and unit (`q.left_knee [rad]`); 5: the
+#                    hands' contact columns (`force.right_hand.x [N]`, `contact.right_hand`)
 
 _PACKAGE_DIR = Path(__file__).resolve().parents[1]
 #: The subpackages whose code decides a run's outcome.

@@ -92,6 +92,7 @@ def default_inputs(run_json: str) -> dict[str, dict[str, object]]:
 
     from pushrec_cosim.config.constants import GRAVITY_MPS2
     from pushrec_cosim.config.run import ResolvedRun
+    from pushrec_cosim.config.settings import FEET
     from pushrec_cosim.cosim.interface import SOLES
     from pushrec_cosim.model.pinocchio_model import load_pinocchio
     from pushrec_cosim.model.posture import initial_configuration
@@ -104,12 +105,12 @@ def default_inputs(run_json: str) -> dict[str, dict[str, object]]:
     com = pin.centerOfMass(model, data, q)
     stance: dict[str, object] = {"q": q.tolist(), "v": [0.0] * model.nv}
     for s in SOLES:
-        stance[f"{s}_contact"] = True
+        stance[f"{s}_contact"] = s in FEET   # standing: the soles touch, the hands do not
     planner = {"q": q.tolist(), "com": com.tolist(), "com_vel": [0.0, 0.0, 0.0],
                **{k: v for k, v in stance.items() if k.endswith("_contact")}}
     for s in SOLES:
-        planner[f"{s}_fz"] = vh.mass_kg * GRAVITY_MPS2 / len(SOLES)
-        planner[f"{s}_established"] = True
+        planner[f"{s}_fz"] = vh.mass_kg * GRAVITY_MPS2 / len(FEET) if s in FEET else 0.0
+        planner[f"{s}_established"] = s in FEET
     return {"Controller": stance, "Planner": planner, "Plant": {}}
 
 

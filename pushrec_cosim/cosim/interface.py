@@ -4,9 +4,11 @@ The adapters in ``fmus/`` register these variables, the FMU builder writes their
 into the modelDescription, the SSP writer connects them and the master finds their value
 references by name. Vectors use FMI structured names, 1-based: ``q[1]`` ... ``q[46]``.
 
-Per-sole variables are named after the limb (``left_foot_contact``,
-``left_foot_wrench[1..6]``); the soles are :data:`SOLES`. A limb in the support-change
-command is an Integer index into :data:`LIMBS`, 1-based (0: none).
+Per-contact variables are named after the limb (``left_foot_contact``,
+``left_foot_wrench[1..6]``, ``right_hand_contact``); the limbs are :data:`SOLES`, the feet
+and the hands (a hand's "sole" is its palm, its wrench about the palm frame's origin). A
+limb in the support-change command is an Integer index into :data:`LIMBS`, 1-based (0:
+none).
 """
 
 from __future__ import annotations
@@ -14,10 +16,10 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from pushrec_cosim.config.settings import FEET, LIMBS
+from pushrec_cosim.config.settings import LIMBS
 
 NQ, NV, NTAU = 46, 45, 39
-SOLES = FEET
+SOLES = LIMBS
 
 #: Per-element units of q and v (Pinocchio order, see :mod:`pushrec_cosim.plant.base`).
 Q_UNITS = ("m",) * 3 + ("1",) * 4 + ("rad",) * (NQ - 7)
@@ -74,8 +76,12 @@ def _v(c: str) -> Var:
 
 
 def _contacts(c: str) -> list[Var]:
-    return [Var(f"{s}_contact", "Boolean", c, f"{s} sole touches the environment (plant)")
-            for s in SOLES]
+    return [Var(f"{s}_contact", "Boolean", c, f"{s} ({_what(s)}) touches the environment "
+                "(plant)") for s in SOLES]
+
+
+def _what(limb: str) -> str:
+    return "its palm or forearm" if limb.endswith("hand") else "its sole"
 
 
 def _established(c: str) -> list[Var]:
@@ -144,8 +150,9 @@ PLANT: tuple[Var, ...] = (
     Var("com", "Real", "output", "whole-body centre of mass, world", "m", 3),
     Var("com_vel", "Real", "output", "whole-body COM velocity, world", "m/s", 3),
     *_contacts("output"),
-    *[Var(f"{s}_wrench", "Real", "output", f"environment wrench on the {s} sole, world axes: "
-          "force (N), torque about the sole origin (N.m)", WRENCH_UNITS, 6) for s in SOLES],
+    *[Var(f"{s}_wrench", "Real", "output", f"environment wrench on the {s} ({_what(s)}), "
+          "world axes: force (N), torque about the sole (palm) origin (N.m)", WRENCH_UNITS, 6)
+      for s in SOLES],
     Var("fallen", "Boolean", "output", "the VH has fallen (pelvis low or a body other than "
         "the soles touches)"),
     Var("fall_code", "Integer", "output", "why the VH has fallen: " + "; ".join(

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.cosim.codec import (
     decode_controller_output,
     decode_observation,
@@ -179,7 +180,7 @@ def run_fmu(run: ResolvedRun, *, fmu_dir: Path | str | None = None,
             if u.name == "Plant" and plant_engine is not None:
                 u.call("setString", [u.vr["plant_engine"]], [plant_engine])
             u.call("exitInitializationMode")
-        ex.values["Controller"].update({f"{s}_established": True for s in SOLES})
+        ex.values["Controller"].update({f"{s}_established": s in FEET for s in SOLES})
         plant_role = (FMUPlant(units["Plant"], ex, run) if plant is None
                       else PublishedPlant(plant, ex))
         return run_steps(run, plant_role, FMUPlanner(units["Planner"], ex, h),

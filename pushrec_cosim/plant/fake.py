@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pushrec_cosim.config.constants import GRAVITY_MPS2, VH_MASS_KG
-from pushrec_cosim.config.settings import FEET
+from pushrec_cosim.config.settings import FEET, LIMBS
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
 
@@ -82,11 +82,13 @@ class FakePlant:
         com, vel = self._com(t)
         fz = self.mass_kg * GRAVITY_MPS2 / len(self.soles)
         fallen = self.fall_at_s is not None and t >= self.fall_at_s - 1e-9
+        limbs = (*self.soles, *(s for s in LIMBS if s not in self.soles))  # hands: no contact
         return PlantObservation(
             time_s=t, q=self.q.copy(), v=self.v.copy(), com_world=com, com_velocity_world=vel,
-            sole_in_contact=dict.fromkeys(self.soles, True),
-            sole_wrench_world={s: np.array([0.0, 0.0, fz, 0.0, 0.0, 0.0]) for s in self.soles},
-            sole_cop_world=dict.fromkeys(self.soles), touching_links=(), fallen=fallen,
+            sole_in_contact={s: s in self.soles for s in limbs},
+            sole_wrench_world={s: np.array([0.0, 0.0, fz if s in self.soles else 0.0, 0.0,
+                                            0.0, 0.0]) for s in limbs},
+            sole_cop_world=dict.fromkeys(limbs), touching_links=(), fallen=fallen,
             fall_reason=self.fall_reason if fallen else None)
 
     def close(self) -> None:

@@ -1,4 +1,4 @@
-"""Names and units of a run's time-series columns (result format 4).
+"""Names and units of a run's time-series columns (result format 5).
 
 A column is named ``<label> [<unit>]``, the label being ``<quantity>.<what>``:
 
@@ -16,14 +16,15 @@ column                                  unit     what
 ``com.x|y|z [m]``                       m        centre of mass, world
 ``com_vel.x|y|z [m/s]``                 m/s      COM velocity, world
 ``e_kcom [J]``, ``e_kint [J]``          J        the controller's kinetic energies
-``force.<limb>.x|y|z [N]``              N        contact force on the sole, world axes
-``moment.<limb>.x|y|z [N.m]``           N.m      contact moment about the sole origin, world
-``contact.<limb> [-]``                  ``-``    1 when the sole touches the environment
+``force.<limb>.x|y|z [N]``              N        contact force on the sole (palm), world
+``moment.<limb>.x|y|z [N.m]``           N.m      contact moment about the sole (palm) origin
+``contact.<limb> [-]``                  ``-``    1 when the sole (hand, forearm) touches
 ``qp_flags [-]``                        ``-``    what the QP gave up (``roles.QP_FLAGS`` bits)
 ======================================  =======  ==========================================
 
 The ``q.*`` and ``v.*`` blocks are Pinocchio's ``q`` (nq = 46) and ``v`` (nv = 45) in
-order, so ``frame[q_names(vh.joint_names)]`` is a configuration. In a stored Parquet file
+order, so ``frame[q_names(vh.joint_names)]`` is a configuration. The limbs are the feet
+and, from format 5 on, the hands. In a stored Parquet file
 each field also carries its unit in its metadata (``unit``) and the schema has the map
 ``pushrec.units`` (column -> unit). :func:`upgrade_legacy` renames a format-3 frame
 (``q_0``, ``com_x``, ``left_foot_fz`` ...) to these names.

@@ -74,7 +74,8 @@ def diagnose(frame: pd.DataFrame, vh: VirtualHuman, limbs: tuple[str, ...],
     out["joint_limit_hits"] = [{"joint": n, "t_s": _round(ti)}
                                for ti, n in sorted(hits)[:MAX_LISTED]]
     out["joints_at_limit"] = len(hits)
-    out.update(_soles(frame, t, vh, limbs, patches))
+    out.update(_soles(frame, t, vh, tuple(lb for lb in limbs if lb in vh.sole_frames),
+                      patches))
     flags: np.ndarray = (frame[C.QP_FLAGS].to_numpy().astype(np.int64) if C.QP_FLAGS in frame
                          else np.zeros(0, np.int64))
     relaxed = np.flatnonzero(flags & QP_FLAGS["relaxed"])

@@ -26,6 +26,7 @@ from __future__ import annotations
 import time
 from typing import TYPE_CHECKING
 
+from pushrec_cosim.config.settings import LIMBS
 from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.plant.base import Plant
 from pushrec_cosim.plant.factory import plant_for_run
@@ -56,7 +57,7 @@ def run_recovery(run: ResolvedRun, *, stop_early: bool = False,
     vh = build_vh()
     planner = UnitPlanner(PlannerUnit(run, vh))
     controller = UnitController(ControllerUnit(run, vh))
-    soles = tuple(vh.sole_frames)
+    soles = LIMBS   # the contacts logged: the soles and the hands
     own = plant is None
     if plant is None:
         plant = plant_for_run(run, vh)

@@ -35,6 +35,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
+from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.errors import ControllerQPFailed, PlantDiverged
 from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.plant.base import PlantObservation, steps_per_period
@@ -144,7 +145,8 @@ class RunSession:
         self.run, self.stop_early, self._decimals = run, stop_early, time_decimals
         self.monitor = RunMonitor(run)
         self.log = RunLog(soles)
-        self.established: frozenset[str] = frozenset(soles)
+        # at the start the feet are established (a hand only after its touch-down)
+        self.established: frozenset[str] = frozenset(s for s in soles if s in FEET)
 
     def fell(self, obs: PlantObservation) -> bool:
         """Step 1: True (the run ended) if the VH has fallen."""

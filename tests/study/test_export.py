@@ -32,7 +32,8 @@ def test_the_stored_columns_are_named_with_units_in_the_schema(results):
     path = _only_run(results)
     vh = build_vh()
     frame = load_timeseries(results, path.stem)
-    assert list(frame.columns) == C.run_columns(vh.joint_names, ("left_foot", "right_foot"), 39)
+    assert list(frame.columns) == C.run_columns(
+        vh.joint_names, ("left_foot", "right_foot", "left_hand", "right_hand"), 39)
     assert len(frame) == 91 and frame["t [s]"].iloc[-1] == pytest.approx(0.9)
     schema = pq.read_schema(path)
     assert schema.field("q.left_knee [rad]").metadata == {b"unit": b"rad"}

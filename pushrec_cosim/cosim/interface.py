@@ -109,7 +109,8 @@ _FALL_PREFIXES = ((1, "pelvis below"), (3, "self_collision"))
 #: The Planner's ``infeasible_code``: index -> reason of PlannerInfeasible (0: feasible).
 INFEASIBLE_CODES = ("feasible", "no_contacts", "no_static", "no_feasible_P",
                     "step_phase_infeasible", "no_limb", "unbounded", "beyond_box", "bad_state",
-                    "bad_config", "bad_h_pst", "bad_limb", "bad_reaction", "infeasible")
+                    "bad_config", "bad_h_pst", "bad_limb", "bad_reaction", "infeasible",
+                    "across_body")
 OTHER_CODE = 99
 
 

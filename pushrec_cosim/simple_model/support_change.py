@@ -113,6 +113,29 @@ class LimbSpec:
     max_rise_m: float | None = None
 
 
+#: How far a hand's P may lie beyond the body's midline, on the other hand's side, m (half
+#: the palm's width).
+ACROSS_BODY_TOLERANCE_M = 0.04
+
+
+def check_own_side(limb: LimbSpec, P: np.ndarray, com_world: np.ndarray) -> None:
+    """PlannerInfeasible (``across_body``) when a hand's P is across the body.
+
+    The reach set is a ball about the shoulder: alone it lets the left hand reach a wall on
+    the right through the chest. Across: P's offset from the COM, along the hand's
+    shoulder offset (the body's lateral axis towards that hand), below
+    ``-ACROSS_BODY_TOLERANCE_M``. Feet: no rule here (the swing-leg rule).
+    """
+    if limb.kind != "hand":
+        return
+    side = np.array([limb.hip_offset_from_com_m[0], limb.hip_offset_from_com_m[1], 0.0])
+    lateral = float((np.asarray(P, float) - np.asarray(com_world, float))
+                    @ (side / np.linalg.norm(side)))
+    if lateral < -ACROSS_BODY_TOLERANCE_M:
+        raise PlannerInfeasible(f"{limb.name}'s P is {-lateral:.3f} m beyond the body's "
+                                "midline, on the other hand's side", reason="across_body")
+
+
 def hand_limb(name: str, mass_kg: float = VH_MASS_KG) -> LimbSpec:
     """A hand of the VH as a contact limb (:mod:`pushrec_cosim.model.hand`)."""
     from pushrec_cosim.model import hand

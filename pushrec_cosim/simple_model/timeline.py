@@ -46,6 +46,7 @@ from pushrec_cosim.simple_model.static_region import StaticRegion, solve_static_
 from pushrec_cosim.simple_model.support_change import (
     LimbSpec,
     SupportChangeConfig,
+    check_own_side,
     solve_support_change,
 )
 
@@ -250,6 +251,7 @@ def plan_recovery(contacts: Sequence[ContactSurface], mass_kg: float, com_world:
         t_e = t_e + config.step_time_s
         try:
             sc = solve_support_change(remaining, mass_kg, x, v, patches, limb, sc_cfg)
+            check_own_side(limb, sc.P, x)
         except PlannerInfeasible as exc:
             last = exc
             n_regions = getattr(exc, "n_regions", None)

@@ -137,3 +137,18 @@ def test_a_forward_push_puts_a_hand_on_env4s_rail():
     rail = load_environment("env4").patch("rail.top")
     assert all(rail.contains(c, tol_m=1e-6) for c in p.new_contact.vertices_world)
     assert p.P[2] == pytest.approx(0.80, abs=1e-9)
+
+
+def test_a_hand_does_not_reach_across_the_body():
+    """With the wall 0.4 m to the right, the COM at 0.7 m/s brings it within the left
+    hand's reach ball by t_E (through the chest): that addition is refused (across_body);
+    the right hand's is planned."""
+    from pathlib import Path
+
+    from pushrec_cosim.errors import PlannerInfeasible
+
+    env = Path(__file__).parents[2] / "studies/hands/environments/env3_wall040.toml"
+    with pytest.raises(PlannerInfeasible, match="beyond the body's midline") as exc:
+        plan(env, COM, [0.7, 0.0, 0.0], limb="left_hand")
+    assert exc.value.reason == "across_body"
+    assert plan(env, COM, [0.7, 0.0, 0.0], limb="right_hand").limb == "right_hand"

@@ -126,3 +126,52 @@ def test_a_hand_is_established_only_after_its_own_touch_down(vh_model):
     assert surface.patch == "palm" and surface.normal_world == (-1.0, 0.0, 0.0)
     assert surface.mu == pytest.approx(0.6 * ControllerParams().friction_fraction)
     assert out.result.wrenches["right_hand"][0] <= -ControllerParams().min_normal_force_N + 1e-6
+
+
+def test_a_hand_touches_down_at_its_first_touch_and_its_wrist_is_tracked(vh_model):
+    """A foot waits for 80 % of the step; a hand lands at its first touch. While it swings
+    the QP's tracking term has one more row: the wrist flexion at its desired acceleration
+    (minimum jerk from the lift-off angle to the target over the first half of the step)."""
+    from pushrec_cosim.model import hand
+
+    vh, model = vh_model
+    ctrl = WholeBodyController(model, vh.sole_frames, ControllerParams(),
+                               palm_frames={"right_hand": "right_palm"})
+    q = _q(vh, "wall")
+    v = np.zeros(model.nv)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    p = data.oMf[model.getFrameId("right_palm")].translation
+    ctrl.set_command(SupportChangeCommand("right_hand", tuple(p + [-0.05, 0.0, 0.0]),
+                                          (-1.0, 0.0, 0.0), 0.0, 0.2, 0.6))
+    feet = {"left_foot": True, "right_foot": True}
+    out = ctrl.step(0.0, q, v, {**feet, "right_hand": False})
+    assert out.tracking
+    k = ctrl._wrist["right_hand"]
+    js, r, wd = _last_track(ctrl, q, v, feet)
+    assert js.shape[0] == 7 and js[6, 6 + k] == 1.0 and np.count_nonzero(js[6]) == 1
+    # the wall pose's wrist (60 deg) is below the target (70 deg): accelerate it up
+    assert r[6] < 0.0
+    # a wrist at rest at the target is asked for nothing
+    q2 = q.copy()
+    q2[7 + k] = np.radians(hand.WRIST_FLEXION_TARGET_DEG)
+    ctrl.set_command(ctrl.command)
+    ctrl.step(0.0, q2, v, {**feet, "right_hand": False})
+    assert _last_track(ctrl, q2, v, feet)[1][6] == pytest.approx(0.0, abs=1e-9)
+    ctrl.set_command(ctrl.command)
+    ctrl.step(0.0, q, v, {**feet, "right_hand": False})
+    assert wd[6] == pytest.approx(wd[3])                     # weighed like a rotation
+    out = ctrl.step(0.02, q, v, {**feet, "right_hand": True})   # 10 % of the step
+    assert "right_hand" in out.contacts and not out.tracking
+    assert hand.WRIST_FLEXION_TARGET_DEG > hand.WRIST_FLEXION_MIN_DEG
+
+
+def _last_track(ctrl, q, v, feet):
+    """The tracking rows of the QP the controller builds now (its swing still on)."""
+    from pushrec_cosim.wbc.qp import build_qp
+
+    terms = ctrl.dynamics.compute(q, v)
+    contacts, swing = ctrl._contact_set(0.0, {**feet, "right_hand": False}, terms, q, v)
+    problem = build_qp(terms, v, q[7:], time_s=0.0, dt=DT, contacts=contacts,
+                       limits=ctrl.limits, weights=ctrl._weights(), swing=swing)
+    return problem.track

@@ -35,7 +35,7 @@ z up), m.
 * **Maximal normal force** (:data:`HAND_F_MAX_BODY_WEIGHT_FRACTION`): half the body
   weight, an engineering bound of the order of what one braced arm carries (in a push-up
   the two hands carry about two thirds of the body weight); not a measured value. The
-  controller's torque limits are the real bound once the hand is in the QP (not done).
+  planner's bound only: the controller's QP does not apply it (its torque limits do).
 """
 
 from __future__ import annotations
@@ -68,9 +68,9 @@ WRIST_FLEXION_TARGET_DEG = 70.0
 WRIST_BEND_PHASE = 0.35
 #: The swinging hand's wrist may turn this fast (rad/s; every joint's damper is at 15).
 WRIST_SWING_SPEED_MAX_RAD_S = 30.0
-#: The palm's swing is raised off the target surface, along its normal, by up to this at
-#: mid-swing (m; a foot's raise is up): the palm meets a wall from in front of it, after
-#: the wrist has had most of the step time to bend.
+#: The palm's mid-swing raise off the target surface, along its normal, m (a foot's is up):
+#: none. With 0.10 m the palm, pulled back against the body's motion towards the wall, ran
+#: ahead of its reference and the forearm met the wall (docs/deviations.md).
 SWING_CLEARANCE_M = 0.0
 #: A hand is offered the patches whose normal has a z component at least this: walls
 #: (0), tops (1), sides of rails; not ceilings or undersides.

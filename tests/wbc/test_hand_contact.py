@@ -131,7 +131,7 @@ def test_a_hand_is_established_only_after_its_own_touch_down(vh_model):
 def test_a_hand_touches_down_at_its_first_touch_and_its_wrist_is_tracked(vh_model):
     """A foot waits for 80 % of the step; a hand lands at its first touch. While it swings
     the QP's tracking term has one more row: the wrist flexion at its desired acceleration
-    (minimum jerk from the lift-off angle to the target over the first half of the step)."""
+    (minimum jerk from the lift-off angle to the target over the first 35 % of the step)."""
     from pushrec_cosim.model import hand
 
     vh, model = vh_model

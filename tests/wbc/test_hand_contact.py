@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.qp_checks import assert_solution_satisfies_the_dynamics
 
 from pushrec_cosim.model.hand import palm_rectangle_local
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
@@ -20,7 +21,6 @@ from pushrec_cosim.wbc.qp import (
     QPWeights,
     build_qp,
     installed_solvers,
-    residuals,
 )
 
 DT = 0.01
@@ -76,16 +76,8 @@ def test_hand_contact_satisfies_the_dynamics_and_its_cone(vh_model, solver, pose
     vh, model = vh_model
     problem, terms, n = _problem(vh, model, pose, seed)
     res = QPSolver(solver).solve(problem)
-    slack = [res.joint_limit_slack.get(int(j), 0.0) for j in problem.soft_joints]
-    x = np.concatenate([res.vdot, res.lam, slack])
-    r = residuals(problem, x)
-    assert r["equality"] <= 1e-6 and r["inequality"] <= 1e-6 and r["bounds"] <= 1e-6
-    # the floating-base dynamics (1) with the returned torques and the three wrenches
-    gen = sum(terms.frames[f].jacobian.T @ res.wrenches[k]
-              for k, f in zip(problem.contacts, problem.frames, strict=True))
-    lhs = terms.M @ res.vdot + terms.h
-    rhs = np.concatenate([np.zeros(6), res.tau]) + gen
-    assert np.abs(lhs - rhs).max() <= 1e-6
+    # the rows, and the floating-base dynamics (1) with the torques and three wrenches
+    assert_solution_satisfies_the_dynamics(problem, terms, res)
     palm = terms.frames["right_palm"]
     assert np.abs(palm.jacobian @ res.vdot + palm.drift + 10.0 * palm.twist_world).max() <= 1e-6
     # the hand's force in its cone (the inscribed pyramid: mu cos(pi/4) bounds each

@@ -7,6 +7,7 @@ instead of eliminating tau, and writes the cost from the energies directly.
 import cvxpy as cp
 import numpy as np
 import pytest
+from helpers.qp_checks import assert_solution_satisfies_the_dynamics
 
 from pushrec_cosim.wbc.contacts import SupportSurface, pyramid_edges
 from pushrec_cosim.wbc.dynamics import DynamicsComputer
@@ -18,7 +19,6 @@ from pushrec_cosim.wbc.qp import (
     SwingTask,
     build_qp,
     installed_solvers,
-    residuals,
 )
 
 DT = 0.01
@@ -96,15 +96,8 @@ def test_qp_satisfies_dynamics_and_contacts(test_model, solver, seed, swing):
     _require(solver)
     problem, terms, v = _problem(test_model, seed, swing)
     res = QPSolver(solver).solve(problem)
-    x = np.concatenate([res.vdot, res.lam])
-    r = residuals(problem, x)
-    assert r["equality"] <= 1e-6 and r["inequality"] <= 1e-6 and r["bounds"] <= 1e-6
-    # full dynamics (1) with the returned torques and wrenches
-    gen = sum(terms.frames[f].jacobian.T @ res.wrenches[k]
-              for k, f in zip(problem.contacts, problem.frames, strict=True))
-    lhs = terms.M @ res.vdot + terms.h
-    rhs = np.concatenate([np.zeros(6), res.tau]) + gen
-    assert np.abs(lhs - rhs).max() <= 1e-6
+    # the rows, and the full dynamics (1) with the returned torques and wrenches
+    assert_solution_satisfies_the_dynamics(problem, terms, res)
     for k, f in zip(problem.contacts, problem.frames, strict=True):
         fs = terms.frames[f]
         assert np.abs(fs.jacobian @ res.vdot + fs.drift).max() <= 1e-6

@@ -138,6 +138,10 @@ class PlannerUnit:
     smaller normal force changes contact (the paper's "body applying minimum contact
     force"). ``stopped`` (from the run monitor) cancels pending successive changes.
 
+    Hands (issue 18): with ``method.limb = "auto"`` a hand with a surface in reach is a
+    candidate too; a hand the controller has established is a contact of the simple model
+    (the palm at its frame's pose, :func:`~pushrec_cosim.recovery.offline.current_contacts`).
+
     Re-planning from the measured state: while no step is under way (the plan at t_BR or
     after a touch-down said "no step", or a step has touched down), the fall indicator
     runs on the measured state every ``method.replan_period``; when it says "fall" a

@@ -1,7 +1,8 @@
 """The run monitor: fall and full-stop detection, the run summary (DESIGN.md ``run`` fields).
 
 Definitions (issue contract): a fall is the pelvis below 0.6 m or a body other than the
-soles touching the environment (the plant reports it); a full stop is a COM speed below
+soles touching the environment, a hand or forearm on a wall or rail excepted (the plant
+reports it); a full stop is a COM speed below
 :data:`STOP_SPEED_M_S` held for :data:`STOP_HOLD_S`, counted from the end of the push and,
 when a step was commanded, from its touch-down. The time to stop is the start of the held
 window minus t_I.

@@ -24,10 +24,18 @@ z up), m.
 * **Shoulder offset** (:func:`shoulder_offset_from_com_m`): shoulder joint centre minus the
   whole-body COM in the standing posture (zero angles), held during the step as the hip's
   is for a foot.
+* **Palm frame** (:func:`palm_frame_in_hand_link`, ``left_palm`` / ``right_palm``, a
+  Pinocchio frame on the hand body; no URDF link, so the plant's and the dynamics' bodies
+  are unchanged): origin on the palm surface at the palm centre, z out of the surface into
+  the hand (as a sole frame's z points from the sole into the foot), x along the hand's
+  width. The contact face is the hand box's *lateral* face in the standing posture
+  (anatomically the back of the hanging hand, whose palm faces the thigh): the box is
+  symmetric, so this only picks the face that meets a wall beside the VH without turning
+  the forearm half a turn (docs/deviations.md).
 * **Maximal normal force** (:data:`HAND_F_MAX_BODY_WEIGHT_FRACTION`): half the body
   weight, an engineering bound of the order of what one braced arm carries (in a push-up
   the two hands carry about two thirds of the body weight); not a measured value. The
-  controller's torque limits are the real bound once the hand is in the QP (not done).
+  planner's bound only: the controller's QP does not apply it (its torque limits do).
 """
 
 from __future__ import annotations
@@ -48,6 +56,22 @@ PALM_CENTRE_FROM_WRIST_M = 0.5 * anth.segment_length_m("hand")
 PALM_OFFSET_M = 0.5 * bg.HAND_THICKNESS_M
 #: Maximal normal force of a hand contact, fraction of m g (module docstring).
 HAND_F_MAX_BODY_WEIGHT_FRACTION = 0.5
+#: While a hand holds a contact its wrist flexion is kept at least this far bent (deg; the
+#: joint's range is -70 to 80). A flat palm with a straighter wrist puts
+#: the forearm's collision cylinder (radius 0.035 m, against the hand box's 0.015 m
+#: half-thickness) on the surface first: the rim clears the palm's plane only with the
+#: hand at about 58 deg or more to the forearm.
+WRIST_FLEXION_MIN_DEG = 60.0
+#: ... and tracked to this during the swing, deg, with a minimum-jerk law over this first
+#: fraction of the step time (the wrist is bent before the palm nears the surface).
+WRIST_FLEXION_TARGET_DEG = 70.0
+WRIST_BEND_PHASE = 0.35
+#: The swinging hand's wrist may turn this fast (rad/s; every joint's damper is at 15).
+WRIST_SWING_SPEED_MAX_RAD_S = 30.0
+#: The palm's mid-swing raise off the target surface, along its normal, m (a foot's is up):
+#: none. With 0.10 m the palm, pulled back against the body's motion towards the wall, ran
+#: ahead of its reference and the forearm met the wall (docs/deviations.md).
+SWING_CLEARANCE_M = 0.0
 #: A hand is offered the patches whose normal has a z component at least this: walls
 #: (0), tops (1), sides of rails; not ceilings or undersides.
 HAND_MIN_NORMAL_Z = -0.1
@@ -66,6 +90,37 @@ def max_rise_m() -> float:
 
     upper = next(j.upper_deg for j in ARM if j.name == "shoulder_abduction")
     return -arm_reach_m() * math.cos(math.radians(upper))
+
+
+def palm_frame_name(hand: str) -> str:
+    """The Pinocchio frame of the hand's palm (module docstring)."""
+    return f"{_side(hand)}_palm"
+
+
+def hand_link(hand: str) -> str:
+    """The URDF link carrying the hand's collision box."""
+    return f"{_side(hand)}_hand"
+
+
+def palm_frame_in_hand_link(hand: str) -> tuple[np.ndarray, np.ndarray]:
+    """(rotation (3, 3), origin (3,) m) of the palm frame in the hand link's frame.
+
+    The hand link frame sits at the wrist joint centre, the box along its -z, the thickness
+    along its x (:data:`~pushrec_cosim.model.body_geometry.HAND_THICKNESS_M`). The palm is
+    the face on the lateral side (link +x for the right hand, -x for the left); its frame's
+    z points into the hand, x along the link's y (the width).
+    """
+    s = 1.0 if _side(hand) == "right" else -1.0
+    z = np.array([-s, 0.0, 0.0])
+    x = np.array([0.0, 1.0, 0.0])
+    rot = np.column_stack([x, np.cross(z, x), z])
+    origin = np.array([s * 0.5 * bg.HAND_THICKNESS_M, 0.0, -PALM_CENTRE_FROM_WRIST_M])
+    return rot, origin
+
+
+def wrist_flexion_joint(hand: str) -> str:
+    """The joint :data:`WRIST_FLEXION_MIN_DEG` bounds."""
+    return f"{_side(hand)}_wrist_flexion"
 
 
 def palm_rectangle_local() -> np.ndarray:

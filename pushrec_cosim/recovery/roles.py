@@ -25,6 +25,7 @@ import pinocchio as pin
 
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.config.settings import AUTO_LIMB, FEET
+from pushrec_cosim.model.hand import HANDS, palm_frame_name
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import VirtualHuman
 from pushrec_cosim.recovery.offline import (
@@ -87,7 +88,8 @@ class ControllerUnit:
         params = ControllerParams.from_run(run)
         self.controller = WholeBodyController(
             model, vh.sole_frames, params,
-            params.joint_limits(vh.lower_rad, vh.upper_rad, vh.effort_Nm))
+            params.joint_limits(vh.lower_rad, vh.upper_rad, vh.effort_Nm),
+            palm_frames={h: palm_frame_name(h) for h in HANDS})
         self._command_id = 0
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, in_contact: dict[str, bool],
@@ -136,6 +138,10 @@ class PlannerUnit:
     smaller normal force changes contact (the paper's "body applying minimum contact
     force"). ``stopped`` (from the run monitor) cancels pending successive changes.
 
+    Hands (issue 18): with ``method.limb = "auto"`` a hand with a surface in reach is a
+    candidate too; a hand the controller has established is a contact of the simple model
+    (the palm at its frame's pose, :func:`~pushrec_cosim.recovery.offline.current_contacts`).
+
     Re-planning from the measured state: while no step is under way (the plan at t_BR or
     after a touch-down said "no step", or a step has touched down), the fall indicator
     runs on the measured state every ``method.replan_period``; when it says "fall" a
@@ -148,7 +154,9 @@ class PlannerUnit:
         self.run = run
         self.env = run.environment()
         self.mass_kg = vh.mass_kg
-        self.sole_frames = dict(vh.sole_frames)
+        # the contact frames: the soles', and the palms' (a hand counts once the controller
+        # has established it)
+        self.sole_frames = {**vh.sole_frames, **{h: palm_frame_name(h) for h in HANDS}}
         self.model, self.data = load_pinocchio(vh)
         self.frame_ids = {lb: self.model.getFrameId(f) for lb, f in self.sole_frames.items()}
         # the simple model plans with the soles and friction the controller can use (its
@@ -190,6 +198,8 @@ class PlannerUnit:
             self.next_plan_s = self.next_watch_s = None
         if o.swing_limb is not None and not o.landed and o.swing_limb not in established:
             self._released = True  # the controller has let the swing limb go
+        # the hands the controller has established are contacts of the simple model too
+        in_contact = {lb: c for lb, c in in_contact.items() if lb in FEET or lb in established}
         if o.swing_limb is not None and not o.landed and self._released \
                 and o.swing_limb in established:
             o.landed = True
@@ -215,7 +225,7 @@ class PlannerUnit:
         off = plan_at_t_br(t, np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float),
                            contacts, self.env, limb, TimelineConfig.from_run(self.run, reaction),
                            self.mass_kg, self.sole_local, self.friction_fraction,
-                           self.run.method.controller.swing_leg_clearance_m)
+                           self.run.method.controller.swing_leg_clearance_m, hands=True)
         o.offline_time_s += off.wall_time_s
         first = not self.plans
         self.plans.append(_plan_record(t, limb, off))
@@ -241,7 +251,8 @@ class PlannerUnit:
     def _contacts(self, q: np.ndarray, in_contact: dict[str, bool]) -> list:
         """The simple model's contacts: the soles in contact at their poses at ``q``."""
         return current_contacts(self.sole_poses(q), in_contact, self.env.contact_patches(),
-                                self.mass_kg, self.sole_local, self.friction_fraction)
+                                self.mass_kg, self.sole_local, self.friction_fraction,
+                                self.run.method.controller.cop_margin_m)
 
     def _falling(self, t: float, q: np.ndarray, com: np.ndarray, com_vel: np.ndarray,
                  in_contact: dict[str, bool]) -> bool:

@@ -14,6 +14,16 @@ pose at that instant to the target; the first contact reported after
 the touch-down: the new contact is added and tracking stops (``s = 0``). If the step time
 ends first, the task keeps tracking the target until the plant reports the contact.
 
+Hands (issue 18): ``palm_frames`` names a contact frame per hand. A hand is a limb like a
+foot, with the palm's rectangle for its corner pyramids (``SupportSurface.patch =
+"palm"``); it is never established at the start, only after the touch-down of its own
+support-change command, on the command's surface (a hand the plant reports touching
+something else is not a contact the QP counts on). During the hand's swing its wrist
+flexion is tracked too, to :data:`~pushrec_cosim.model.hand.WRIST_FLEXION_TARGET_DEG` (the
+swing gains' orientation law), and from the touch-down on it is bounded below by
+:data:`~pushrec_cosim.model.hand.WRIST_FLEXION_MIN_DEG` (soft, like any tight joint bound):
+the flat palm, not the forearm, meets the surface and stays on it.
+
 Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`: a COP
 margin, a minimum normal force, a friction margin, a contact velocity gain, an energy
 horizon of two periods, soft joint limits with a joint-speed damper, an optional
@@ -27,7 +37,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -35,6 +45,7 @@ import pinocchio as pin
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import PAPER_MU
 from pushrec_cosim.config.run import ResolvedRun
+from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.wbc.contacts import SupportSurface
@@ -225,16 +236,20 @@ class WholeBodyController:
         model: Pinocchio model with a free-flyer root (Pinocchio q/v conventions).
         sole_frames: limb -> sole frame name, e.g. ``{"left_foot": "left_sole", ...}``.
         params: controller parameters.
+        palm_frames: hand -> palm frame name (``{"right_hand": "right_palm"}``): the hands
+            that may make a contact (none by default).
         limits: joint and torque limits; by default from the model (``lowerPositionLimit``,
             ``upperPositionLimit``, ``effortLimit``).
     """
 
     def __init__(self, model: pin.Model, sole_frames: Mapping[str, str],
-                 params: ControllerParams | None = None, limits: JointLimits | None = None
-                 ) -> None:
+                 params: ControllerParams | None = None, limits: JointLimits | None = None,
+                 palm_frames: Mapping[str, str] | None = None) -> None:
         self.model = model
         self.params = params or ControllerParams()
-        self.sole_frames = dict(sorted(sole_frames.items()))
+        self.feet = tuple(sorted(sole_frames))
+        #: limb -> contact frame, the soles' and the palms'
+        self.sole_frames = dict(sorted({**sole_frames, **(palm_frames or {})}.items()))
         if model.nq - 7 != model.nv - 6:
             raise ControllerInputError("the controller supports a free flyer plus 1-dof "
                                        "joints only (nq - 7 == nv - 6)")
@@ -244,6 +259,11 @@ class WholeBodyController:
                                               model.upperPositionLimit[7:],
                                               model.effortLimit[6:])
         self.limits = limits
+        #: hand -> its wrist flexion (actuated joint index) and the joint limits with it
+        #: kept bent (module docstring)
+        self._wrist = {h: self._wrist_index(h) for h in (palm_frames or {})}
+        self._hand_limits = {h: self._wrist_bent(limits, h) for h in (palm_frames or {})}
+        self._swing_limits = {h: self._wrist_fast(limits, h) for h in (palm_frames or {})}
         self.solver = QPSolver(self.params.solver)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
@@ -252,9 +272,10 @@ class WholeBodyController:
         """Forget the command, the swing and the contact surfaces."""
         surf = SupportSurface(mu=self.params.friction_fraction * self.params.mu,
                               cop_margin_m=self.params.cop_margin_m)
-        self.surfaces: dict[str, SupportSurface] = {k: surf for k in self.sole_frames}
+        self.surfaces: dict[str, SupportSurface] = dict.fromkeys(self.feet, surf)
         self.command: SupportChangeCommand | None = None
         self.trajectory: SwingTrajectory | None = None
+        self._wrist_start: float | None = None   # a swinging hand's wrist at lift-off, rad
         self._airborne_seen = False
         self._landed = False
         self.solver.reset()
@@ -274,17 +295,21 @@ class WholeBodyController:
                 f"{sorted(self.sole_frames)}")
         self.command = command
         self.trajectory = None
+        self._wrist_start = None
         self._airborne_seen = False
         self._landed = False
 
     def _contact_set(self, time_s: float, in_contact: Mapping[str, bool],
-                     terms: DynamicsTerms) -> tuple[dict, SwingTask | None]:
+                     terms: DynamicsTerms, q: np.ndarray, v: np.ndarray
+                     ) -> tuple[dict, SwingTask | None]:
         unknown = sorted(set(in_contact) - set(self.sole_frames))
         if unknown:
             raise ControllerInputError(
                 f"contact state names limbs {unknown} that the model has no sole frame for; "
                 f"the model's limbs are {sorted(self.sole_frames)}")
-        established = {k for k, c in in_contact.items() if bool(c)}
+        # a limb counts once its surface is known: the feet from the start, a hand from
+        # the touch-down of its command
+        established = {k for k, c in in_contact.items() if bool(c) and k in self.surfaces}
         swing = None
         cmd = self.command
         if cmd is not None and time_s >= cmd.lift_off_s - 1e-9 and not self._landed:
@@ -300,24 +325,34 @@ class WholeBodyController:
                                                     fs.rotation_world),
                     lift_off_s=cmd.lift_off_s, duration_s=cmd.step_time_s,
                     clearance_m=self.params.clearance_m)
+                if limb not in self.feet:   # a hand: raised off the surface, not up
+                    from pushrec_cosim.model.hand import SWING_CLEARANCE_M
+
+                    self.trajectory = replace(
+                        self.trajectory, clearance_m=SWING_CLEARANCE_M,
+                        raise_direction=np.asarray(cmd.target_normal_world, dtype=float))
                 if cmd.over_z_m > NO_OBSTACLE:
                     self.trajectory = over_obstacle(self.trajectory, cmd.over_z_m,
                                                     cmd.over_from, cmd.over_to)
-                else:
+                elif limb in self.feet:
                     self.trajectory = around_stance(self.trajectory,
                                                     self._keep_out(limb, established, terms))
-            contact_now = limb in established
+            contact_now = bool(in_contact.get(limb, False))
             if not contact_now:
                 self._airborne_seen = True
             tr = self.trajectory
             phase = (time_s - tr.lift_off_s) / tr.duration_s
-            if contact_now and (phase >= self.params.touchdown_min_phase - 1e-9) and (
+            # a foot touches down after touchdown_min_phase of the step (not while it scuffs
+            # off), a hand at its first touch once it has left where it was
+            min_phase = self.params.touchdown_min_phase if limb in self.feet else 0.0
+            if contact_now and (phase >= min_phase - 1e-9) and (
                     self._airborne_seen or phase >= 1.0 - 1e-9):
                 self._landed = True
                 nx, ny, nz = cmd.target_normal_world
-                self.surfaces[limb] = SupportSurface((nx, ny, nz),
-                                                     self.params.friction_fraction * cmd.mu,
-                                                     self.params.cop_margin_m)
+                self.surfaces[limb] = SupportSurface(
+                    (nx, ny, nz), self.params.friction_fraction * cmd.mu,
+                    self.params.cop_margin_m, "sole" if limb in self.feet else "palm")
+                established.add(limb)
             else:
                 established.discard(limb)
                 # The torques are held over the period: aim at the middle of it (desired
@@ -329,34 +364,89 @@ class WholeBodyController:
                 a_des = desired_acceleration(sample, p_pred, R_pred, fs.twist_world,
                                              self.params.gains)
                 swing = SwingTask(frame=frame, a_des=a_des)
+                if limb in self._wrist:
+                    swing = self._wrist_task(swing, limb, time_s + h, q, v)
         contacts = {k: (self.sole_frames[k], self.surfaces[k])
                     for k in self.sole_frames if k in established}
         return contacts, swing
 
     def _com_centring(self, terms: DynamicsTerms, contacts: dict) -> ComTask | None:
-        """The stance COM-centring task (None: off, or no contact).
+        """The post-step COM-centring task (None: off, or no foot in contact).
 
-        Towards the mean of the established soles' centres, horizontal, as a critically
-        damped spring: ``a_des = kp (centre - com) - kd v_com``. Only on the stance after a
-        step (the command's limb has landed, no new swing): the paper's cost alone decides
-        the push response and the step.
+        Towards the mean of the established soles' centres (hands not counted),
+        horizontal, as a critically damped spring: ``a_des = kp (centre - com) - kd
+        v_com``. Only on the stance after a step (the command's limb has landed, no new
+        swing): the paper's cost alone decides the push response and the step.
         """
         p = self.params
         if p.com_centring_weight <= 0.0 or not contacts or not self._landed:
             return None
         centres = [terms.frames[frame].position_world
                    + terms.frames[frame].rotation_world @ _SOLE_CENTRE_LOCAL
-                   for frame, _ in contacts.values()]
+                   for limb, (frame, _) in contacts.items() if limb in FEET]
+        if not centres:
+            return None
         err = np.mean(centres, axis=0) - terms.com_world
         a_des = p.com_centring_kp * err - p.com_centring_kd * terms.com_velocity_world
         a_des[2] = 0.0
         return ComTask(a_des_world=a_des, weight=p.com_centring_weight)
 
+    def _wrist_index(self, hand: str) -> int:
+        from pushrec_cosim.model.hand import wrist_flexion_joint
+
+        return self.model.joints[self.model.getJointId(wrist_flexion_joint(hand))].idx_v - 6
+
+    def _wrist_bent(self, limits: JointLimits, hand: str) -> JointLimits:
+        from pushrec_cosim.model.hand import WRIST_FLEXION_MIN_DEG
+
+        k = self._wrist_index(hand)
+        q_min = limits.q_min.copy()
+        q_min[k] = min(max(q_min[k], np.radians(WRIST_FLEXION_MIN_DEG)), limits.q_max[k])
+        return replace(limits, q_min=q_min)
+
+    def _wrist_fast(self, limits: JointLimits, hand: str) -> JointLimits:
+        from pushrec_cosim.model.hand import WRIST_SWING_SPEED_MAX_RAD_S
+
+        vmax = np.broadcast_to(np.asarray(limits.velocity_max, float),
+                               limits.q_min.shape).copy()
+        k = self._wrist_index(hand)
+        vmax[k] = max(vmax[k], WRIST_SWING_SPEED_MAX_RAD_S)
+        return replace(limits, velocity_max=vmax)
+
+    def _limits_now(self, contacts: Mapping[str, object], swing: SwingTask | None
+                    ) -> JointLimits:
+        """This step's joint limits: a swinging hand's wrist faster, a held one's bent."""
+        if swing is not None and swing.joint is not None and self.command is not None:
+            return self._swing_limits[self.command.limb]
+        for hand, limits in self._hand_limits.items():
+            if hand in contacts:
+                return limits
+        return self.limits
+
+    def _wrist_task(self, swing: SwingTask, hand: str, t: float, q: np.ndarray,
+                    v: np.ndarray) -> SwingTask:
+        """``swing`` with the hand's wrist flexion tracked to its target (module doc)."""
+        from pushrec_cosim.model.hand import WRIST_BEND_PHASE, WRIST_FLEXION_TARGET_DEG
+        from pushrec_cosim.wbc.swing import staggered
+
+        k, g, tr = self._wrist[hand], self.params.gains, self.trajectory
+        assert tr is not None
+        if self._wrist_start is None:
+            self._wrist_start = float(q[7 + k])
+        # minimum jerk from the lift-off angle to the target over the first part of the step
+        d = np.radians(WRIST_FLEXION_TARGET_DEG) - self._wrist_start
+        T = tr.duration_s
+        sig, dsig, ddsig = staggered(min(max((t - tr.lift_off_s) / T, 0.0), 1.0),
+                                     WRIST_BEND_PHASE, lead=True)
+        a = (ddsig * d / T**2 + g.kp_rot * (self._wrist_start + sig * d - q[7 + k])
+             + g.kd_rot * (dsig * d / T - v[6 + k]))
+        return replace(swing, joint=k, joint_a_des=float(a))
+
     def _keep_out(self, limb: str, established: set[str], terms: DynamicsTerms
                   ) -> StanceKeepOut | None:
         """The keep-out box of the stance sole nearest the swing sole (None: no rule)."""
         c = self.params.swing_leg_clearance_m
-        others = [k for k in sorted(established) if k != limb]
+        others = [k for k in sorted(established) if k != limb and k in self.feet]
         if c is None or not others:
             return None
         start = terms.frames[self.sole_frames[limb]].position_world
@@ -386,14 +476,15 @@ class WholeBodyController:
             terms = self.dynamics.compute(q, v)
         except ValueError as exc:
             raise ControllerInputError(f"t={time_s:.3f} s: {exc}") from exc
-        contacts, swing = self._contact_set(time_s, in_contact, terms)
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
+        contacts, swing = self._contact_set(time_s, in_contact, terms, q, v)
 
         weights = self._weights()
         com_task = None if swing is not None else self._com_centring(terms, contacts)
+        limits = self._limits_now(contacts, swing)
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
-                           contacts=contacts, limits=self.limits, weights=weights,
+                           contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,
                            min_normal_force_N=self.params.min_normal_force_N,
                            com_task=com_task)
@@ -409,7 +500,7 @@ class WholeBodyController:
             # failure here is a solver failure or a broken state.
             relaxed = build_relaxed_qp(
                 terms, v, q[7:], time_s=time_s, dt=self.params.period_s, contacts=contacts,
-                limits=self.limits, weights=weights, swing=swing,
+                limits=limits, weights=weights, swing=swing,
                 contact_velocity_gain=self.params.contact_velocity_gain,
                 min_normal_force_N=self.params.min_normal_force_N,
                 relaxation=self.params.relaxation)

@@ -138,15 +138,29 @@ def _run(s: StudyResults, row: pd.Series, *, keyframes: bool, landing: bool) -> 
     base["notes"] = list(g.notes)
     na = "no time series for this run" + (f" (failed: {base['reason']})"
                                            if row.get("status") == "failed" else "")
-    joint_names, limits = _joint_limits()
+    t0 = time.perf_counter()
+    from pushrec_cosim.report.figures import EVENT_LEGEND
+    from pushrec_cosim.report.series import run_series
+
+    ser = run_series(ts, env)
+    ff = row.get("method.controller.friction_fraction")
+    ff = None if is_missing(ff) else float(ff)
+    win = "0-1.5 s; " + EVENT_LEGEND
     figs = [("top-view", "top view: soles, static regions, X_bd, COM paths, P, landing region",
              fr.top_view(g, title)),
-            ("com-velocity", "COM velocity with t_I, t_B, t_BR, t_E",
-             fr.com_velocity(ts, events)),
-            ("energies", "kinetic energies E_KCOM and E_KINT", fr.energies(ts, events)),
-            ("normal-forces", "normal force per contact", fr.normal_forces(ts, events)),
-            ("torque-envelope", "joint torque envelope (min..max over the run) against the "
-             "limits", fr.torque_envelope(ts, joint_names, limits))]
+            ("com-motion", f"COM position and velocity, world axes ({win})",
+             fr.com_motion(ts, events)),
+            ("energies", f"kinetic energies E_KCOM and E_KINT ({win})", fr.energies(ts, events)),
+            ("momentum", "centroidal linear momentum and angular momentum about the COM, "
+             f"world axes, from the stored q, v (Pinocchio) ({win})", fr.momentum(ser, events)),
+            ("contact-forces", "per contact: the force along the normal of the surface under "
+             "the sole (the slope's on the slope) and the friction use |f_t| / (mu f_n), mu "
+             f"the surface's ({win})", fr.contact_forces(ser, events, ff)),
+            ("cop", "centre of pressure paths in the soles (sole frame, outline drawn), "
+             "one colour per surface", fr.cop_paths(ser, events)),
+            ("joints", "torque and speed of the four joints nearest their torque limits, as "
+             f"a share of the limits ({win})", fr.joints(ser, events))]
+    base["timings"]["figures_s"] = time.perf_counter() - t0
     base["figures"] = [{"id": i, "caption": c, "uri": u, "note": None if u else na}
                        for i, c, u in figs]
     if keyframes:
@@ -162,16 +176,6 @@ def _keyframes(ts, env, events):
     from pushrec_cosim.report.keyframes import keyframes
 
     return keyframes(ts, env, events)
-
-
-def _joint_limits():
-    try:
-        from pushrec_cosim.report.geometry import _vh_model
-
-        vh = _vh_model()[0]
-        return list(vh.joint_names), np.asarray(vh.effort_Nm, float)
-    except Exception:  # noqa: BLE001 (no model here: the envelope without limits)
-        return None, None
 
 
 def _timings(df: pd.DataFrame, report_s: float) -> dict:

@@ -1,4 +1,8 @@
-"""Matplotlib helpers shared by the report's figures: headless backend, PNG data URIs."""
+"""Matplotlib helpers shared by the report's figures: headless backend, SVG data URIs.
+
+Figures are vector (SVG, text kept as text): the HTML shows them sharp at any zoom and
+WeasyPrint draws them as vectors in the PDF. Pictures (keyframes) stay PNG.
+"""
 
 from __future__ import annotations
 
@@ -14,11 +18,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 if TYPE_CHECKING:
     from matplotlib.typing import RcKeyType
 
-#: Dots per inch of the PNGs (the HTML shows them at their natural width / 1.5).
+#: Dots per inch of rasters embedded in a figure (keyframes).
 DPI = 110
 STYLE: dict[RcKeyType, Any] = {
     "font.size": 8, "axes.titlesize": 9, "axes.labelsize": 8, "legend.fontsize": 7,
-    "xtick.labelsize": 7, "ytick.labelsize": 7, "axes.grid": True, "grid.alpha": 0.3}
+    "xtick.labelsize": 7, "ytick.labelsize": 7, "axes.grid": True, "grid.alpha": 0.3,
+    "svg.fonttype": "none", "svg.hashsalt": "pushrec", "font.family": "DejaVu Sans"}
 
 
 def new_figure(width_in: float = 5.0, height_in: float = 3.0, **kw):
@@ -27,14 +32,19 @@ def new_figure(width_in: float = 5.0, height_in: float = 3.0, **kw):
         return plt.subplots(figsize=(width_in, height_in), **kw)
 
 
-def to_data_uri(fig) -> str:
-    """The figure as a ``data:image/png;base64,...`` URI (the figure is closed)."""
+def to_data_uri(fig, layout: bool = True) -> str:
+    """The figure as a ``data:image/svg+xml;base64,...`` URI (the figure is closed).
+
+    ``layout``: run ``tight_layout`` first (off for figures that placed their axes).
+    """
     buf = io.BytesIO()
     with plt.rc_context(STYLE):
-        fig.tight_layout()
-        fig.savefig(buf, format="png", dpi=DPI, bbox_inches="tight", pad_inches=0.05)
+        if layout:
+            fig.tight_layout()
+        fig.savefig(buf, format="svg", dpi=DPI, bbox_inches="tight", pad_inches=0.05,
+                    metadata={"Date": None})
     plt.close(fig)
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
+    return "data:image/svg+xml;base64," + base64.b64encode(buf.getvalue()).decode()
 
 
 def image_to_data_uri(rgb) -> str:
@@ -42,3 +52,51 @@ def image_to_data_uri(rgb) -> str:
     buf = io.BytesIO()
     plt.imsave(buf, rgb, format="png")
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
+
+
+#: The time window of the run figures, s: the push, the step and the braking all happen
+#: in it (the rest of a recovered run is standing still).
+DETAIL_WINDOW_S = (0.0, 1.5)
+#: Colours of the event markers.
+EVENT_COLORS = {"t_I": "tab:gray", "t_B": "tab:purple", "t_BR": "tab:orange",
+                "t_E": "tab:green", "stop": "tab:red"}
+#: What each event marker means (the figures' captions).
+EVENT_LEGEND = ("t_I push onset, t_B push end, t_BR reflex (plan), t_E touch-down, "
+                "stop: full stop")
+
+
+def merge_events(events: dict[str, float], tol_s: float) -> list[tuple[str, float, str]]:
+    """Events closer than ``tol_s`` as one marker: ``[(label, t, colour)]`` by time.
+
+    The label joins the names (``"t_B = t_BR"``), the colour is the last one's.
+    """
+    out: list[tuple[list[str], float]] = []
+    for name, t in sorted(events.items(), key=lambda kv: kv[1]):
+        if out and t - out[-1][1] <= tol_s:
+            out[-1][0].append(name)
+        else:
+            out.append(([name], float(t)))
+    return [(" = ".join(names), t, EVENT_COLORS.get(names[-1], "k")) for names, t in out]
+
+
+def mark_events(ax, events: dict[str, float], labels: bool = True) -> None:
+    """Dotted lines at the events in the axes' x range; ``labels``: names along the top.
+
+    Coinciding events share one label; labels nearer than a tenth of the axis alternate
+    between two rows so that they never overlap.
+    """
+    lo, hi = ax.get_xlim()
+    span = max(hi - lo, 1e-9)
+    last_x, row = -1.0, 0
+    for label, t, color in merge_events(events, 0.012 * span):
+        if not lo <= t <= hi:
+            continue
+        ax.axvline(t, color=color, ls=":", lw=1.0, zorder=1)
+        if not labels:
+            continue
+        x = (t - lo) / span
+        row = 1 - row if x - last_x < 0.1 else 0
+        last_x = x
+        ax.annotate(label, (x, 1.0), xycoords="axes fraction",
+                    xytext=(0, 2 + 9 * row), textcoords="offset points", fontsize=7,
+                    ha="center", va="bottom", color=color, annotation_clip=False)

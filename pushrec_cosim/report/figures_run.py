@@ -1,7 +1,10 @@
-"""Figures of one run: top view, COM velocity, kinetic energies, normal forces, torques.
+"""Figures of one run: top view, COM, energies, momentum, contacts, COP, joints.
 
-Each function returns a PNG data URI, or ``None`` when the run has no data for it (a run
+Each function returns an SVG data URI, or ``None`` when the run has no data for it (a run
 that failed early, the stand-in's reduced time series); the HTML says "not available".
+The time figures show :data:`~pushrec_cosim.report.figures.DETAIL_WINDOW_S` with the
+events marked along their top; the derived quantities come from
+:mod:`pushrec_cosim.report.series`.
 """
 
 from __future__ import annotations
@@ -10,8 +13,10 @@ import numpy as np
 import pandas as pd
 
 from pushrec_cosim.recovery import columns as C
-from pushrec_cosim.report.figures import new_figure, to_data_uri
+from pushrec_cosim.report.figures import (DETAIL_WINDOW_S, mark_events, new_figure,
+                                          to_data_uri)
 from pushrec_cosim.report.geometry import RunGeometry
+from pushrec_cosim.report.series import RunSeries
 
 
 def _closed(poly: np.ndarray) -> np.ndarray:
@@ -86,7 +91,7 @@ def top_view(g: RunGeometry, title: str = "") -> str:
 
 
 def event_times(row: pd.Series) -> dict[str, float]:
-    """t_I, t_B, t_BR, t_E of a run (those that exist), s."""
+    """t_I, t_B, t_BR, t_E and the full stop of a run (those that exist), s."""
     out: dict[str, float] = {}
     onset = row.get("scenario.push.onset")
     dur = row.get("scenario.push.duration")
@@ -98,95 +103,147 @@ def event_times(row: pd.Series) -> dict[str, float]:
         v = row.get(k)
         if v is not None and not pd.isna(v):
             out[k] = float(v)
+    stop = row.get("time_to_stop_s")
+    if "t_I" in out and stop is not None and not pd.isna(stop):
+        out["stop"] = out["t_I"] + float(stop)
     return out
-
-
-def _mark_events(ax, events: dict[str, float]) -> None:
-    colors = {"t_I": "tab:gray", "t_B": "tab:purple", "t_BR": "tab:orange", "t_E": "tab:green"}
-    for name, t in events.items():
-        ax.axvline(t, color=colors.get(name, "k"), ls=":", lw=1.0)
-        ax.annotate(name, (t, 1.0), xycoords=("data", "axes fraction"), fontsize=6,
-                    ha="left", va="top", color=colors.get(name, "k"), rotation=90)
 
 
 def _t(ts: pd.DataFrame) -> np.ndarray | None:
     return ts[C.T].to_numpy(dtype=float) if C.T in ts else None
 
 
-def _time_plot(ts: pd.DataFrame, events: dict[str, float],
-               series: list[tuple[str, str]], ylabel: str) -> str | None:
-    """Columns of ``ts`` over time with the event markers (PNG data URI).
+def _window(t: np.ndarray) -> tuple[float, float]:
+    lo, hi = DETAIL_WINDOW_S
+    return lo, min(hi, float(t[-1])) if t[-1] > lo else hi
 
-    None without a time column, series or two samples. ``series``: (column, legend label).
-    """
-    t = _t(ts)
-    if t is None or not series or len(ts) < 2:
-        return None
-    fig, ax = new_figure(5.0, 2.6)
-    for column, label in series:
-        ax.plot(t, ts[column], label=label)
-    _mark_events(ax, events)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel(ylabel)
-    ax.legend(loc="best")
+
+def _rows(n: int, height_in: float = 1.9, width_in: float = 6.4):
+    fig, axes = new_figure(width_in, height_in * n + 0.3, nrows=n, sharex=True, squeeze=False)
+    return fig, list(axes[:, 0])
+
+
+def _finish(fig, axes, t, events, ylabels) -> str:
+    for i, (ax, yl) in enumerate(zip(axes, ylabels, strict=True)):
+        ax.set_xlim(*_window(t))
+        ax.set_ylabel(yl)
+        mark_events(ax, events, labels=i == 0)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
+    axes[-1].set_xlabel("t (s)")
     return to_data_uri(fig)
 
 
-def com_velocity(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
-    """COM velocity components over time (PNG data URI), None without the columns."""
-    cols = [c for c in C.COM_VEL if c in ts]
-    return _time_plot(ts, events, [(c, f"v_{C.split(c)[0][-1]}") for c in cols],
-                      "COM velocity (m/s)")
+def com_motion(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
+    """COM position and velocity, world axes, over the detail window."""
+    t = _t(ts)
+    if t is None or len(ts) < 2 or not set(C.COM_VEL) <= set(ts.columns):
+        return None
+    has_pos = set(C.COM) <= set(ts.columns)
+    fig, axes = _rows(2 if has_pos else 1)
+    if has_pos:
+        for c, a in zip(C.COM, "xyz", strict=True):
+            axes[0].plot(t, ts[c], label=f"COM {a}")
+    for c, a in zip(C.COM_VEL, "xyz", strict=True):
+        axes[-1].plot(t, ts[c], label=f"v {a}")
+    return _finish(fig, axes, t, events,
+                   (["COM position (m)"] if has_pos else []) + ["COM velocity (m/s)"])
 
 
 def energies(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
-    """E_KCOM and E_KINT over time (PNG data URI), None without the columns."""
-    if C.E_KCOM not in ts:
+    """E_KCOM and E_KINT over the detail window, E_KINT's peak marked."""
+    t = _t(ts)
+    if t is None or len(ts) < 2 or C.E_KCOM not in ts:
         return None
-    series = [(c, label) for c, label in ((C.E_KCOM, "E_KCOM"), (C.E_KINT, "E_KINT"))
-              if c in ts]
-    return _time_plot(ts, events, series, "kinetic energy (J)")
+    fig, axes = _rows(1, 2.2)
+    ax = axes[0]
+    ax.plot(t, ts[C.E_KCOM], label="E_KCOM (COM)")
+    if C.E_KINT in ts:
+        e = ts[C.E_KINT].to_numpy(float)
+        ax.plot(t, e, label="E_KINT (internal)")
+        k = int(np.nanargmax(e))
+        ax.annotate(f"E_KINT peak {e[k]:.0f} J at {t[k]:.2f} s", (t[k], e[k]),
+                    xytext=(10, -2), textcoords="offset points", fontsize=7, va="center",
+                    ha="left")
+    return _finish(fig, axes, t, events, ["kinetic energy (J)"])
 
 
-def normal_forces(ts: pd.DataFrame, events: dict[str, float]) -> str | None:
-    """Normal contact force of each limb over time (PNG data URI), None without them."""
-    cols = [c for c in (C.vec("force", lb)[2] for lb in C.limbs_of(list(ts.columns)))
-            if c in ts]
-    return _time_plot(ts, events,
-                      [(c, C.split(c)[0].split(".")[1].replace("_", " ")) for c in cols],
-                      "normal force (N)")
-
-
-def torque_envelope(ts: pd.DataFrame, joint_names: list[str] | None,
-                    limits_Nm: np.ndarray | None) -> str | None:
-    """Per joint: [min, max] of the commanded torque over the run against +-limit."""
-    logged = C.joint_names_of(list(ts.columns), "tau")
-    if not logged or len(ts) < 1:
+def momentum(s: RunSeries | None, events: dict[str, float]) -> str | None:
+    """Centroidal linear (N s) and angular (about the COM, N m s) momentum, world axes."""
+    if s is None or s.momentum_linear_Ns is None or s.momentum_angular_Nms is None:
         return None
-    if joint_names:  # in the model's order, the limits with them
-        keep = [i for i, j in enumerate(joint_names) if j in logged]
-        names = [joint_names[i] for i in keep]
-        if limits_Nm is not None and len(limits_Nm) == len(joint_names):
-            limits_Nm = np.asarray(limits_Nm, float)[keep]
-    else:
-        names, limits_Nm = logged, None
-    tau = ts[C.tau_names(names)].to_numpy(dtype=float)
-    n = tau.shape[1]
-    x = np.arange(n)
-    fig, ax = new_figure(7.0, 3.0)
-    if limits_Nm is not None and len(limits_Nm) >= n:
-        lim = np.asarray(limits_Nm[:n], float)
-        ax.bar(x, 2 * lim, bottom=-lim, color="0.9", edgecolor="0.6", width=0.8,
-               label="limit")
-        ratio = np.max(np.abs(tau), axis=0) / np.maximum(lim, 1e-9)
-        over = ratio > 1.0 + 1e-6
-    else:
-        over = np.zeros(n, bool)
-    lo, hi = tau.min(axis=0), tau.max(axis=0)
-    ax.bar(x, hi - lo, bottom=lo, color=np.where(over, "tab:red", "tab:blue"), width=0.5,
-           label="used (min..max)")
-    ax.set_xticks(x)
-    ax.set_xticklabels(names, rotation=90, fontsize=5)
-    ax.set_ylabel("torque (N m)")
-    ax.legend(loc="best")
+    fig, axes = _rows(2)
+    for i, a in enumerate("xyz"):
+        axes[0].plot(s.t, s.momentum_linear_Ns[:, i], label=f"m v {a}")
+        axes[1].plot(s.t, s.momentum_angular_Nms[:, i], label=f"L {a}")
+    return _finish(fig, axes, s.t, events,
+                   ["linear momentum (N s)", "angular momentum\nabout the COM (N m s)"])
+
+
+def contact_forces(s: RunSeries | None, events: dict[str, float],
+                   friction_fraction: float | None = None) -> str | None:
+    """Per contact: the force along the surface's normal, and |f_t| / (mu f_n)."""
+    if s is None or not s.contacts:
+        return None
+    fig, axes = _rows(2)
+    for i, (limb, c) in enumerate(s.contacts.items()):
+        name = limb.replace("_", " ")
+        surf = sorted({x for x in c.surface if x})
+        axes[0].plot(s.t, c.normal_force_N, color=f"C{i}",
+                     label=f"{name} (on {', '.join(surf) or '-'})")
+        axes[1].plot(s.t, c.friction_use, color=f"C{i}", label=name)
+    axes[1].axhline(1.0, color="k", lw=0.8, label="cone edge (mu)")
+    if friction_fraction is not None:
+        axes[1].axhline(friction_fraction, color="0.4", ls="--", lw=0.8,
+                        label=f"controller's bound ({friction_fraction:g} mu)")
+    axes[1].set_ylim(0.0, 1.1)
+    hi = np.nanpercentile(np.concatenate([c.normal_force_N for c in s.contacts.values()]),
+                          99.0) if any(np.isfinite(c.normal_force_N).any()
+                                       for c in s.contacts.values()) else 1.0
+    axes[0].set_ylim(0.0, max(1.15 * hi, 10.0))
+    return _finish(fig, axes, s.t, events,
+                   ["force along the\nsurface normal (N)", "friction use\n|f_t| / (mu f_n)"])
+
+
+def cop_paths(s: RunSeries | None, events: dict[str, float]) -> str | None:
+    """COP paths in each sole (sole frame), the sole outline drawn; one colour per surface."""
+    if s is None or not s.contacts or s.sole_outline_m is None:
+        return None
+    n = len(s.contacts)
+    fig, axes = new_figure(2.1 * n + 0.8, 3.3, ncols=n, squeeze=False)
+    poly = np.vstack([s.sole_outline_m, s.sole_outline_m[:1]])
+    for ax, (limb, c) in zip(axes[0], s.contacts.items(), strict=True):
+        ax.fill(*poly.T, color="0.92", zorder=0)
+        ax.plot(*poly.T, color="k", lw=1.0, label="sole")
+        surfaces = [x for x in dict.fromkeys(c.surface) if x]
+        for j, surf in enumerate(surfaces):
+            m = np.array([x == surf for x in c.surface]) & np.isfinite(c.cop_sole_m[:, 0])
+            if m.any():
+                ax.plot(c.cop_sole_m[m, 0], c.cop_sole_m[m, 1], ".", ms=2.5,
+                        color=f"C{j + 2}", label=f"COP on {surf}")
+        ax.set_aspect("equal")
+        ax.set_xlim(poly[:, 0].min() - 0.03, poly[:, 0].max() + 0.03)
+        ax.set_ylim(poly[:, 1].min() - 0.03, poly[:, 1].max() + 0.03)
+        ax.set_title(limb.replace("_", " "))
+        ax.set_xlabel("x sole (m)")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+    axes[0][0].set_ylabel("y sole (m, toes +)")
     return to_data_uri(fig)
+
+
+def joints(s: RunSeries | None, events: dict[str, float]) -> str | None:
+    """Torque and speed of the most loaded joints as a share of their limits."""
+    if s is None or not s.joints:
+        return None
+    fig, axes = _rows(2)
+    for i, j in enumerate(s.joints):
+        axes[0].plot(s.t, j.tau_Nm / j.tau_limit_Nm, color=f"C{i}",
+                     label=f"{j.name} (limit {j.tau_limit_Nm:g} N m)")
+        if j.speed_rad_s is not None:
+            axes[1].plot(s.t, j.speed_rad_s / j.speed_limit_rad_s, color=f"C{i}",
+                         label=f"{j.name} (limit {j.speed_limit_rad_s:g} rad/s)")
+    for ax in axes:
+        for y in (-1.0, 1.0):
+            ax.axhline(y, color="k", lw=0.8, ls="--")
+        ax.set_ylim(-1.15, 1.15)
+    return _finish(fig, axes, s.t, events, ["torque / limit", "speed / limit"])

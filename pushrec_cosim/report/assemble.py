@@ -64,6 +64,16 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
     detailed = len(df) <= max_detailed
     runs = [_run(s, row, keyframes=keyframes, landing=landing)
             for _, row in df.iterrows()] if detailed else []
+    landings = {r["key"]: r.pop("_landing") for r in runs}
+    paper = []
+    if s.published and len(df) <= max_detailed:
+        from pushrec_cosim.report.paper_table import paper_rows, reachability
+
+        P = (s.published.get("P") or {}).get("value")
+        paper = [{"run": int(row.get("point", 0)), "key": str(row["key"]),
+                  "rows": paper_rows(row, s.published),
+                  "reach": reachability(landings.get(str(row["key"])), P)}
+                 for _, row in df.iterrows()]
     sweep, impulse = [], None
     if s.factors and len(df) > 1:
         pol = fs.impulse_polar(df)
@@ -92,7 +102,7 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
         "summary": [_summary_row(row, s.factors) for _, row in df.iterrows()],
         "summary_headers": [h for _, h in SUMMARY_FIELDS],
         "reference": s.reference,
-        "comparison": [r.to_json() for r in rows],
+        "comparison": [r.to_json() for r in rows], "paper": paper,
         "comparison_ok": all(r.ok for r in rows) if rows else None,
         "detailed": detailed, "runs": runs,
         "sweep_figures": sweep, "impulse_table": impulse, "robustness": robustness,
@@ -136,6 +146,7 @@ def _run(s: StudyResults, row: pd.Series, *, keyframes: bool, landing: bool) -> 
                                   f"{g.landing.spacing_m:g} m ({g.landing.n_tested} samples) "
                                   f"from {g.landing_source}")
     base["notes"] = list(g.notes)
+    base["_landing"] = g.landing
     na = "no time series for this run" + (f" (failed: {base['reason']})"
                                            if row.get("status") == "failed" else "")
     t0 = time.perf_counter()

@@ -51,6 +51,11 @@ class StudyResults:
         return dict(self.index.get("reference") or {})
 
     @property
+    def published(self) -> dict[str, dict[str, Any]]:
+        """Every ``[reference]`` value, checked or not: key -> ``{value, tol, check}``."""
+        return dict(self.index.get("published") or self.reference)
+
+    @property
     def run_fn(self) -> str:
         """The run function that made the results (``module:function``)."""
         return str(self.index.get("run_fn", ""))

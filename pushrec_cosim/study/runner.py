@@ -37,6 +37,7 @@ def study_index(study: Study, run_fn: str, made_by: str = MADE_BY_STUDY) -> dict
     return {"format": INDEX_FORMAT, "name": study.name,
             "description": study.spec.study.description, "run_fn": run_fn,
             "made_by": made_by, "factors": study.factors, "reference": study.reference,
+            "published": study.published,
             "n_runs": study.n_runs,
             "runs": ({"key": k, "point": p} for p, k in study.iter_keys())}
 

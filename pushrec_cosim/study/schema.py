@@ -28,7 +28,10 @@ default: ``docs/studies.md``.
 * ``[design]`` (optional): ``type``, ``factors`` (dotted key -> values or {low, high,
   levels}), ``n`` and ``seed`` (latin_hypercube); :mod:`pushrec_cosim.study.designs`.
 * ``[reference]`` (optional): ``<run field> = { value, tol }`` (absolute tolerance; a
-  boolean field must be equal). Cross-field rules: :mod:`pushrec_cosim.study.resolve`.
+  boolean field must be equal); ``check = false``: a published value shown beside ours in
+  the report's paper table but not checked (a run input such as ``"scenario.push.force"``,
+  or the computation time of another machine). Cross-field rules:
+  :mod:`pushrec_cosim.study.resolve`.
 """
 
 from __future__ import annotations
@@ -200,7 +203,15 @@ class ReferenceValue(_Spec):
     """A published value and its absolute tolerance (``[reference]``)."""
 
     value: bool | float | list[float]
-    tol: float = Field(ge=0.0, description="absolute, in the field's unit")
+    tol: float | None = Field(default=None, ge=0.0, description="absolute, in the field's unit")
+    check: bool = Field(default=True, description="false: shown beside ours, not checked")
+
+    @model_validator(mode="after")
+    def _checked_has_tol(self) -> ReferenceValue:
+        if self.check and self.tol is None:
+            raise ValueError("a checked reference value needs a tolerance: add tol = ... "
+                             "(or check = false to only show it)")
+        return self
 
 
 class RunFile(_Spec):

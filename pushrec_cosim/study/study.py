@@ -75,7 +75,13 @@ class Study:
 
     @property
     def reference(self) -> dict[str, dict[str, Any]]:
-        """The ``[reference]`` as plain mappings: field -> ``{value, tol}``."""
+        """The checked ``[reference]`` values as plain mappings: field -> ``{value, tol}``."""
+        return {k: {"value": v.value, "tol": v.tol} for k, v in self.spec.reference.items()
+                if v.check}
+
+    @property
+    def published(self) -> dict[str, dict[str, Any]]:
+        """Every ``[reference]`` value, checked or not: key -> ``{value, tol, check}``."""
         return {k: v.model_dump() for k, v in self.spec.reference.items()}
 
     @property
@@ -184,6 +190,12 @@ def load_study(path: str | Path, *, max_runs: int | None = DEFAULT_MAX_RUNS,
                        base_only=base_only)
 
 
+def _input_keys() -> set[str]:
+    from pushrec_cosim.study.schema import non_numeric_keys, numeric_keys
+
+    return set(numeric_keys()) | non_numeric_keys()
+
+
 def parse_study(data: dict[str, Any], *, file: str | None = None,
                 study_dir: Path | None = None, max_runs: int | None = DEFAULT_MAX_RUNS,
                 base_only: bool = False) -> Study:
@@ -193,10 +205,11 @@ def parse_study(data: dict[str, Any], *, file: str | None = None,
     except ValidationError as exc:
         raise pydantic_error_to_spec_error(exc, file=file, model=StudyFile, skip=_SKIP,
                                            fix=_FIX) from None
-    for name in spec.reference:
-        if name not in RUN_FIELDS:
+    for name, ref in spec.reference.items():
+        if name not in RUN_FIELDS and (ref.check or name not in _input_keys()):
             raise StudySpecError("not a run field", file=file, key=f"reference.{name}",
-                                 fix="use one of: " + ", ".join(RUN_FIELDS))
+                                 fix="use one of: " + ", ".join(RUN_FIELDS) + " (or, with "
+                                 "check = false, a run parameter such as scenario.push.force)")
     size = design_size(spec.design, file=file)  # counted, not made: a cap costs nothing
     if max_runs is not None and size > max_runs and not base_only:
         raise StudySpecError(

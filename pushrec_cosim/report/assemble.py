@@ -42,6 +42,7 @@ def build_context(studies: list[StudyResults], *, keyframes: bool = True,
     out = [_study(s, keyframes=keyframes, landing=landing, max_detailed=max_detailed_runs)
            for s in studies]
     comparisons = [r for s in out for r in s["comparison"]]
+    differing, n_same = differing_parameters(studies)
     return {
         "title": title or "pushrec-cosim report: " + ", ".join(s["name"] for s in out),
         "generated": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
@@ -51,6 +52,7 @@ def build_context(studies: list[StudyResults], *, keyframes: bool = True,
         "comparison_ok": all(r["ok"] for r in comparisons) if comparisons else None,
         "n_miss": sum(not r["ok"] for r in comparisons),
         "has_sweeps": any(s["sweep_figures"] for s in out),
+        "differing": differing, "n_same_parameters": n_same,
         "software": software_versions(),
         "platform": platform_info(),
         "report_time_s": time.perf_counter() - t0,
@@ -76,7 +78,7 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
                  for _, row in df.iterrows()]
     sweep, impulse = [], None
     if s.factors and len(df) > 1:
-        pol = fs.impulse_polar(df)
+        pol = fs.impulse_polar(df, s.factors)
         if pol is not None:
             sweep.append({"id": "impulse-polar", "caption": pol[0], "uri": pol[1]})
             impulse = pol[2].to_dict("records")
@@ -88,10 +90,6 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
     if {"scenario.push.direction_deg", "scenario.push.magnitude"} <= set(s.factors):
         robustness = robustness_summary(df)
     status = df["status"].value_counts().to_dict()
-    params = s.index.get("runs", [{}])[0].get("params", {}) if s.index.get("runs") else {}
-    if not params and len(df):  # index format 2: the parameters are in the result files
-        params = {k: v for k, v in df.iloc[0].items()
-                  if str(k).startswith(("scenario.", "method.", "plant."))}
     outcomes = count(df["outcome"]) if "outcome" in df else count([])
     return {
         "name": s.name, "description": s.description, "dir": str(s.root), "run_fn": s.run_fn,
@@ -106,10 +104,42 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
         "comparison_ok": all(r.ok for r in rows) if rows else None,
         "detailed": detailed, "runs": runs,
         "sweep_figures": sweep, "impulse_table": impulse, "robustness": robustness,
-        "parameters": sorted((k, _fmt(v)) for k, v in params.items()
-                             if k not in s.factors),
         "timings": _timings(df, time.perf_counter() - t0),
     }
+
+
+PARAMETER_PREFIXES = ("scenario.", "method.", "plant.")
+
+
+def differing_parameters(studies: list[StudyResults]) -> tuple[list[dict], int]:
+    """The run parameters that differ between runs of the report, and how many do not.
+
+    Rows ``{"key", "values": [text per study]}``; a study whose runs vary a parameter
+    shows its levels (``"3 levels: 0.15 .. 0.25"``).
+    """
+    per: list[dict[str, list[str]]] = []
+    keys: set[str] = set()
+    for s in studies:
+        cols = [c for c in s.runs.columns if str(c).startswith(PARAMETER_PREFIXES)]
+        per.append({c: [_fmt(v) for v in s.runs[c]] for c in cols})
+        keys |= set(cols)
+    rows, same = [], 0
+    for k in sorted(keys):
+        vals = [sorted(set(p[k]), key=_level_key) if k in p else ["-"] for p in per]
+        if len({v for vs in vals for v in vs}) <= 1:
+            same += 1
+            continue
+        rows.append({"key": k, "values": [
+            vs[0] if len(vs) == 1 else f"{len(vs)} levels: {vs[0]} .. {vs[-1]}"
+            for vs in vals]})
+    return rows, same
+
+
+def _level_key(v: str):
+    try:
+        return (0, float(v), "")
+    except ValueError:
+        return (1, 0.0, v)
 
 
 def _summary_row(row: pd.Series, factors: list[str]) -> dict:

@@ -79,15 +79,22 @@ def merge_events(events: dict[str, float], tol_s: float) -> list[tuple[str, floa
     return [(" = ".join(names), t, EVENT_COLORS.get(names[-1], "k")) for names, t in out]
 
 
+#: Font size of the event labels, pt, and the width of one of their characters, em.
+EVENT_FONT_PT = 7.0
+_CHAR_EM = 0.62
+
+
 def mark_events(ax, events: dict[str, float], labels: bool = True) -> None:
     """Dotted lines at the events in the axes' x range; ``labels``: names along the top.
 
-    Coinciding events share one label; labels nearer than a tenth of the axis alternate
-    between two rows so that they never overlap.
+    Coinciding events share one label; a label that would touch the one before it goes
+    one row up, so that no two labels overlap.
     """
     lo, hi = ax.get_xlim()
     span = max(hi - lo, 1e-9)
-    last_x, row = -1.0, 0
+    fig = ax.get_figure()
+    width_pt = max(ax.get_position().width * fig.get_figwidth() * 72.0, 1.0)
+    row_ends: list[float] = []  # right end of the last label of each row, axes fraction
     for label, t, color in merge_events(events, 0.012 * span):
         if not lo <= t <= hi:
             continue
@@ -95,8 +102,13 @@ def mark_events(ax, events: dict[str, float], labels: bool = True) -> None:
         if not labels:
             continue
         x = (t - lo) / span
-        row = 1 - row if x - last_x < 0.1 else 0
-        last_x = x
+        half = 0.5 * (len(label) + 1) * _CHAR_EM * EVENT_FONT_PT / width_pt
+        left = x - half
+        row = next((r for r, end in enumerate(row_ends) if end <= left), len(row_ends))
+        if row == len(row_ends):
+            row_ends.append(0.0)
+        row_ends[row] = x + half
         ax.annotate(label, (x, 1.0), xycoords="axes fraction",
-                    xytext=(0, 2 + 9 * row), textcoords="offset points", fontsize=7,
-                    ha="center", va="bottom", color=color, annotation_clip=False)
+                    xytext=(0, 2 + 9 * row), textcoords="offset points",
+                    fontsize=EVENT_FONT_PT, ha="center", va="bottom", color=color,
+                    annotation_clip=False)

@@ -13,8 +13,7 @@ import numpy as np
 import pandas as pd
 
 from pushrec_cosim.recovery import columns as C
-from pushrec_cosim.report.figures import (DETAIL_WINDOW_S, mark_events, new_figure,
-                                          to_data_uri)
+from pushrec_cosim.report.figures import DETAIL_WINDOW_S, mark_events, new_figure, to_data_uri
 from pushrec_cosim.report.geometry import RunGeometry
 from pushrec_cosim.report.series import RunSeries
 

@@ -4,9 +4,10 @@
   levels, the share of recovered runs over the other factors' levels);
 * every factor: a response curve (share recovered, and mean time to stop of the
   recovered runs, against the factor's levels);
-* the impulse study (factors ``scenario.push.direction_deg`` and ``scenario.push.magnitude``):
-  the largest recoverable impulse per direction as a polar plot
-  (:func:`pushrec_cosim.study.analysis.impulse_table`).
+* a design that varies the push's direction or size (:data:`IMPULSE_FACTORS`): the
+  largest recoverable impulse per direction as a polar plot
+  (:func:`pushrec_cosim.study.analysis.impulse_table`); a design that keeps the impulse
+  fixed gets none.
 
 A failed run counts as not recovered.
 """
@@ -21,6 +22,8 @@ import pandas as pd
 from pushrec_cosim.report.figures import new_figure, to_data_uri
 
 IMPULSE_FACTORS = ("scenario.push.direction_deg", "scenario.push.magnitude")
+#: Factors that vary the impulse (a polar plot is drawn when the design has one).
+VARIES_IMPULSE = (*IMPULSE_FACTORS, "scenario.push.force", "scenario.push.duration")
 #: At most this many factor pairs get a success map.
 MAX_MAPS = 6
 
@@ -87,12 +90,23 @@ def response_curves(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str
                          label="time to stop (recovered)")
                 ax2.set_ylabel("time to stop (s)")
                 ax2.grid(False)
+                h1, l1 = ax.get_legend_handles_labels()
+                h2, l2 = ax2.get_legend_handles_labels()
+                ax.legend(h1 + h2, l1 + l2, loc="lower left", frameon=True, framealpha=0.8)
+        else:
+            ax.legend(loc="lower left")
         out.append((f"response curve over {_label(f)}", to_data_uri(fig)))
     return out
 
 
-def impulse_polar(df: pd.DataFrame) -> tuple[str, str, pd.DataFrame] | None:
-    """(caption, data URI, table) for the impulse study, else None."""
+def impulse_polar(df: pd.DataFrame, factors: list[str] | None = None
+                  ) -> tuple[str, str, pd.DataFrame] | None:
+    """(caption, data URI, table) for a design that varies the impulse, else None.
+
+    ``factors``: the design's (None: do not look at them).
+    """
+    if factors is not None and not set(factors) & set(VARIES_IMPULSE):
+        return None
     if not all(f in df for f in (*IMPULSE_FACTORS, "scenario.push.duration")):
         return None
     from pushrec_cosim.study.analysis import impulse_table

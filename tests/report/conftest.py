@@ -1,4 +1,5 @@
 import pytest
+from helpers.fake_run import fake_paper_results
 from report.util import PAPER, make_results
 
 
@@ -26,3 +27,9 @@ def impulse_standin(tmp_path_factory):
     finally:
         mp.undo()
     return out
+
+
+@pytest.fixture(scope="session")
+def fake_table3(tmp_path_factory):
+    """Table III for 0.9 s, closed loop on the fake plant (the VH held standing)."""
+    return fake_paper_results(tmp_path_factory.mktemp("fake_t3"), 3)

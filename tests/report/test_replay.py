@@ -9,7 +9,6 @@ import sys
 
 import numpy as np
 import pytest
-from helpers.fake_run import fake_paper_results
 from report.util import PAPER
 
 from pushrec_cosim.cli import main
@@ -23,9 +22,8 @@ pytest.importorskip("meshcat", reason="the [view] extra is not installed")
 
 
 @pytest.fixture(scope="module")
-def table3(tmp_path_factory):
-    """Table III for 0.9 s, closed loop on the fake plant (the VH held standing)."""
-    return fake_paper_results(tmp_path_factory.mktemp("replay"), 3)
+def table3(fake_table3):
+    return fake_table3
 
 
 @pytest.fixture(scope="module")

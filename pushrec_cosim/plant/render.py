@@ -25,12 +25,15 @@ _MAX_HALF_M = 2.5  # patches are clipped to a square of this half-size around th
 def render_configurations(environment: Environment, qs: Sequence[np.ndarray],
                           width: int = 320, height: int = 240,
                           yaw_deg: float = 50.0, pitch_deg: float = -15.0,
-                          distance_m: float = 2.6) -> list[np.ndarray]:
+                          distance_m: float = 2.6,
+                          cameras: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+                          fov_deg: float = 45.0) -> list[np.ndarray]:
     """One RGB picture (height, width, 3) uint8 per configuration (see module docstring).
 
     The camera looks at the pelvis of each configuration (horizontally) at 0.8 m height,
     from ``distance_m`` away, ``yaw_deg`` about z (0: from +x... PyBullet convention) and
-    ``pitch_deg`` (negative: from above).
+    ``pitch_deg`` (negative: from above); or, with ``cameras``, from each ``(eye, target)``
+    (world, m; z up). ``fov_deg``: vertical field of view.
     """
     from pushrec_cosim.plant.pybullet_plant import PyBulletPlant
 
@@ -39,15 +42,20 @@ def render_configurations(environment: Environment, qs: Sequence[np.ndarray],
     with PyBulletPlant(environment) as plant:
         c = plant._cid
         _add_patch_visuals(pb, c, environment)
-        proj = pb.computeProjectionMatrixFOV(fov=45.0, aspect=width / height, nearVal=0.05,
+        proj = pb.computeProjectionMatrixFOV(fov=fov_deg, aspect=width / height, nearVal=0.05,
                                              farVal=20.0, physicsClientId=c)
-        for q in qs:
+        for i, q in enumerate(qs):
             q = np.asarray(q, dtype=float)
             plant.reset(q)
-            target = [float(q[0]), float(q[1]), 0.8]
-            view = pb.computeViewMatrixFromYawPitchRoll(
-                cameraTargetPosition=target, distance=distance_m, yaw=yaw_deg,
-                pitch=pitch_deg, roll=0.0, upAxisIndex=2, physicsClientId=c)
+            if cameras is not None:
+                eye, aim = cameras[i]
+                view = pb.computeViewMatrix(list(map(float, eye)), list(map(float, aim)),
+                                            [0.0, 0.0, 1.0], physicsClientId=c)
+            else:
+                target = [float(q[0]), float(q[1]), 0.8]
+                view = pb.computeViewMatrixFromYawPitchRoll(
+                    cameraTargetPosition=target, distance=distance_m, yaw=yaw_deg,
+                    pitch=pitch_deg, roll=0.0, upAxisIndex=2, physicsClientId=c)
             img = pb.getCameraImage(width, height, viewMatrix=view, projectionMatrix=proj,
                                     renderer=pb.ER_TINY_RENDERER, shadow=0,
                                     physicsClientId=c)

@@ -206,17 +206,17 @@ def _run(s: StudyResults, row: pd.Series, *, keyframes: bool, landing: bool) -> 
                        for i, c, u in figs]
     if keyframes:
         t0 = time.perf_counter()
-        base["keyframes"], base["keyframes_note"] = _keyframes(ts, env, events)
+        base["keyframes"], base["keyframes_note"] = _keyframes(ts, env, events, row)
         base["timings"]["keyframes_s"] = time.perf_counter() - t0
     else:
         base["keyframes_note"] = "keyframes not rendered (--no-keyframes)"
     return base
 
 
-def _keyframes(ts, env, events):
-    from pushrec_cosim.report.keyframes import keyframes
+def _keyframes(ts, env, events, row):
+    from pushrec_cosim.report.keyframes import Marks, keyframes
 
-    return keyframes(ts, env, events)
+    return keyframes(ts, env, events, Marks.of_row(row))
 
 
 def _timings(df: pd.DataFrame, report_s: float) -> dict:

@@ -70,7 +70,7 @@ def paper_rows(row: Any, published: dict[str, dict[str, Any]]) -> list[dict[str,
         elif spec.get("check", True):
             ok = bool(np.max(np.abs(diff)) <= float(spec.get("tol") or 0.0) + 1e-9)
             verdict = "ok" if ok else "MISS"
-        elif key == "offline_time_s":
+        elif key == "offline_time_s" and paper is not None:
             r = float(paper[0]) / max(float(ours[0]), 1e-12)
             verdict = (f"{r:.1f}x faster" if r >= 1 else f"{1 / r:.1f}x slower") + \
                 " (other machine, not checked)"

@@ -111,6 +111,8 @@ def run_series(ts: pd.DataFrame, env=None, n_joints: int = 4) -> RunSeries | Non
     out = RunSeries(ts[C.T].to_numpy(float))
     w, h, toe = geo.SOLE_HALF_WIDTH_M, geo.SOLE_HEEL_M, geo.SOLE_TOE_M
     out.sole_outline_m = np.array([[-w, -h], [w, -h], [w, toe], [-w, toe]])
+    out.joints = most_loaded_joints(ts, list(vh.joint_names), np.asarray(vh.effort_Nm, float),
+                                    n_joints)
     qc, vc = C.q_names(vh.joint_names), C.v_names(vh.joint_names)
     if not (set(qc) | set(vc)) <= set(ts.columns):
         return out
@@ -135,8 +137,6 @@ def run_series(ts: pd.DataFrame, env=None, n_joints: int = 4) -> RunSeries | Non
     patches = env.contact_patches() if env is not None else []
     for lb in limbs:
         out.contacts[lb] = _contact(ts, lb, sole_pos[lb], sole_rot[lb], patches)
-    out.joints = most_loaded_joints(ts, list(vh.joint_names), np.asarray(vh.effort_Nm, float),
-                                    n_joints)
     return out
 
 

@@ -32,8 +32,9 @@ def frame_times(ts: pd.DataFrame, fps: float = FPS) -> np.ndarray:
 
 def write_videos(ts: pd.DataFrame, env, marks, paths: Sequence[str | Path],
                  fps: float = FPS, width: int = 480, height: int = 360) -> list[dict]:
-    """Write the video of a run to each of ``paths`` (``.mp4`` or ``.gif``; the frames are
-    rendered once); return ``[{file, frames, fps}]``.
+    """Write the video of a run to each of ``paths`` (``.mp4``, ``.gif``; rendered once).
+
+    Returns ``[{file, frames, fps}]``.
 
     Raises :class:`StudySpecError` for another suffix or a run without configurations,
     :class:`~pushrec_cosim.errors.MissingExtra` without imageio (``pip install

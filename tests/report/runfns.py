@@ -3,8 +3,8 @@
 ``stand_in`` returns a summary made by :func:`stand_in_values` (a closed form of the run's
 push, independent of the paper's published values: the tests compute the verdicts that
 follow from it and the studies' ``[reference]``, or write references a known offset
-away) and a time series shaped like the closed loop's (``t [s]``, ``q.*``, COM, energies, sole
-forces, torques), with the real planner's decision at t_BR, so that every report section
+away) and a time series shaped like the closed loop's (``t [s]``, ``q.*``, ``v.*``, COM, energies,
+sole wrenches, torques), with the real planner's decision at t_BR, so that every report section
 has data without depending on the closed loop's quality. ``always_infeasible`` records
 every run as failed.
 """
@@ -58,6 +58,8 @@ def stand_in(run):
     cols = {C.T: t}
     for c, x in zip(C.q_names(vh.joint_names), q0, strict=True):
         cols[c] = np.full(n, x)
+    for c in C.v_names(vh.joint_names):
+        cols[c] = np.zeros(n)
     decay = np.exp(-3.0 * np.clip(t - 0.1, 0.0, None))
     for i, ax in enumerate("xyz"):
         cols[C.COM[i]] = com[i] + (P[i] - com[i]) * 0.5 * (1 - decay) if ax != "z" \
@@ -66,6 +68,8 @@ def stand_in(run):
     cols[C.E_KCOM] = 0.5 * 79.0 * (np.linalg.norm(vel) * decay) ** 2
     cols[C.E_KINT] = 0.1 * cols[C.E_KCOM]
     for limb in ("left_foot", "right_foot"):
+        for c in C.wrench(limb):
+            cols[c] = np.zeros(n)
         cols[C.vec("force", limb)[2]] = np.full(n, 387.0)
         cols[C.contact(limb)] = np.ones(n)
     for i, c in enumerate(C.tau_names(vh.joint_names)):

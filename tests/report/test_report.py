@@ -10,8 +10,8 @@ from report.util import PAPER, expected_rows, make_results, parse_report
 
 from pushrec_cosim.cli import main
 
-RUN_FIGURES = {"top-view", "com-velocity", "energies", "normal-forces", "torque-envelope",
-               "keyframes"}
+RUN_FIGURES = {"top-view", "com-motion", "energies", "momentum", "contact-forces", "cop",
+               "joints", "keyframes"}
 SECTIONS = {"summary", "comparison", "runs", "sweeps", "environment"}
 
 
@@ -35,14 +35,20 @@ def test_html_has_every_section_and_figure(full_report, paper_like):
         assert set(figs) == RUN_FIGURES
         for name, f in figs.items():
             assert f["imgs"], f"{name} of run {run['data-key']} has no image: {f['text']}"
-            assert all(i["src"].startswith("data:image/png;base64,") for i in f["imgs"])
+            kind = "png" if name == "keyframes" else "svg+xml"  # figures are vector
+            assert all(i["src"].startswith(f"data:image/{kind};base64,") for i in f["imgs"])
         labels = [i["data-label"] for i in figs["keyframes"]["imgs"]]
-        assert labels == ["t_I", "t_BR", "t_E", "end"]
+        assert labels == ["t_BR", "mid-swing", "touch-down", "stop"]
         assert "feasible landing region" in figs["top-view"]["text"]
     sweep = {f["data-figure"] for f in rep.figures if f.get("data-study") == "sweep-impulse"}
     assert {"impulse-polar", "success-map", "response-curve"} <= sweep
     tables = {t.get("class") for t in rep.tables}
-    assert {"summary", "comparison", "impulse", "software", "parameters", "timings"} <= tables
+    assert {"summary", "comparison", "paper-table", "impulse", "software", "parameters",
+            "timings"} <= tables
+    paper = [t["data-study"] for t in rep.tables if t.get("class") == "paper-table"]
+    assert paper == ["paper-table-3", "paper-table-4"]  # one per paper case, not the sweep
+    text = "".join(rep.text)
+    assert text.count("The published P") == 2  # its reachability, said per paper case
 
 
 @pytest.mark.slow  # end to end: the fast suite stays under a minute

@@ -13,9 +13,10 @@ iio = pytest.importorskip("imageio.v3", reason="the [video] extra is not install
 def test_gif_and_mp4_have_one_frame_per_tenth_of_a_second(fake_table3, tmp_path):
     pytest.importorskip("imageio_ffmpeg")
     gif, mp4 = tmp_path / "t3.gif", tmp_path / "t3.mp4"
+    pages = set(fake_table3.glob("view-*.html"))
     assert main(["view", str(fake_table3), "--gif", str(gif), "--mp4", str(mp4),
                  "--fps", "10"]) == 0
-    assert not list(fake_table3.glob("view-*.html"))  # a video only: no page
+    assert set(fake_table3.glob("view-*.html")) == pages  # a video only: no page
     frames = iio.imread(gif, index=None)
     assert frames.shape == (10, 360, 480, 3)  # 0.0 .. 0.9 s at 10 frames/s
     import imageio.v2 as v2

@@ -22,6 +22,22 @@ def _closed(poly: np.ndarray) -> np.ndarray:
     return np.vstack([poly, poly[:1]])
 
 
+def _squares(ax, xy: np.ndarray, half: float, color: str, label: str | None,
+             zorder: int) -> None:
+    """Squares of half side ``half`` at ``xy`` as ONE path (light in SVG, fast in PDF)."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path
+
+    if not len(xy):
+        return
+    sq = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]], float) * half
+    verts = (xy[:, None, :] + sq[None]).reshape(-1, 2)
+    codes = np.tile([Path.MOVETO, Path.LINETO, Path.LINETO, Path.LINETO, Path.CLOSEPOLY],
+                    len(xy))
+    ax.add_patch(PathPatch(Path(verts, codes), facecolor=color, edgecolor="none",
+                           alpha=0.7, label=label, zorder=zorder))
+
+
 def top_view(g: RunGeometry, title: str = "") -> str:
     """Soles, static regions, X_bd, predicted and actual COM path, P, slope, landing region."""
     fig, ax = new_figure(5.0, 5.6)
@@ -29,10 +45,11 @@ def top_view(g: RunGeometry, title: str = "") -> str:
     if g.landing is not None:
         for i, (name, p) in enumerate(g.landing.points_world.items()):
             ok = g.landing.feasible[name]
-            ax.scatter(p[~ok, 0], p[~ok, 1], s=3, color="0.8", marker=".",
-                       label="landing grid (infeasible)" if i == 0 else None, zorder=1)
-            ax.scatter(p[ok, 0], p[ok, 1], s=7, color="tab:green", marker="s", alpha=0.6,
-                       label=f"feasible landing P ({name})" if ok.any() else None, zorder=2)
+            half = 0.25 * g.landing.spacing_m
+            _squares(ax, p[~ok, :2], 0.3 * half, "0.75",
+                     "landing grid (infeasible)" if i == 0 else None, 1)
+            _squares(ax, p[ok, :2], half, "tab:green",
+                     f"feasible landing P ({name})" if ok.any() else None, 2)
             if ok.any():
                 pts.append(p[ok, :2])
     for name, poly in g.slopes.items():
@@ -218,8 +235,9 @@ def cop_paths(s: RunSeries | None, events: dict[str, float]) -> str | None:
         for j, surf in enumerate(surfaces):
             m = np.array([x == surf for x in c.surface]) & np.isfinite(c.cop_sole_m[:, 0])
             if m.any():
-                ax.plot(c.cop_sole_m[m, 0], c.cop_sole_m[m, 1], ".", ms=2.5,
-                        color=f"C{j + 2}", label=f"COP on {surf}")
+                xy = np.where(m[:, None], c.cop_sole_m, np.nan)  # gaps where not on it
+                ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.2, color=f"C{j + 2}",
+                        label=f"COP on {surf}")
         ax.set_aspect("equal")
         ax.set_xlim(poly[:, 0].min() - 0.03, poly[:, 0].max() + 0.03)
         ax.set_ylim(poly[:, 1].min() - 0.03, poly[:, 1].max() + 0.03)

@@ -217,6 +217,12 @@ def contact_forces(s: RunSeries | None, events: dict[str, float],
                           99.0) if any(np.isfinite(c.normal_force_N).any()
                                        for c in s.contacts.values()) else 1.0
     axes[0].set_ylim(0.0, max(1.15 * hi, 10.0))
+    peaks = [(float(np.nanmax(c.normal_force_N)), limb) for limb, c in s.contacts.items()
+             if np.isfinite(c.normal_force_N).any()]
+    if peaks and max(peaks)[0] > 1.15 * hi:
+        axes[0].annotate(f"peak {max(peaks)[0]:.0f} N ({max(peaks)[1].replace('_', ' ')}, "
+                         "off the axis)", (0.98, 0.95), xycoords="axes fraction", ha="right",
+                         va="top", fontsize=7)
     return _finish(fig, axes, s.t, events,
                    ["force along the\nsurface normal (N)", "friction use\n|f_t| / (mu f_n)"])
 

@@ -4,10 +4,12 @@
     write_report(["results/paper-table-3", ...], html="reports/paper.html",
                  pdf="reports/paper.pdf")
 
-Sections: summary of the runs, comparison with the paper (studies with a ``[reference]``),
-per-run figures (top view with the feasible landing region, COM velocity, energies,
-normal forces, torque envelope, keyframes), sweep figures (success maps, response curves,
-impulse polar plot), environment / software / parameters / timings. The comparison is
+Sections: summary of the runs, comparison with the paper (studies with a ``[reference]``:
+each case in its table's layout, :mod:`~pushrec_cosim.report.paper_table`), per-run
+vector figures (top view with the feasible landing region, COM, energies, centroidal
+momentum, contact forces along the surface normal, COP, joints; :mod:`.figures_run`) and
+keyframes, sweep figures chosen by the design, environment / software / the parameters
+that differ / timings; ``docs/report.md`` says which figure shows what. The comparison is
 :mod:`pushrec_cosim.report.comparison` (also used by ``pushrec check``).
 """
 

@@ -138,6 +138,7 @@ def build_scene(frame: pd.DataFrame, run, summary: dict[str, Any], title: str = 
 
     from pushrec_cosim.model.environment import box_rotation
     from pushrec_cosim.model.vh import build_vh, urdf_path
+    from pushrec_cosim.report.series import cop_local
     from pushrec_cosim.simple_model.contact import ContactSurface
 
     vh = build_vh()
@@ -187,7 +188,7 @@ def build_scene(frame: pd.DataFrame, run, summary: dict[str, Any], title: str = 
             fl, ml = Msole.rotation.T @ w[:3], Msole.rotation.T @ w[3:]
             if fl[2] <= LOADED_N or contacts[lb][k] < 0.5:
                 continue
-            cop = np.array([-ml[1] / fl[2], ml[0] / fl[2], 0.0])
+            cop = np.array([*cop_local(fl, ml)[0], 0.0])
             sole_tail[lb][k] = Msole.act(cop)
             sole_vec[lb][k] = w[:3] * ARROW_M_PER_N
     shapes = []

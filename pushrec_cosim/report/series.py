@@ -21,9 +21,11 @@ import numpy as np
 import pandas as pd
 
 from pushrec_cosim.recovery import columns as C
+from pushrec_cosim.report.replay_scene import LOADED_N as REPLAY_LOADED_N
 
-#: A sole counts as loaded (normal force, COP, friction use) above this normal force, N.
-LOADED_N = 10.0
+#: A sole counts as loaded (normal force, COP, friction use) above this normal force, N
+#: (the replay's: it draws a sole's force from the same load on).
+LOADED_N = REPLAY_LOADED_N
 #: A sole is on a patch when its origin is this close to the patch's plane, m.
 ON_PATCH_M = 0.03
 

@@ -56,8 +56,9 @@ def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
     for fx, fy in list(itertools.combinations(factors, 2))[:MAX_MAPS]:
         tab = d.pivot_table(index=fy, columns=fx, values="_ok", aggfunc="mean")
         fig, ax = new_figure(4.6, 3.4)
-        im = ax.imshow(tab.to_numpy(dtype=float), origin="lower", aspect="auto",
-                       cmap="RdYlGn", vmin=0.0, vmax=1.0, interpolation="nearest")
+        z = tab.to_numpy(dtype=float)  # cells as vector quads (imshow would be a raster)
+        im = ax.pcolormesh(np.arange(z.shape[1] + 1) - 0.5, np.arange(z.shape[0] + 1) - 0.5,
+                           z, cmap="RdYlGn", vmin=0.0, vmax=1.0)
         ax.set_xticks(range(len(tab.columns)))
         ax.set_xticklabels([_tick(v) for v in tab.columns], rotation=90)
         ax.set_yticks(range(len(tab.index)))
@@ -65,7 +66,8 @@ def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
         ax.set_xlabel(_label(fx))
         ax.set_ylabel(_label(fy))
         ax.grid(False)
-        fig.colorbar(im, ax=ax, label="share recovered")
+        fig.colorbar(im, ax=ax, label="share recovered",  # 10 bands: vector, not raster
+                     boundaries=np.linspace(0.0, 1.0, 11))
         out.append((f"success map: {_label(fy)} against {_label(fx)}", to_data_uri(fig)))
     return out
 

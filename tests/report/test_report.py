@@ -95,8 +95,12 @@ def test_pdf_opens_and_has_the_comparison_table(full_report):
     text = "\n".join(p.extract_text() for p in reader.pages)
     assert "Comparison with the paper" in text
     for word in ("com_vel_after_push", "touchdown_position", "tolerance", "verdict",
-                 "paper-table-3", "paper-table-4"):
+                 "paper-table-3", "paper-table-4", "perturbation force"):
         assert word in text
+    # the figures are vectors: the only pictures are the keyframes (4 per paper run);
+    # a success map drawn with imshow, or a 256-colour colorbar, would add rasters
+    names = {im.name for p in reader.pages for im in p.images}  # resources are shared
+    assert len(names) == 2 * 4
 
 
 def test_without_weasyprint_the_html_is_written_and_the_pdf_refused(paper_like, tmp_path,

@@ -58,7 +58,8 @@ def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
         fig, ax = new_figure(4.6, 3.4)
         z = tab.to_numpy(dtype=float)  # cells as vector quads (imshow would be a raster)
         im = ax.pcolormesh(np.arange(z.shape[1] + 1) - 0.5, np.arange(z.shape[0] + 1) - 0.5,
-                           z, cmap="RdYlGn", vmin=0.0, vmax=1.0)
+                           z, cmap="RdYlGn", vmin=0.0, vmax=1.0, edgecolors="face",
+                           linewidth=0.3)
         ax.set_xticks(range(len(tab.columns)))
         ax.set_xticklabels([_tick(v) for v in tab.columns], rotation=90)
         ax.set_yticks(range(len(tab.index)))

@@ -135,7 +135,11 @@ def _window(t: np.ndarray) -> tuple[float, float]:
 
 
 def _rows(n: int, height_in: float = 1.9, width_in: float = 6.4):
+    """``n`` axes over a shared time axis; their margins are fixed (no ``tight_layout``:
+    the saved figure's bounding box takes in the labels and the legends beside it)."""
     fig, axes = new_figure(width_in, height_in * n + 0.3, nrows=n, sharex=True, squeeze=False)
+    fig.subplots_adjust(left=0.1, right=0.72, bottom=0.5 / (height_in * n + 0.3),
+                        top=1.0 - 0.35 / (height_in * n + 0.3), hspace=0.12)
     return fig, list(axes[:, 0])
 
 
@@ -147,7 +151,7 @@ def _finish(fig, axes, t, events, ylabels) -> str:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
     axes[-1].set_xlabel("t (s)")
-    return to_data_uri(fig)
+    return to_data_uri(fig, layout=False)
 
 
 def com_motion(ts: pd.DataFrame, events: dict[str, float]) -> str | None:

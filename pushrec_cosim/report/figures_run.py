@@ -135,8 +135,11 @@ def _window(t: np.ndarray) -> tuple[float, float]:
 
 
 def _rows(n: int, height_in: float = 1.9, width_in: float = 6.4):
-    """``n`` axes over a shared time axis; their margins are fixed (no ``tight_layout``:
-    the saved figure's bounding box takes in the labels and the legends beside it)."""
+    """``n`` axes over a shared time axis, with fixed margins.
+
+    No ``tight_layout`` (half the drawing time): the saved figure's bounding box takes in
+    the labels and the legends beside the axes.
+    """
     fig, axes = new_figure(width_in, height_in * n + 0.3, nrows=n, sharex=True, squeeze=False)
     fig.subplots_adjust(left=0.1, right=0.72, bottom=0.5 / (height_in * n + 0.3),
                         top=1.0 - 0.35 / (height_in * n + 0.3), hspace=0.12)

@@ -42,6 +42,7 @@ def build_context(studies: list[StudyResults], *, keyframes: bool = True,
     out = [_study(s, keyframes=keyframes, landing=landing, max_detailed=max_detailed_runs)
            for s in studies]
     comparisons = [r for s in out for r in s["comparison"]]
+    differing, n_same = differing_parameters(studies)
     return {
         "title": title or "pushrec-cosim report: " + ", ".join(s["name"] for s in out),
         "generated": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
@@ -51,6 +52,7 @@ def build_context(studies: list[StudyResults], *, keyframes: bool = True,
         "comparison_ok": all(r["ok"] for r in comparisons) if comparisons else None,
         "n_miss": sum(not r["ok"] for r in comparisons),
         "has_sweeps": any(s["sweep_figures"] for s in out),
+        "differing": differing, "n_same_parameters": n_same,
         "software": software_versions(),
         "platform": platform_info(),
         "report_time_s": time.perf_counter() - t0,
@@ -64,9 +66,19 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
     detailed = len(df) <= max_detailed
     runs = [_run(s, row, keyframes=keyframes, landing=landing)
             for _, row in df.iterrows()] if detailed else []
+    landings = {r["key"]: r.pop("_landing") for r in runs}
+    paper = []
+    if s.published and len(df) <= max_detailed:
+        from pushrec_cosim.report.paper_table import paper_rows, reachability
+
+        P = (s.published.get("P") or {}).get("value")
+        paper = [{"run": int(row.get("point", 0)), "key": str(row["key"]),
+                  "rows": paper_rows(row, s.published),
+                  "reach": reachability(landings.get(str(row["key"])), P)}
+                 for _, row in df.iterrows()]
     sweep, impulse = [], None
     if s.factors and len(df) > 1:
-        pol = fs.impulse_polar(df)
+        pol = fs.impulse_polar(df, s.factors)
         if pol is not None:
             sweep.append({"id": "impulse-polar", "caption": pol[0], "uri": pol[1]})
             impulse = pol[2].to_dict("records")
@@ -78,10 +90,6 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
     if {"scenario.push.direction_deg", "scenario.push.magnitude"} <= set(s.factors):
         robustness = robustness_summary(df)
     status = df["status"].value_counts().to_dict()
-    params = s.index.get("runs", [{}])[0].get("params", {}) if s.index.get("runs") else {}
-    if not params and len(df):  # index format 2: the parameters are in the result files
-        params = {k: v for k, v in df.iloc[0].items()
-                  if str(k).startswith(("scenario.", "method.", "plant."))}
     outcomes = count(df["outcome"]) if "outcome" in df else count([])
     return {
         "name": s.name, "description": s.description, "dir": str(s.root), "run_fn": s.run_fn,
@@ -92,14 +100,46 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
         "summary": [_summary_row(row, s.factors) for _, row in df.iterrows()],
         "summary_headers": [h for _, h in SUMMARY_FIELDS],
         "reference": s.reference,
-        "comparison": [r.to_json() for r in rows],
+        "comparison": [r.to_json() for r in rows], "paper": paper,
         "comparison_ok": all(r.ok for r in rows) if rows else None,
         "detailed": detailed, "runs": runs,
         "sweep_figures": sweep, "impulse_table": impulse, "robustness": robustness,
-        "parameters": sorted((k, _fmt(v)) for k, v in params.items()
-                             if k not in s.factors),
         "timings": _timings(df, time.perf_counter() - t0),
     }
+
+
+PARAMETER_PREFIXES = ("scenario.", "method.", "plant.")
+
+
+def differing_parameters(studies: list[StudyResults]) -> tuple[list[dict], int]:
+    """The run parameters that differ between runs of the report, and how many do not.
+
+    Rows ``{"key", "values": [text per study]}``; a study whose runs vary a parameter
+    shows its levels (``"3 levels: 0.15 .. 0.25"``).
+    """
+    per: list[dict[str, list[str]]] = []
+    keys: set[str] = set()
+    for s in studies:
+        cols = [c for c in s.runs.columns if str(c).startswith(PARAMETER_PREFIXES)]
+        per.append({c: [_fmt(v) for v in s.runs[c]] for c in cols})
+        keys |= set(cols)
+    rows, same = [], 0
+    for k in sorted(keys):
+        vals = [sorted(set(p[k]), key=_level_key) if k in p else ["-"] for p in per]
+        if len({v for vs in vals for v in vs}) <= 1:
+            same += 1
+            continue
+        rows.append({"key": k, "values": [
+            vs[0] if len(vs) == 1 else f"{len(vs)} levels: {vs[0]} .. {vs[-1]}"
+            for vs in vals]})
+    return rows, same
+
+
+def _level_key(v: str):
+    try:
+        return (0, float(v), "")
+    except ValueError:
+        return (1, 0.0, v)
 
 
 def _summary_row(row: pd.Series, factors: list[str]) -> dict:
@@ -136,42 +176,47 @@ def _run(s: StudyResults, row: pd.Series, *, keyframes: bool, landing: bool) -> 
                                   f"{g.landing.spacing_m:g} m ({g.landing.n_tested} samples) "
                                   f"from {g.landing_source}")
     base["notes"] = list(g.notes)
+    base["_landing"] = g.landing
     na = "no time series for this run" + (f" (failed: {base['reason']})"
                                            if row.get("status") == "failed" else "")
-    joint_names, limits = _joint_limits()
+    t0 = time.perf_counter()
+    from pushrec_cosim.report.figures import EVENT_LEGEND
+    from pushrec_cosim.report.series import run_series
+
+    ser = run_series(ts, env)
+    ff = row.get("method.controller.friction_fraction")
+    ff = None if is_missing(ff) else float(ff)
+    win = "0-1.5 s; " + EVENT_LEGEND
     figs = [("top-view", "top view: soles, static regions, X_bd, COM paths, P, landing region",
              fr.top_view(g, title)),
-            ("com-velocity", "COM velocity with t_I, t_B, t_BR, t_E",
-             fr.com_velocity(ts, events)),
-            ("energies", "kinetic energies E_KCOM and E_KINT", fr.energies(ts, events)),
-            ("normal-forces", "normal force per contact", fr.normal_forces(ts, events)),
-            ("torque-envelope", "joint torque envelope (min..max over the run) against the "
-             "limits", fr.torque_envelope(ts, joint_names, limits))]
+            ("com-motion", f"COM position and velocity, world axes ({win})",
+             fr.com_motion(ts, events)),
+            ("energies", f"kinetic energies E_KCOM and E_KINT ({win})", fr.energies(ts, events)),
+            ("momentum", "centroidal linear momentum and angular momentum about the COM, "
+             f"world axes, from the stored q, v (Pinocchio) ({win})", fr.momentum(ser, events)),
+            ("contact-forces", "per contact: the force along the normal of the surface under "
+             "the sole (the slope's on the slope) and the friction use |f_t| / (mu f_n), mu "
+             f"the surface's ({win})", fr.contact_forces(ser, events, ff)),
+            ("cop", "centre of pressure paths in the soles (sole frame, outline drawn), "
+             "one colour per surface", fr.cop_paths(ser, events)),
+            ("joints", "torque and speed of the four joints nearest their torque limits, as "
+             f"a share of the limits ({win})", fr.joints(ser, events))]
+    base["timings"]["figures_s"] = time.perf_counter() - t0
     base["figures"] = [{"id": i, "caption": c, "uri": u, "note": None if u else na}
                        for i, c, u in figs]
     if keyframes:
         t0 = time.perf_counter()
-        base["keyframes"], base["keyframes_note"] = _keyframes(ts, env, events)
+        base["keyframes"], base["keyframes_note"] = _keyframes(ts, env, events, row)
         base["timings"]["keyframes_s"] = time.perf_counter() - t0
     else:
         base["keyframes_note"] = "keyframes not rendered (--no-keyframes)"
     return base
 
 
-def _keyframes(ts, env, events):
-    from pushrec_cosim.report.keyframes import keyframes
+def _keyframes(ts, env, events, row):
+    from pushrec_cosim.report.keyframes import Marks, keyframes
 
-    return keyframes(ts, env, events)
-
-
-def _joint_limits():
-    try:
-        from pushrec_cosim.report.geometry import _vh_model
-
-        vh = _vh_model()[0]
-        return list(vh.joint_names), np.asarray(vh.effort_Nm, float)
-    except Exception:  # noqa: BLE001 (no model here: the envelope without limits)
-        return None, None
+    return keyframes(ts, env, events, Marks.of_row(row))
 
 
 def _timings(df: pd.DataFrame, report_s: float) -> dict:

@@ -26,6 +26,7 @@
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -140,8 +141,17 @@ typedef struct Front {
   int host_logging;
   fmi2Component c;
   struct Front *next;
+  /* The signals' values (pushrec_fast_alloc), shared with the Python adapter, and per
+   * value reference its slot (pushrec_fast_map): -1 none, else (index << 1) | is_input. */
+  void *block;
+  double *real;
+  int *ints;
+  size_t n_real, n_int, n_vr;
+  int *real_slot, *int_slot;
+  int fast; /* 1: get/set of mapped signals served here, without entering Python */
 } Front;
 static Front *fronts = NULL;
+static __thread Front *pending = NULL; /* the instance whose fmi2Instantiate runs */
 
 /* pythonfmu passes its text as the format string. It goes on as the format string (hosts
  * that do not format, e.g. a plain ctypes callback, get the text), with each '%' doubled
@@ -181,6 +191,117 @@ static Front *front_of(fmi2Component c) {
   return NULL;
 }
 
+
+/* ---------------------------------------------------- the signals' fast get and set
+ * The adapters (pushrec_cosim.cosim.adapter) keep their Real, Integer and Boolean inputs
+ * and outputs in one block allocated here while their instance is created (the
+ * fmi2Instantiate in progress on this thread) and tell which value reference is where.
+ * A get or set whose value references are all mapped signals (a set: all inputs, Reals
+ * all finite) is served from the block without entering Python; any other call (a
+ * parameter, a String, a non-finite Real that the adapter must refuse and log) goes to
+ * pythonfmu as before. */
+static void free_fast(Front *f) {
+  f->fast = 0;
+  free(f->block);
+  free(f->real_slot);
+  free(f->int_slot);
+  f->block = NULL;
+  f->real_slot = f->int_slot = NULL;
+}
+
+/* The block of the instance being created: n_real doubles, then n_int ints; NULL when no
+ * instance is being created on this thread (the adapter then keeps its own arrays). */
+EXPORT void *pushrec_fast_alloc(size_t n_real, size_t n_int) {
+  Front *f = pending;
+  if (!f || f->block) return NULL;
+  f->block = calloc(n_real * sizeof(double) + n_int * sizeof(int) + 1, 1);
+  if (!f->block) return NULL;
+  f->real = (double *)f->block;
+  f->ints = (int *)(f->real + n_real);
+  f->n_real = n_real;
+  f->n_int = n_int;
+  return f->block;
+}
+
+/* The slots of value references 0 .. n_vr - 1 (copied); 0 on success. */
+EXPORT int pushrec_fast_map(size_t n_vr, const int *real_slot, const int *int_slot) {
+  Front *f = pending;
+  if (!f || !f->block) return -1;
+  f->real_slot = (int *)malloc((n_vr + 1) * sizeof(int));
+  f->int_slot = (int *)malloc((n_vr + 1) * sizeof(int));
+  if (!f->real_slot || !f->int_slot) {
+    free_fast(f);
+    return -1;
+  }
+  memcpy(f->real_slot, real_slot, n_vr * sizeof(int));
+  memcpy(f->int_slot, int_slot, n_vr * sizeof(int));
+  f->n_vr = n_vr;
+  f->fast = 1;
+  return 0;
+}
+
+static Front *fast_of(fmi2Component c) {
+  pthread_mutex_lock(&lock);
+  Front *f = front_of(c);
+  pthread_mutex_unlock(&lock);
+  return f && f->fast ? f : NULL;
+}
+
+/* 1 if every vr has a slot (an input's, for a set) within n values. */
+static int all_mapped(const Front *f, const int *slots, const fmi2ValueReference vr[],
+                      size_t n, size_t n_values, int setting) {
+  for (size_t i = 0; i < n; i++) {
+    if (vr[i] >= f->n_vr) return 0;
+    int s = slots[vr[i]];
+    if (s < 0 || (size_t)(s >> 1) >= n_values || (setting && !(s & 1))) return 0;
+  }
+  return 1;
+}
+
+static int fast_get_real(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         fmi2Real v[]) {
+  Front *f = fast_of(c);
+  if (!f || !all_mapped(f, f->real_slot, vr, n, f->n_real, 0)) return 0;
+  for (size_t i = 0; i < n; i++) v[i] = f->real[f->real_slot[vr[i]] >> 1];
+  return 1;
+}
+
+static int fast_set_real(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         const fmi2Real v[]) {
+  Front *f = fast_of(c);
+  if (!f || !all_mapped(f, f->real_slot, vr, n, f->n_real, 1)) return 0;
+  for (size_t i = 0; i < n; i++)
+    if (!isfinite(v[i])) return 0; /* the adapter refuses it and logs why */
+  for (size_t i = 0; i < n; i++) f->real[f->real_slot[vr[i]] >> 1] = v[i];
+  return 1;
+}
+
+static int fast_get_int(fmi2Component c, const fmi2ValueReference vr[], size_t n, int v[]) {
+  Front *f = fast_of(c);
+  if (!f || !all_mapped(f, f->int_slot, vr, n, f->n_int, 0)) return 0;
+  for (size_t i = 0; i < n; i++) v[i] = f->ints[f->int_slot[vr[i]] >> 1];
+  return 1;
+}
+
+static int fast_set_int(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                        const int v[], int boolean) {
+  Front *f = fast_of(c);
+  if (!f || !all_mapped(f, f->int_slot, vr, n, f->n_int, 1)) return 0;
+  for (size_t i = 0; i < n; i++)
+    f->ints[f->int_slot[vr[i]] >> 1] = boolean ? (v[i] != 0) : v[i];
+  return 1;
+}
+
+#define FAST(name, type, qualifier, fast_call)                                            \
+  EXPORT fmi2Status name(fmi2Component c, const fmi2ValueReference vr[], size_t n,         \
+                         qualifier type v[]) {                                             \
+    if (fast_call) return 0;                                                               \
+    fmi2Status (*f)(fmi2Component, const fmi2ValueReference[], size_t, qualifier type[]) = \
+        (fmi2Status(*)(fmi2Component, const fmi2ValueReference[], size_t,                 \
+                       qualifier type[]))fn(#name);                                        \
+    return f ? f(c, vr, n, v) : 3;                                                         \
+  }
+
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                                      fmi2String resources,
                                      const fmi2CallbackFunctions *callbacks,
@@ -207,8 +328,11 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
   front->inner = front->host;
   front->inner.logger = front_logger;
   front->inner.componentEnvironment = front;
+  pending = front; /* the adapter's __init__ maps its signals (pushrec_fast_*) */
   front->c = f(name, type, guid, resources, &front->inner, visible, 1);
+  pending = NULL;
   if (!front->c) {
+    free_fast(front);
     free(front);
     return NULL;
   }
@@ -227,6 +351,7 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
     if ((*p)->c == c) {
       Front *dead = *p;
       *p = dead->next;
+      free_fast(dead);
       free(dead);
       break;
     }
@@ -256,27 +381,15 @@ FORWARD(fmi2Status, fmi2EnterInitializationMode, (fmi2Component c), (c), 3)
 FORWARD(fmi2Status, fmi2ExitInitializationMode, (fmi2Component c), (c), 3)
 FORWARD(fmi2Status, fmi2Terminate, (fmi2Component c), (c), 3)
 FORWARD(fmi2Status, fmi2Reset, (fmi2Component c), (c), 3)
-FORWARD(fmi2Status, fmi2GetReal,
-        (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]),
-        (c, vr, n, v), 3)
-FORWARD(fmi2Status, fmi2GetInteger,
-        (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]),
-        (c, vr, n, v), 3)
-FORWARD(fmi2Status, fmi2GetBoolean,
-        (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]),
-        (c, vr, n, v), 3)
+FAST(fmi2GetReal, fmi2Real, , fast_get_real(c, vr, n, v))
+FAST(fmi2GetInteger, fmi2Integer, , fast_get_int(c, vr, n, v))
+FAST(fmi2GetBoolean, fmi2Boolean, , fast_get_int(c, vr, n, v))
 FORWARD(fmi2Status, fmi2GetString,
         (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]),
         (c, vr, n, v), 3)
-FORWARD(fmi2Status, fmi2SetReal,
-        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]),
-        (c, vr, n, v), 3)
-FORWARD(fmi2Status, fmi2SetInteger,
-        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]),
-        (c, vr, n, v), 3)
-FORWARD(fmi2Status, fmi2SetBoolean,
-        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]),
-        (c, vr, n, v), 3)
+FAST(fmi2SetReal, fmi2Real, const, fast_set_real(c, vr, n, v))
+FAST(fmi2SetInteger, fmi2Integer, const, fast_set_int(c, vr, n, v, 0))
+FAST(fmi2SetBoolean, fmi2Boolean, const, fast_set_int(c, vr, n, v, 1))
 FORWARD(fmi2Status, fmi2SetString,
         (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]),
         (c, vr, n, v), 3)
@@ -312,6 +425,10 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
       (fmi2Status(*)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean))fn("fmi2DoStep");
   if (!f) return 3;
   fmi2Status s = f(c, t, h, no_prior);
+  if (s == 4) { /* pythonfmu has dropped the Python instance: no more fast get/set */
+    Front *front = fast_of(c);
+    if (front) front->fast = 0;
+  }
   return s == 2 ? 3 : s;
 }
 FORWARD(fmi2Status, fmi2CancelStep, (fmi2Component c), (c), 3)

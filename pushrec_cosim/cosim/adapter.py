@@ -40,6 +40,7 @@ from pythonfmu.enums import Fmi2Status
 
 from pushrec_cosim.cosim.interface import Var
 from pushrec_cosim.cosim.params import get_key, with_overrides
+from pushrec_cosim.cosim.signal_block import SignalBlock, SignalValues
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 _CAST = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
@@ -47,6 +48,9 @@ _CAST = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
 
 def store(values: dict[str, Any], encoded: dict[str, Any]) -> None:
     """Write :mod:`.codec` values into an adapter's ``values`` (vectors in place)."""
+    if isinstance(values, SignalValues):
+        values.store(encoded)
+        return
     for name, value in encoded.items():
         if isinstance(values[name], np.ndarray):
             values[name][:] = value
@@ -69,6 +73,9 @@ def use_bundle(resources: str | None) -> None:
     if not resources:
         return
     root = Path(resources)
+    top = sys.modules.get("pushrec_cosim")
+    if top is None or all(Path(p).is_dir() for p in getattr(top, "__path__", ())):
+        return  # the package's own folders are there: so are its sub-packages'
     for name, module in list(sys.modules.items()):
         path = getattr(module, "__path__", None)
         if not (name == "pushrec_cosim" or name.startswith("pushrec_cosim.")) or path is None:
@@ -92,14 +99,21 @@ class Adapter(Fmi2Slave):
         self._run_dict = json.loads(self.run_json) if self.run_json else None
         self.overrides: dict[str, Any] = {}
         self.bad_input: str | None = None  # why the next do_step must fail
-        self.values: dict[str, Any] = {}
+        self.values = SignalValues()
         self.settings: dict[str, Any] = {}  # parameters without a run key
+        signals = [v for v in self.VARS if v.causality != "parameter" and v.type != "String"]
+        self._block = SignalBlock(self.resources,
+                                  sum(max(v.size, 1) for v in signals if v.type == "Real"),
+                                  sum(max(v.size, 1) for v in signals if v.type != "Real"))
+        self._offsets: dict[str, int] = {}
+        self._flag_names: dict[str, list[tuple[str, str]]] = {}
         for var in self.VARS:
             if var.causality == "parameter":
                 self._register_parameter(var)
             else:
                 self._register_signal(var)
         store(self.values, self._default_inputs())
+        self._map_block()
 
     # ------------------------------------------------------------- registration
     def _register_parameter(self, var: Var) -> None:
@@ -128,11 +142,18 @@ class Adapter(Fmi2Slave):
                      "local": Fmi2Causality.local}[var.causality]
         variability = (Fmi2Variability.continuous if var.type == "Real"
                        else Fmi2Variability.discrete)
-        if var.size:
-            self.values[var.name] = np.zeros(var.size)
+        if var.type == "String":
+            self.values[var.name] = ""
         else:
-            self.values[var.name] = {"Real": 0.0, "Integer": 0, "Boolean": False,
-                                     "String": ""}[var.type]
+            block = self._block.real if var.type == "Real" else self._block.ints
+            kind = "Real" if var.type == "Real" else "Int"
+            k = self._offsets.get(kind, 0)
+            self._offsets[kind] = k + max(var.size, 1)
+            self._offsets[var.name] = k
+            if var.size:
+                self.values[var.name] = block[k:k + var.size]
+            else:
+                self.values.bind(var.name, block, k, cast)
         for i, name in enumerate(var.names):
             idx = i if var.size else None
             getter: Callable[..., Any]  # called with no arguments (defaults bind v, j)
@@ -146,6 +167,21 @@ class Adapter(Fmi2Slave):
             self.register_variable(cls(name, causality=causality, variability=variability,
                                        description=var.description, getter=getter,
                                        setter=setter))
+
+    def _map_block(self) -> None:
+        """Tell the FMU binary where each signal's value is (:mod:`.signal_block`)."""
+        n_vr = max(self.vars, default=-1) + 1
+        real_slot = np.full(n_vr, -1, dtype=np.intc)
+        int_slot = np.full(n_vr, -1, dtype=np.intc)
+        by_name = {n: (v, i) for v in self.VARS
+                   if v.causality != "parameter" and v.type != "String"
+                   for i, n in enumerate(v.names)}
+        for vr, sv in self.vars.items():
+            if sv.name in by_name:
+                var, i = by_name[sv.name]
+                slots = real_slot if var.type == "Real" else int_slot
+                slots[vr] = 2 * (self._offsets[var.name] + i) + (var.causality == "input")
+        self.block_shared = self._block.map(real_slot, int_slot)
 
     # --------------------------------------------------------------- parameters
     def _default_run_json(self) -> str:
@@ -329,9 +365,14 @@ class Adapter(Fmi2Slave):
     # ------------------------------------------------------------------ helpers
     def flag(self, prefix_suffix: str) -> dict[str, bool]:
         """``{sole: value}`` of the Boolean per-sole variables ``<sole>_<suffix>``."""
-        from pushrec_cosim.cosim.interface import SOLES
+        names = self._flag_names.get(prefix_suffix)
+        if names is None:
+            from pushrec_cosim.cosim.interface import SOLES
 
-        return {s: bool(self.values[f"{s}_{prefix_suffix}"]) for s in SOLES}
+            names = self._flag_names[prefix_suffix] = [(s, f"{s}_{prefix_suffix}")
+                                                       for s in SOLES]
+        v = self.values
+        return {s: bool(v[n]) for s, n in names}
 
     def refuse_step(self) -> bool:
         """True (after logging why) when a refused input forbids this step."""

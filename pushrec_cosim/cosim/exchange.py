@@ -8,6 +8,7 @@ buffers; :class:`Exchange` wires the connections of :func:`~.interface.connectio
 
 from __future__ import annotations
 
+import ctypes
 from typing import Any
 
 import numpy as np
@@ -44,6 +45,7 @@ class Batch:
         self.vr = (fmi2ValueReference * self.n)(*vrs)
         self.buffer = (ctype * self.n)()
         self.view = np.ctypeslib.as_array(self.buffer).view(dtype)
+        self.vr_address, self.address = ctypes.addressof(self.vr), ctypes.addressof(self.buffer)
         self.sent: bytes | None = None  # the values of the last set call
 
 
@@ -55,10 +57,11 @@ class Signals:
 
     def __init__(self, index: dict[str, tuple[np.ndarray, int]]) -> None:
         self.index = index
+        self._vectors: dict[str, tuple[np.ndarray, int]] = {}
 
     def __getitem__(self, name: str):
         a, i = self.index[name]
-        return a[i].item()
+        return a.item(i)
 
     def __setitem__(self, name: str, value) -> None:
         a, i = self.index[name]
@@ -80,8 +83,18 @@ class Signals:
 
     def vec(self, name: str, n: int) -> np.ndarray:
         """Elements ``name[1..n]`` as a new float array (one slice: vectors are contiguous)."""
-        a, i = self.index[f"{name}[1]"]
-        return np.array(a[i:i + n], dtype=float)
+        at = self._vectors.get(name)
+        if at is None:
+            at = self._vectors[name] = self.index[f"{name}[1]"]
+        a, i = at
+        return a[i:i + n].astype(float)
+
+
+def _index(ix: list[int]) -> slice | np.ndarray:
+    """``ix`` as a slice when it is a run of consecutive indices (a view, not a gather)."""
+    if ix == list(range(ix[0], ix[0] + len(ix))):
+        return slice(ix[0], ix[0] + len(ix))
+    return np.array(ix, dtype=np.intp)
 
 
 class Exchange:
@@ -143,8 +156,8 @@ class Exchange:
                     if any(a is not view for _, (a, _) in at):
                         raise TypeError(f"{src} -> {dst}: {t} inputs fed by outputs of "
                                         "another type")
-                    gathers.append((view, np.array([i for _, (_, i) in at], dtype=np.intp),
-                                    np.array([k for k, _ in at], dtype=np.intp)))
+                    gathers.append((view, _index([i for _, (_, i) in at]),
+                                    _index([k for k, _ in at])))
                 self.inputs.setdefault(dst, []).append((b, gathers))
                 for j, n in enumerate(extras):
                     self.extra.setdefault(dst, {})[n] = (b, len(items) + j)
@@ -153,7 +166,7 @@ class Exchange:
         """Get ``unit``'s outputs (one call per batch) and return its signals."""
         u = self.units[unit]
         for b in self.outputs[unit]:
-            u.c_call(b.get, b.vr, b.n, b.buffer)
+            u.batch_call(b.get, b.vr_address, b.n, b.address)
         return self.values[unit]
 
     def feed(self, unit: str, extra: dict[str, object] | None = None) -> None:
@@ -172,5 +185,5 @@ class Exchange:
             data = b.view.tobytes()
             if data != b.sent:
                 b.sent = None  # not known to be set if the call fails
-                u.c_call(b.set, b.vr, b.n, b.buffer)
+                u.batch_call(b.set, b.vr_address, b.n, b.address)
                 b.sent = data

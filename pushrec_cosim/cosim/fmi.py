@@ -10,6 +10,7 @@ run's failure reason, in the in-process loop's words when the unit logged them.
 
 from __future__ import annotations
 
+import ctypes
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -62,6 +63,8 @@ class FMUInstance:
             raise StudySpecError(f"{name}.fmu lacks variables {missing[:3]}", file=str(path),
                                  fix="rebuild it with `pushrec fmu build`")
         self.t = 0.0
+        self._c_functions: dict[str, Any] = {}
+        self._batch_functions: dict[str, Any] = {}
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, instanceName=name,
                              modelIdentifier=md.coSimulation.modelIdentifier)
         self._callbacks = self._make_callbacks()
@@ -119,14 +122,44 @@ class FMUInstance:
         per-step path, without FMPy's Python wrapper (same argument types).
         """
         n = len(self.messages)
-        status = getattr(self.fmu.dll, fname)(self.fmu.component, *args)
+        f = self._c_functions.get(fname)
+        if f is None:
+            f = self._c_functions[fname] = getattr(self.fmu.dll, fname)
+        status = f(self.fmu.component, *args)
+        if status <= 1 and len(self.messages) == n:
+            return
+        self._check(fname, status, n)
+
+    def batch_call(self, fname: str, vr_address: int, n: int, values_address: int) -> None:
+        """``fname`` (``fmi2GetReal``, ``fmi2SetBoolean``...) on arrays given by address.
+
+        Checked as :meth:`c_call`. The get/set of the exchange's batches: the function is
+        bound once with plain pointer arguments, and keeps the GIL (the FMUs' binary serves
+        their signals without Python; pythonfmu takes the GIL it already holds otherwise).
+        """
+        f = self._batch_functions.get(fname)
+        if f is None:
+            c = ctypes
+            proto = c.PYFUNCTYPE(c.c_int, c.c_void_p, c.c_void_p, c.c_size_t, c.c_void_p)
+            address = c.cast(getattr(self.fmu.dll, fname), c.c_void_p).value
+            assert address is not None  # a symbol FMPy loaded
+            f = proto(address)
+            self._batch_functions[fname] = f
+        n_msg = len(self.messages)
+        status = f(self.fmu.component, vr_address, n, values_address)
+        if status <= 1 and len(self.messages) == n_msg:
+            return
+        self._check(fname, status, n_msg)
+
+    def _check(self, fname: str, status: int, n: int) -> None:
+        """Raise FMUCallError if ``status`` failed or an Error was logged since message ``n``."""
         if status > 1:
-            status = STATUS_NAMES.get(status, status)
-        elif len(self.messages) == n or not any(s >= 3 for s, _ in self.messages[n:]):
+            status_name: Any = STATUS_NAMES.get(status, status)
+        elif not any(s >= 3 for s, _ in self.messages[n:]):
             return
         else:
-            status = "fmi2OK but logged an fmi2Error"
-        raise FMUCallError(self.name, fname, status, self.t,
+            status_name = "fmi2OK but logged an fmi2Error"
+        raise FMUCallError(self.name, fname, status_name, self.t,
                            log=[m for s, m in self.messages[n:] if s >= 3])
 
     def close(self) -> None:

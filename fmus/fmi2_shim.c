@@ -247,6 +247,12 @@ static Front *fast_of(fmi2Component c) {
   return f && f->fast ? f : NULL;
 }
 
+/* After a Fatal status: no more get/set served from the block. */
+static void fast_off(fmi2Component c) {
+  Front *f = fast_of(c);
+  if (f) f->fast = 0;
+}
+
 /* 1 if every vr has a slot (an input's, for a set) within n values. */
 static int all_mapped(const Front *f, const int *slots, const fmi2ValueReference vr[],
                       size_t n, size_t n_values, int setting) {
@@ -299,7 +305,9 @@ static int fast_set_int(fmi2Component c, const fmi2ValueReference vr[], size_t n
     fmi2Status (*f)(fmi2Component, const fmi2ValueReference[], size_t, qualifier type[]) = \
         (fmi2Status(*)(fmi2Component, const fmi2ValueReference[], size_t,                 \
                        qualifier type[]))fn(#name);                                        \
-    return f ? f(c, vr, n, v) : 3;                                                         \
+    fmi2Status s = f ? f(c, vr, n, v) : 3;                                                 \
+    if (s == 4) fast_off(c); /* pythonfmu dropped the Python instance */                  \
+    return s;                                                                              \
   }
 
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
@@ -425,10 +433,7 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
       (fmi2Status(*)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean))fn("fmi2DoStep");
   if (!f) return 3;
   fmi2Status s = f(c, t, h, no_prior);
-  if (s == 4) { /* pythonfmu has dropped the Python instance: no more fast get/set */
-    Front *front = fast_of(c);
-    if (front) front->fast = 0;
-  }
+  if (s == 4) fast_off(c); /* pythonfmu has dropped the Python instance */
   return s == 2 ? 3 : s;
 }
 FORWARD(fmi2Status, fmi2CancelStep, (fmi2Component c), (c), 3)

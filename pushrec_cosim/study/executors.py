@@ -3,7 +3,9 @@
 * :class:`LocalExecutor`: a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers``
   processes started by ``forkserver`` (``spawn`` where there is none; never ``fork``:
   pybullet and fork do not mix), each recycled after ``max_runs_per_worker`` runs. At most
-  ``workers`` runs are in flight. When a worker dies (segfault, ``os._exit``, OOM kill) the
+  ``2 workers`` runs are in flight (one queued behind each running one, so that a worker
+  starts its next run without waiting for this process to store the last one and send
+  another). When a worker dies (segfault, ``os._exit``, OOM kill) the
   pool breaks: the runs that were in flight are run again one by one, each in a fresh
   process, so that the one that kills its process is recorded as ``failed`` with
   ``"worker crashed: ..."`` and the others complete; then a new pool takes the rest.
@@ -44,6 +46,8 @@ if TYPE_CHECKING:
     #: The start methods used (never ``fork``); unlike BaseContext, they have ``Process``.
     _Context = mp.context.ForkServerContext | mp.context.SpawnContext
 
+#: runs in flight per local worker: the running one and the next, queued
+IN_FLIGHT_PER_WORKER = 2
 _PRELOAD = ["pushrec_cosim.study.worker", "pandas", "pyarrow.parquet"]
 
 
@@ -130,10 +134,10 @@ class LocalExecutor:
 
     def _fill(self, pool: ProcessPoolExecutor, queue: _Queue, inflight: dict,
               task: tuple[str, dict[str, Any]]) -> None:
-        """Submit queued runs until ``workers`` are in flight (stop if the pool broke)."""
+        """Submit queued runs until ``2 workers`` are in flight (stop if the pool broke)."""
         env = _forwarded_env()
         run_fn, options = task
-        while queue and len(inflight) < self.workers:
+        while queue and len(inflight) < IN_FLIGHT_PER_WORKER * self.workers:
             run = queue.peek()
             try:
                 fut = pool.submit(execute, run_fn, run.to_json(), env, run.key, options)

@@ -154,9 +154,12 @@ def run_busy(run: ResolvedRun) -> RunOutcome:
 
     Benchmarks then measure scaling on a cost closer to a real run than executor overhead.
     """
+    t0 = time.perf_counter()
     acc = 0
     for i in range(3_000_000):
         acc = (acc + i * i) % 1_000_003
     out = simulate(run)
     out.extra["busy_checksum"] = acc
+    wall = time.perf_counter() - t0  # the whole run function, busy work included
+    out.summary.update(wall_time_s=wall, real_time_factor=run.scenario.duration / wall)
     return out

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from pushrec_cosim.cosim.fmi import FMUInstance
-from pushrec_cosim.cosim.signal_block import SignalBlock, SignalValues
 from pushrec_cosim.cosim.fmu_build import DEFAULT_STUDY
+from pushrec_cosim.cosim.signal_block import SignalBlock, SignalValues
 from pushrec_cosim.study import load_study
 
 

@@ -149,7 +149,13 @@ typedef struct Front {
   size_t n_real, n_int, n_vr;
   int *real_slot, *int_slot;
   int fast; /* 1: get/set of mapped signals served here, without entering Python */
+  struct Retired *retired; /* blocks of instances before an fmi2Reset, freed with this one */
 } Front;
+typedef struct Retired {
+  void *block;
+  int *real_slot, *int_slot;
+  struct Retired *next;
+} Retired;
 static Front *fronts = NULL;
 static __thread Front *pending = NULL; /* the instance whose fmi2Instantiate runs */
 
@@ -205,6 +211,30 @@ static void free_fast(Front *f) {
   free(f->block);
   free(f->real_slot);
   free(f->int_slot);
+  f->block = NULL;
+  f->real_slot = f->int_slot = NULL;
+  while (f->retired) {
+    Retired *r = f->retired;
+    f->retired = r->next;
+    free(r->block);
+    free(r->real_slot);
+    free(r->int_slot);
+    free(r);
+  }
+}
+
+/* fmi2Reset: pythonfmu creates the Python instance anew, which maps a new block; the old
+ * one is kept until the instance is freed (the old Python object may still hold views). */
+static void retire_fast(Front *f) {
+  f->fast = 0;
+  if (!f->block) return;
+  Retired *r = (Retired *)malloc(sizeof(Retired));
+  if (!r) return; /* keep it in place: the new adapter then keeps its own arrays */
+  r->block = f->block;
+  r->real_slot = f->real_slot;
+  r->int_slot = f->int_slot;
+  r->next = f->retired;
+  f->retired = r;
   f->block = NULL;
   f->real_slot = f->int_slot = NULL;
 }
@@ -388,7 +418,18 @@ FORWARD(fmi2Status, fmi2SetupExperiment,
 FORWARD(fmi2Status, fmi2EnterInitializationMode, (fmi2Component c), (c), 3)
 FORWARD(fmi2Status, fmi2ExitInitializationMode, (fmi2Component c), (c), 3)
 FORWARD(fmi2Status, fmi2Terminate, (fmi2Component c), (c), 3)
-FORWARD(fmi2Status, fmi2Reset, (fmi2Component c), (c), 3)
+EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+  fmi2Status (*f)(fmi2Component) = (fmi2Status(*)(fmi2Component))fn("fmi2Reset");
+  if (!f) return 3;
+  pthread_mutex_lock(&lock);
+  Front *front = front_of(c);
+  pthread_mutex_unlock(&lock);
+  if (front) retire_fast(front);
+  pending = front; /* the new Python instance maps its signals */
+  fmi2Status s = f(c);
+  pending = NULL;
+  return s;
+}
 FAST(fmi2GetReal, fmi2Real, , fast_get_real(c, vr, n, v))
 FAST(fmi2GetInteger, fmi2Integer, , fast_get_int(c, vr, n, v))
 FAST(fmi2GetBoolean, fmi2Boolean, , fast_get_int(c, vr, n, v))

@@ -50,3 +50,24 @@ def test_block_and_python_paths_agree(controller):
     mixed = np.array(u.call("getReal", [u.vr["w_v"], *signals]))  # a parameter
     assert fast[:46].tolist() == q.tolist()
     assert mixed[1:].tolist() == fast.tolist()
+
+
+def test_block_after_reset(fmu_dir):
+    """fmi2Reset makes a new Python instance: it maps a new block, the paths still agree."""
+    u = FMUInstance("Controller", fmu_dir / "Controller.fmu")
+    run_json = load_study(DEFAULT_STUDY).base_run().to_json()
+    try:
+        for _ in range(2):
+            u.call("setupExperiment", startTime=0.0)
+            u.call("enterInitializationMode")
+            u.call("setString", [u.vr["run_json"]], [run_json])
+            u.call("exitInitializationMode")
+            signals = [u.vr[f"v[{i}]"] for i in range(1, 46)]
+            v = np.arange(45.0)
+            u.call("setReal", signals, v.tolist())
+            mixed = u.call("getReal", [u.vr["w_v"], *signals])
+            assert list(u.call("getReal", signals)) == v.tolist() == list(mixed[1:])
+            u.call("reset")
+            assert list(u.call("getReal", signals)) == [0.0] * 45  # the new instance's
+    finally:
+        u.close()

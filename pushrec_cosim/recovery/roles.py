@@ -198,8 +198,12 @@ class PlannerUnit:
             self.next_plan_s = self.next_watch_s = None
         if o.swing_limb is not None and not o.landed and o.swing_limb not in established:
             self._released = True  # the controller has let the swing limb go
-        # the hands the controller has established are contacts of the simple model too
-        in_contact = {lb: c for lb, c in in_contact.items() if lb in FEET or lb in established}
+        # the hands the controller has established are contacts of the simple model too;
+        # a foot it held as established one period ago still supports (a light sole at the
+        # controller's minimum normal force flickers in and out of the plant's contact:
+        # the plan at t_BR must not depend on which side of the flicker t_BR falls)
+        in_contact = {lb: bool(c) or (lb in FEET and lb in established)
+                      for lb, c in in_contact.items() if lb in FEET or lb in established}
         if o.swing_limb is not None and not o.landed and self._released \
                 and o.swing_limb in established:
             o.landed = True

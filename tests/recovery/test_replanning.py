@@ -62,7 +62,8 @@ def test_a_fixed_limb_not_in_contact_is_named_as_such():
     unit, vh = _unit(limb="left_foot")
     q, com = _state(vh)
     out = unit.step(0.1, q, com, np.array([0.0, 0.9, 0.0]),
-                    {"left_foot": False, "right_foot": True}, FZ, frozenset(SOLES), False)
+                    {"left_foot": False, "right_foot": True}, FZ, frozenset({"right_foot"}),
+                    False)
     assert out.infeasible_reason.startswith(
         "planner infeasible (limb_not_in_contact): left_foot not in contact at t=0.10 s")
 
@@ -117,3 +118,18 @@ def test_an_infeasible_plan_at_t_br_ends_the_run():
     q, com = _state(vh)
     out = unit.step(0.1, q, com, np.array([0.0, 6.0, 0.0]), SOLES, FZ, frozenset(SOLES), False)
     assert out.infeasible_reason is not None and out.command is None
+
+
+def test_a_sole_that_flickers_out_of_contact_still_supports_the_plan():
+    """A foot the controller held one period ago counts as a contact at t_BR, so that a
+    light sole's contact flicker does not decide the plan (a side step with the other
+    foot needs it as the stance)."""
+    unit, vh = _unit()
+    q, com = _state(vh)
+    right_push = np.array([0.65, 0.0, 0.0])
+    flicker = {"left_foot": False, "right_foot": True}
+    out = unit.step(0.1, q, com, right_push, flicker, FZ, frozenset(SOLES), False)
+    assert out.infeasible_reason is None and out.command.limb == "right_foot"
+    unit, _ = _unit()
+    out = unit.step(0.1, q, com, right_push, flicker, FZ, frozenset({"right_foot"}), False)
+    assert out.command is None or out.command.limb != "right_foot"  # really lifted: no stance

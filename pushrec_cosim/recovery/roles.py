@@ -136,7 +136,10 @@ class PlannerUnit:
     the VH is not stopped one post-step time after touch-down, a successive support change
     is planned: a foot off the ground is added (contact addition), else the foot with the
     smaller normal force changes contact (the paper's "body applying minimum contact
-    force"). ``stopped`` (from the run monitor) cancels pending successive changes.
+    force"; with ``limb = "auto"`` each foot's change is planned and the limb choice picks
+    one). Only the plan at t_BR ends a run as infeasible: a successive plan without P is
+    recorded and the watch goes on, up to ``method.max_failed_plans``. ``stopped`` (from
+    the run monitor) cancels pending successive changes.
 
     Hands (issue 18): with ``method.limb = "auto"`` a hand with a surface in reach is a
     candidate too; a hand the controller has established is a contact of the simple model
@@ -274,7 +277,7 @@ class PlannerUnit:
 
     @staticmethod
     def _successive_limb(in_contact: dict[str, bool], sole_fz: dict[str, float],
-                         first_limb: str = "left_foot"
+                         first_limb: str
                          ) -> tuple[str, Literal["contact_change", "contact_addition"]]:
         """The limb and reaction of a successive support change.
 

@@ -99,7 +99,7 @@ def main(tsid_python: str, n: int = 200, seed: int = 0) -> dict:
     """Ours and TSID's control step on the same ``n`` states (see the module docstring)."""
     import numpy as np
 
-    from pushrec_cosim.bench.wbc import _model
+    from pushrec_cosim.bench.wbc import _model, bench_states
     from pushrec_cosim.config import defaults as D
     from pushrec_cosim.config.constants import PAPER_MU
     from pushrec_cosim.model.body_geometry import sole_rectangle_local
@@ -107,12 +107,7 @@ def main(tsid_python: str, n: int = 200, seed: int = 0) -> dict:
     from pushrec_cosim.wbc.controller import ControllerParams, WholeBodyController
 
     model, frames, q0, _ = _model()
-    rng = np.random.default_rng(seed)
-    states = []
-    for _ in range(n + 5):
-        q = q0.copy()
-        q[7:] += rng.normal(scale=0.01, size=model.nv - 6)
-        states.append((q, rng.normal(scale=0.05, size=model.nv)))
+    states = bench_states(model.nv, q0, n + 5, seed)
     ctrl = WholeBodyController(model, frames, ControllerParams())
     contacts = dict.fromkeys(frames, True)
     ours = []

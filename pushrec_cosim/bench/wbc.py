@@ -53,15 +53,22 @@ def _stats(x: list[float]) -> tuple[float, float]:
     return float(np.median(a)), float(np.percentile(a, 90))
 
 
+def bench_states(nv: int, q0: np.ndarray, n: int, seed: int = 0
+                 ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``n`` (q, v) states near the standing pose ``q0``: joints N(0, 0.01 rad), v N(0, 0.05)."""
+    rng = np.random.default_rng(seed)
+    states = []
+    for _ in range(n):
+        q = q0.copy()
+        q[7:] += rng.normal(scale=0.01, size=nv - 6)
+        states.append((q, rng.normal(scale=0.05, size=nv)))
+    return states
+
+
 def run(repeats: int = 200, seed: int = 0) -> list[dict]:
     """Time ``repeats`` control steps per installed solver (after 5 warm-up steps)."""
     model, frames, q0, name = _model()
-    rng = np.random.default_rng(seed)
-    states = []
-    for _ in range(repeats + 5):
-        q = q0.copy()
-        q[7:] += rng.normal(scale=0.01, size=model.nv - 6)
-        states.append((q, rng.normal(scale=0.05, size=model.nv)))
+    states = bench_states(model.nv, q0, repeats + 5, seed)
     contacts = dict.fromkeys(frames, True)
     out = []
     for solver in installed_solvers():

@@ -4,28 +4,21 @@ by default (the paper's QP unchanged)."""
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.qp_checks import perturbed_state, position_limits
 
 from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.controller import ControllerParams, WholeBodyController
-from pushrec_cosim.wbc.dynamics import DynamicsComputer
-from pushrec_cosim.wbc.qp import ComTask, JointLimits, QPSolver, QPWeights, build_qp, residuals
+from pushrec_cosim.wbc.qp import ComTask, QPSolver, QPWeights, build_qp, residuals
 
 DT = 0.01
 
 
 def _build(test_model, com_task, seed=0):
-    rng = np.random.default_rng(seed)
-    model = test_model.model
-    q = test_model.q_standing.copy()
-    q[7:] += rng.normal(scale=0.02, size=model.nv - 6)
-    v = rng.normal(scale=0.05, size=model.nv)
+    q, v, terms = perturbed_state(test_model, np.random.default_rng(seed), 0.05)
     frames = test_model.sole_frames
-    terms = DynamicsComputer(model, list(frames.values())).compute(q, v)
     contacts = {k: (frames[k], SupportSurface()) for k in sorted(frames)}
-    limits = JointLimits(q_min=np.array(model.lowerPositionLimit[7:]),
-                         q_max=np.array(model.upperPositionLimit[7:]),
-                         tau_max=np.array(model.effortLimit[6:]))
+    limits = position_limits(test_model.model)
     problem = build_qp(terms, v, q[7:], time_s=0.0, dt=DT, contacts=contacts, limits=limits,
                        weights=QPWeights(), com_task=com_task)
     return problem, terms, q, v

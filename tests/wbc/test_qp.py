@@ -7,13 +7,15 @@ instead of eliminating tau, and writes the cost from the energies directly.
 import cvxpy as cp
 import numpy as np
 import pytest
-from helpers.qp_checks import assert_solution_satisfies_the_dynamics
+from helpers.qp_checks import (
+    assert_solution_satisfies_the_dynamics,
+    perturbed_state,
+    position_limits,
+)
 
 from pushrec_cosim.wbc.contacts import SupportSurface, pyramid_edges
-from pushrec_cosim.wbc.dynamics import DynamicsComputer
 from pushrec_cosim.wbc.qp import (
     SOLVERS,
-    JointLimits,
     QPSolver,
     QPWeights,
     SwingTask,
@@ -29,22 +31,12 @@ def _require(solver):
         pytest.skip(f"QP solver {solver} is not installed")
 
 
-def _limits(model):
-    return JointLimits(q_min=np.array(model.lowerPositionLimit[7:]),
-                       q_max=np.array(model.upperPositionLimit[7:]),
-                       tau_max=np.array(model.effortLimit[6:]))
-
 
 def _problem(test_model, seed, swing=False, weights=None):
     weights = weights or QPWeights()
     rng = np.random.default_rng(seed)
-    model = test_model.model
-    q = test_model.q_standing.copy()
-    q[7:] += rng.normal(scale=0.02, size=model.nv - 6)
-    v = rng.normal(scale=0.1, size=model.nv)
+    q, v, terms = perturbed_state(test_model, rng, 0.1)
     frames = test_model.sole_frames
-    dc = DynamicsComputer(model, list(frames.values()))
-    terms = dc.compute(q, v)
     limbs = sorted(frames)
     contacts = {k: (frames[k], SupportSurface()) for k in limbs}
     task = None
@@ -52,7 +44,8 @@ def _problem(test_model, seed, swing=False, weights=None):
         del contacts[limbs[0]]
         task = SwingTask(frame=frames[limbs[0]], a_des=rng.normal(scale=2.0, size=6))
     return build_qp(terms, v, q[7:], time_s=0.0, dt=DT, contacts=contacts,
-                    limits=_limits(model), weights=weights, swing=task), terms, v
+                    limits=position_limits(test_model.model), weights=weights,
+                    swing=task), terms, v
 
 
 def _reference(problem, terms, v, weights):

@@ -5,13 +5,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+from helpers.qp_checks import perturbed_state, position_limits
 
 from pushrec_cosim.errors import ControllerQPFailed
 from pushrec_cosim.wbc import ControllerParams, WholeBodyController
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer
 from pushrec_cosim.wbc.qp import (
-    JointLimits,
     QPSolver,
     QPWeights,
     build_qp,
@@ -25,17 +25,10 @@ SOLVERS = [s for s in ("daqp", "clarabel") if s in installed_solvers()]
 
 
 def _setup(test_model, seed=0, margin=0.02):
-    rng = np.random.default_rng(seed)
-    model = test_model.model
-    q = test_model.q_standing.copy()
-    q[7:] += rng.normal(scale=0.02, size=model.nv - 6)
-    v = rng.normal(scale=0.1, size=model.nv)
+    q, v, terms = perturbed_state(test_model, np.random.default_rng(seed), 0.1)
     frames = test_model.sole_frames
-    terms = DynamicsComputer(model, list(frames.values())).compute(q, v)
     contacts = {k: (frames[k], SupportSurface(cop_margin_m=margin)) for k in sorted(frames)}
-    limits = JointLimits(q_min=np.array(model.lowerPositionLimit[7:]),
-                         q_max=np.array(model.upperPositionLimit[7:]),
-                         tau_max=np.array(model.effortLimit[6:]))
+    limits = position_limits(test_model.model)
     kw = dict(time_s=0.0, dt=DT, contacts=contacts, limits=limits, weights=QPWeights(),
               contact_velocity_gain=10.0)
     return q, v, terms, kw

@@ -36,9 +36,14 @@ def test_paper_cases_follow_an_edited_study_file(tmp_path, monkeypatch):
 
 def test_planner_figures():
     figs = planner.run(repeats=2)
-    assert len(figs) == 3 * 4  # 3 cases x (fall indicator, support change, regions, total)
+    assert len(figs) == 4 * 4  # 4 cases x (fall indicator, support change, regions, total)
     for t in TABLES:
         (total,) = [f for f in figs if f["name"] == f"planner.table{t}.total"]
         assert total["n"] == 2 and 0 < total["median_s"] <= total["p90_s"]
         assert total["distance_to_published_P_m"] == pytest.approx(
             np.linalg.norm(np.subtract(total["P"], published(t, "P"))))
+    (hand,) = [f for f in figs if f["name"] == "planner.env3_hand.total"]
+    # the hand case: a push towards env3's wall, both feet and the right hand planned
+    assert hand["limb"] == "right_hand" and hand["candidates"] == 3
+    assert hand["target_s"] == planner.TARGET_HAND_TOTAL_S
+    assert 0 < hand["median_s"] <= hand["p90_s"]

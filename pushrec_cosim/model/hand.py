@@ -97,6 +97,11 @@ def palm_frame_name(hand: str) -> str:
     return f"{_side(hand)}_palm"
 
 
+def contact_frames(sole_frames: dict[str, str]) -> dict[str, str]:
+    """Every limb's contact frame: the soles' (``sole_frames``) and the palms'."""
+    return {**sole_frames, **{h: palm_frame_name(h) for h in HANDS}}
+
+
 def hand_link(hand: str) -> str:
     """The URDF link carrying the hand's collision box."""
     return f"{_side(hand)}_hand"

@@ -25,7 +25,7 @@ import pinocchio as pin
 
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.config.settings import AUTO_LIMB, FEET
-from pushrec_cosim.model.hand import HANDS, palm_frame_name
+from pushrec_cosim.model.hand import HANDS, contact_frames, palm_frame_name
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import VirtualHuman
 from pushrec_cosim.recovery.offline import (
@@ -156,7 +156,7 @@ class PlannerUnit:
         self.mass_kg = vh.mass_kg
         # the contact frames: the soles', and the palms' (a hand counts once the controller
         # has established it)
-        self.sole_frames = {**vh.sole_frames, **{h: palm_frame_name(h) for h in HANDS}}
+        self.sole_frames = contact_frames(vh.sole_frames)
         self.model, self.data = load_pinocchio(vh)
         self.frame_ids = {lb: self.model.getFrameId(f) for lb, f in self.sole_frames.items()}
         # the simple model plans with the soles and friction the controller can use (its

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from pushrec_cosim.model.hand import HANDS
 from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.report.figures import DETAIL_WINDOW_S, mark_events, new_figure, to_data_uri
 from pushrec_cosim.report.geometry import RunGeometry
@@ -235,15 +236,18 @@ def contact_forces(s: RunSeries | None, events: dict[str, float],
 
 
 def cop_paths(s: RunSeries | None, events: dict[str, float]) -> str | None:
-    """COP paths in each sole (sole frame), the sole outline drawn; one colour per surface."""
-    if s is None or not s.contacts or s.sole_outline_m is None:
+    """COP paths in each sole or palm (its frame), its outline drawn; one colour per surface."""
+    if s is None or not s.contacts:
         return None
     n = len(s.contacts)
     fig, axes = new_figure(2.1 * n + 0.8, 3.3, ncols=n, squeeze=False)
-    poly = np.vstack([s.sole_outline_m, s.sole_outline_m[:1]])
     for ax, (limb, c) in zip(axes[0], s.contacts.items(), strict=True):
+        outline = c.outline_m if c.outline_m is not None else s.sole_outline_m
+        if outline is None:
+            continue
+        poly = np.vstack([outline, outline[:1]])
         ax.fill(*poly.T, color="0.92", zorder=0)
-        ax.plot(*poly.T, color="k", lw=1.0, label="sole")
+        ax.plot(*poly.T, color="k", lw=1.0, label="palm" if limb in HANDS else "sole")
         surfaces = [x for x in dict.fromkeys(c.surface) if x]
         for j, surf in enumerate(surfaces):
             m = np.array([x == surf for x in c.surface]) & np.isfinite(c.cop_sole_m[:, 0])
@@ -255,9 +259,9 @@ def cop_paths(s: RunSeries | None, events: dict[str, float]) -> str | None:
         ax.set_xlim(poly[:, 0].min() - 0.03, poly[:, 0].max() + 0.03)
         ax.set_ylim(poly[:, 1].min() - 0.03, poly[:, 1].max() + 0.03)
         ax.set_title(limb.replace("_", " "))
-        ax.set_xlabel("x sole (m)")
+        ax.set_xlabel("x (m)")
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
-    axes[0][0].set_ylabel("y sole (m, toes +)")
+    axes[0][0].set_ylabel("y (m; sole: toes +)")
     return to_data_uri(fig)
 
 

@@ -1,13 +1,15 @@
 """Derived time series of one run, for the figures: what the paper argues with.
 
-From the stored ``q``, ``v`` and sole wrenches (:mod:`pushrec_cosim.recovery.columns`):
+From the stored ``q``, ``v`` and contact wrenches (:mod:`pushrec_cosim.recovery.columns`):
 
 * centroidal momentum: linear (N s) and angular about the COM (N m s), world axes,
   Pinocchio's ``computeCentroidalMomentum`` (the run does not store them);
-* per contact: the force **along the normal of the surface the sole stands on** (the 30 deg
-  slope's, not the world vertical), its tangential part and the friction use
-  ``|f_t| / (mu f_n)`` (1 = on the cone's edge; ``mu`` the surface's);
-* the centre of pressure in the sole frame (m), beside the sole's outline;
+* per contact (a sole, or a hand's palm: the same path, its frame from
+  :func:`~pushrec_cosim.model.hand.contact_frames`): the force **along the normal of the
+  surface it touches** (the 30 deg slope's, a wall's, not the world vertical), its
+  tangential part and the friction use ``|f_t| / (mu f_n)`` (1 = on the cone's edge;
+  ``mu`` the surface's); a limb that never touches is left out;
+* the centre of pressure in the contact frame (m), beside the sole's or palm's outline;
 * the joints that come nearest their torque limits, with their speeds and limits.
 
 Nothing here raises for missing data: a quantity that cannot be computed is absent.
@@ -68,9 +70,10 @@ class ContactSeries:
     normal_force_N: np.ndarray
     tangential_force_N: np.ndarray
     friction_use: np.ndarray
-    cop_sole_m: np.ndarray  # (n, 2), sole frame
+    cop_sole_m: np.ndarray  # (n, 2), contact frame
     surface: list[str]  # per sample: the patch under the sole ("" if none)
     mu: np.ndarray  # per sample (NaN off a patch)
+    outline_m: np.ndarray | None = None  # (k, 2) the sole's or palm's polygon, its frame
 
 
 @dataclass
@@ -107,6 +110,7 @@ def run_series(ts: pd.DataFrame, env=None, n_joints: int = 4) -> RunSeries | Non
     if C.T not in ts or len(ts) < 2:
         return None
     from pushrec_cosim.model import body_geometry as geo
+    from pushrec_cosim.model.hand import HANDS, contact_frames, palm_rectangle_local
     from pushrec_cosim.report.geometry import _vh_model
 
     vh, model, data = _vh_model()
@@ -123,9 +127,11 @@ def run_series(ts: pd.DataFrame, env=None, n_joints: int = 4) -> RunSeries | Non
     q_all, v_all = ts[qc].to_numpy(float), ts[vc].to_numpy(float)
     n = len(out.t)
     hl, ha, com = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+    frames = contact_frames(vh.sole_frames)
     limbs = [lb for lb in C.limbs_of(list(ts.columns))
-             if lb in vh.sole_frames and set(C.wrench(lb)) <= set(ts.columns)]
-    sole_ids = {lb: model.getFrameId(vh.sole_frames[lb]) for lb in limbs}
+             if lb in frames and set(C.wrench(lb)) <= set(ts.columns)
+             and bool((ts[C.contact(lb)].to_numpy(float) > 0.5).any())]
+    sole_ids = {lb: model.getFrameId(frames[lb]) for lb in limbs}
     sole_pos = {lb: np.zeros((n, 3)) for lb in limbs}
     sole_rot = {lb: np.zeros((n, 3, 3)) for lb in limbs}
     for k in range(n):
@@ -139,6 +145,8 @@ def run_series(ts: pd.DataFrame, env=None, n_joints: int = 4) -> RunSeries | Non
     patches = env.contact_patches() if env is not None else []
     for lb in limbs:
         out.contacts[lb] = _contact(ts, lb, sole_pos[lb], sole_rot[lb], patches)
+        out.contacts[lb].outline_m = palm_rectangle_local() if lb in HANDS \
+            else out.sole_outline_m
     return out
 
 

@@ -25,15 +25,15 @@ def test_normal_force_along_slope_normal_is_the_projection():
     assert ft_v[0] == pytest.approx(700.0 * np.sin(np.radians(30.0)))
 
 
-def _in_cone(rng, mu, share):
-    """Forces on the slope whose tangential part is ``share`` of mu f_n."""
-    t1 = np.cross(SLOPE_NORMAL, [1.0, 0.0, 0.0])
+def _in_cone(rng, mu, share, normal=SLOPE_NORMAL, n=40):
+    """Forces against ``normal`` whose tangential part is ``share`` of mu f_n."""
+    t1 = np.cross(normal, [0.3, 0.4, 0.5])
     t1 /= np.linalg.norm(t1)
-    t2 = np.cross(SLOPE_NORMAL, t1)
-    fn = rng.uniform(50.0, 800.0, size=40)
-    ang = rng.uniform(0, 2 * np.pi, size=40)
+    t2 = np.cross(normal, t1)
+    fn = rng.uniform(50.0, 800.0, size=n)
+    ang = rng.uniform(0, 2 * np.pi, size=n)
     ft = share * mu * fn
-    return (fn[:, None] * SLOPE_NORMAL + (ft * np.cos(ang))[:, None] * t1
+    return (fn[:, None] * normal + (ft * np.cos(ang))[:, None] * t1
             + (ft * np.sin(ang))[:, None] * t2)
 
 
@@ -162,3 +162,62 @@ def test_most_loaded_joints_are_ranked_by_their_share_of_the_limit():
     assert [j.name for j in got] == ["b", "a"]
     assert got[0].peak_ratio == pytest.approx(0.9)
     assert got[0].speed_rad_s is None
+
+
+def _palm_on_env3_wall(forces):
+    """The standing VH moved right until its right palm lies on env3's wall (``wall.front``,
+    normal -x), one sample per force (N, 3) on the right hand; the left hand never touches."""
+    import pinocchio as pin
+
+    from pushrec_cosim.report.geometry import _vh_model
+
+    vh, model, data = _vh_model()
+    q = pin.neutral(model)
+    q[:3] = vh.standing_base_position_m
+    q[3:7] = vh.standing_base_quaternion_xyzw
+    pin.framesForwardKinematics(model, data, q)
+    q[0] += 0.5 - data.oMf[model.getFrameId("right_palm")].translation[0]
+    n = len(forces)
+    cols = {C.T: 0.01 * np.arange(n)}
+    cols.update({c: np.full(n, x) for c, x in zip(C.q_names(vh.joint_names), q, strict=True)})
+    cols.update({c: np.zeros(n) for c in C.v_names(vh.joint_names)})
+    for hand in ("left_hand", "right_hand"):
+        cols.update({c: np.zeros(n) for c in C.wrench(hand)})
+    for i, c in enumerate(C.vec("force", "right_hand")):
+        cols[c] = forces[:, i]
+    cols[C.contact("right_hand")] = np.ones(n)
+    cols[C.contact("left_hand")] = np.zeros(n)
+    return pd.DataFrame(cols)
+
+
+WALL_NORMAL = np.array([-1.0, 0.0, 0.0])  # env3's wall.front, towards the VH
+
+
+@pytest.mark.parametrize("share", [0.0, 0.5, 0.999])
+def test_a_hand_on_the_wall_gets_the_wall_normal_and_its_friction(share):
+    """A hand is a contact like a sole: its force along the wall's normal is the
+    projection, its friction use |f_t| / (mu f_n) with the wall's mu is <= 1 in the cone."""
+    from pushrec_cosim.model.environment import load_environment
+
+    env = load_environment("env3")
+    mu = next(p.mu for p in env.contact_patches() if p.name == "wall.front")
+    f = _in_cone(np.random.default_rng(5), mu, share, WALL_NORMAL, n=8)
+    s = S.run_series(_palm_on_env3_wall(f), env)
+    assert set(s.contacts) == {"right_hand"}  # the left hand never touched
+    c = s.contacts["right_hand"]
+    assert set(c.surface) == {"wall.front"}
+    np.testing.assert_allclose(c.normal_force_N, f @ WALL_NORMAL, atol=1e-9)
+    np.testing.assert_allclose(c.mu, mu)
+    assert np.all(c.friction_use <= 1.0)
+    np.testing.assert_allclose(c.friction_use, share, atol=1e-9)
+    assert c.outline_m.shape == (4, 2)  # the palm's rectangle, not the sole's
+
+
+def test_a_hand_slipping_on_the_wall_uses_more_than_its_cone():
+    from pushrec_cosim.model.environment import load_environment
+
+    env = load_environment("env3")
+    mu = next(p.mu for p in env.contact_patches() if p.name == "wall.front")
+    f = _in_cone(np.random.default_rng(6), mu, 1.3, WALL_NORMAL, n=4)
+    c = S.run_series(_palm_on_env3_wall(f), env).contacts["right_hand"]
+    assert np.all(c.friction_use > 1.0)

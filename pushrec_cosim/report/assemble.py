@@ -4,7 +4,8 @@
 compares with the reference, draws the figures and returns a plain dict for
 :mod:`~pushrec_cosim.report.html`. Per-run figures (top view, velocities, energies,
 forces, torques, keyframes) are drawn for studies of at most ``max_detailed_runs`` runs
-(the paper studies have one); designed studies get success maps and response curves.
+(the paper studies have one); designed studies get success maps and response curves;
+studies whose runs brace with a hand get the hand section (:mod:`.hands`).
 A failed run shows its reason where its figures would be.
 """
 
@@ -52,6 +53,7 @@ def build_context(studies: list[StudyResults], *, keyframes: bool = True,
         "comparison_ok": all(r["ok"] for r in comparisons) if comparisons else None,
         "n_miss": sum(not r["ok"] for r in comparisons),
         "has_sweeps": any(s["sweep_figures"] for s in out),
+        "has_hands": any(s["hands"] for s in out),
         "differing": differing, "n_same_parameters": n_same,
         "software": software_versions(),
         "platform": platform_info(),
@@ -76,6 +78,9 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
                   "rows": paper_rows(row, s.published),
                   "reach": reachability(landings.get(str(row["key"])), P)}
                  for _, row in df.iterrows()]
+    from pushrec_cosim.report.hands import hand_section
+
+    hands = hand_section(s, detailed)
     sweep, impulse = [], None
     if s.factors and len(df) > 1:
         pol = fs.impulse_polar(df, s.factors)
@@ -83,7 +88,7 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
             sweep.append({"id": "impulse-polar", "caption": pol[0], "uri": pol[1]})
             impulse = pol[2].to_dict("records")
         sweep += [{"id": "success-map", "caption": c, "uri": u}
-                  for c, u in fs.success_maps(df, s.factors)]
+                  for c, u in fs.success_maps(df, s.factors, limbs=hands is not None)]
         sweep += [{"id": "response-curve", "caption": c, "uri": u}
                   for c, u in fs.response_curves(df, s.factors)]
     robustness = None
@@ -104,6 +109,7 @@ def _study(s: StudyResults, *, keyframes: bool, landing: bool, max_detailed: int
         "comparison_ok": all(r.ok for r in rows) if rows else None,
         "detailed": detailed, "runs": runs,
         "sweep_figures": sweep, "impulse_table": impulse, "robustness": robustness,
+        "hands": hands,
         "timings": _timings(df, time.perf_counter() - t0),
     }
 

@@ -107,6 +107,63 @@ def top_view(g: RunGeometry, title: str = "") -> str:
     return to_data_uri(fig)
 
 
+def hand_regions(g: RunGeometry, hand: str, title: str = "") -> str | None:
+    """The static regions without the hand (the feet at t_BR) and with it (the feet and
+    the palm at P), the walls' traces, the palm, P and the COM's projection (planned and
+    actual path, where it stopped)."""
+    if g.region_before is None and g.region_after is None:
+        return None
+    fig, ax = new_figure(4.6, 4.6)
+    pts: list[np.ndarray] = []
+    for i, (name, poly) in enumerate(g.slopes.items()):
+        ax.plot(*_closed(poly).T, color="peru", lw=2.0,
+                label="walls and raised surfaces" if i == 0 else None, zorder=1)
+    for i, poly in enumerate(g.soles_before.values()):
+        ax.fill(*_closed(poly).T, color="0.6", alpha=0.7,
+                label="soles at t_BR" if i == 0 else None, zorder=2)
+        pts.append(poly)
+    hand_name = hand.replace("_", " ")
+    if g.region_before is not None and len(g.region_before) >= 3:
+        ax.fill(*_closed(g.region_before).T, color="0.3", alpha=0.12, zorder=2)
+        ax.plot(*_closed(g.region_before).T, "k--", lw=1.2,
+                label="static region without the hand", zorder=4)
+        pts.append(g.region_before)
+    if g.region_after is not None and len(g.region_after) >= 3:
+        ax.fill(*_closed(g.region_after).T, color="tab:blue", alpha=0.10, zorder=2)
+        ax.plot(*_closed(g.region_after).T, color="tab:blue", lw=1.4,
+                label=f"static region with the {hand_name}", zorder=4)
+        pts.append(g.region_after)
+    if g.sole_after is not None:
+        ax.plot(*_closed(g.sole_after).T, color="tab:purple", lw=2.5,
+                label=f"{hand_name}'s palm at P", zorder=5)
+    if g.P is not None:
+        ax.plot(g.P[0], g.P[1], marker="*", color="tab:purple", ms=10, ls="none", zorder=6)
+    if g.predicted_com is not None:
+        ax.plot(g.predicted_com[:, 0], g.predicted_com[:, 1], color="tab:orange", lw=1.3,
+                label="COM planned", zorder=5)
+        ax.plot(g.predicted_com[0, 0], g.predicted_com[0, 1], "o", color="tab:orange",
+                ms=4, zorder=6)
+        pts.append(g.predicted_com[:, :2])
+    if g.actual_com is not None and len(g.actual_com):
+        ax.plot(g.actual_com[:, 0], g.actual_com[:, 1], color="tab:red", lw=1.1,
+                label="COM actual", zorder=5)
+        ax.plot(*g.actual_com[-1], "s", color="tab:red", ms=4, label="COM at the end",
+                zorder=6)
+        pts.append(g.actual_com)
+    if pts:
+        allp = np.vstack(pts)
+        lo, hi = allp.min(axis=0), allp.max(axis=0)
+        c, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) + 0.08
+        ax.set_xlim(c[0] - half, c[0] + half)
+        ax.set_ylim(c[1] - half, c[1] + half)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, right)")
+    ax.set_ylabel("y (m, forward)")
+    ax.set_title(title or "static regions")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
+    return to_data_uri(fig)
+
+
 def event_times(row: pd.Series) -> dict[str, float]:
     """t_I, t_B, t_BR, t_E and the full stop of a run (those that exist), s."""
     out: dict[str, float] = {}

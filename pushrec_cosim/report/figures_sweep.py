@@ -49,8 +49,18 @@ def _tick(v: object) -> str:
     return f"{v:g}" if isinstance(v, int | float) else str(v)
 
 
-def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
-    """[(caption, data URI)] one per pair of factors."""
+def cell_limbs(df: pd.DataFrame) -> str:
+    """The limbs the runs of one cell chose (summary ``limb``), short: ``"R hand"``,
+    ``"L foot, R hand"``; "-" when none changed support."""
+    names = sorted({str(v) for v in df.get("limb", pd.Series(dtype=object))
+                    if isinstance(v, str) and v})
+    return ", ".join(f"{n[0].upper()} {n.split('_', 1)[-1]}" for n in names) or "-"
+
+
+def success_maps(df: pd.DataFrame, factors: list[str], limbs: bool = False
+                 ) -> list[tuple[str, str]]:
+    """[(caption, data URI)] one per pair of factors; ``limbs``: each cell names the
+    limbs its runs chose (:func:`cell_limbs`)."""
     out = []
     d = df.assign(_ok=_ok(df).astype(float))
     for fx, fy in list(itertools.combinations(factors, 2))[:MAX_MAPS]:
@@ -64,12 +74,21 @@ def success_maps(df: pd.DataFrame, factors: list[str]) -> list[tuple[str, str]]:
         ax.set_xticklabels([_tick(v) for v in tab.columns], rotation=90)
         ax.set_yticks(range(len(tab.index)))
         ax.set_yticklabels([_tick(v) for v in tab.index])
+        if limbs:
+            for (iy, y), (ix, x) in itertools.product(enumerate(tab.index),
+                                                      enumerate(tab.columns)):
+                cell = d[(d[fx] == x) & (d[fy] == y)]
+                if len(cell):
+                    ax.text(ix, iy, f"{cell_limbs(cell)}\n{int(cell['_ok'].sum())}/"
+                            f"{len(cell)}", ha="center", va="center", fontsize=7)
         ax.set_xlabel(_label(fx))
         ax.set_ylabel(_label(fy))
         ax.grid(False)
         fig.colorbar(im, ax=ax, label="share recovered",  # 10 bands: vector, not raster
                      boundaries=np.linspace(0.0, 1.0, 11))
-        out.append((f"success map: {_label(fy)} against {_label(fx)}", to_data_uri(fig)))
+        out.append((f"success map: {_label(fy)} against {_label(fx)}"
+                    + ("; in each cell the limbs chosen and the runs recovered" if limbs
+                       else ""), to_data_uri(fig)))
     return out
 
 

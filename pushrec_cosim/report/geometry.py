@@ -69,14 +69,14 @@ def _vec(x) -> np.ndarray | None:
 
 def run_geometry(row: pd.Series, ts: pd.DataFrame, env, run=None,
                  reference: dict | None = None, landing: bool = True,
-                 spacing_m: float = 0.05) -> RunGeometry:
+                 spacing_m: float = 0.05, plan: dict | None = None) -> RunGeometry:
     """The top-view geometry of one run (see the module docstring).
 
     ``run`` is accepted for the callers' convenience and not used: the plan's record has
-    what the planner used.
+    what the planner used. ``plan``: that record (default: the run's first plan).
     """
     g = RunGeometry()
-    plan = first_plan(row)
+    plan = plan if plan is not None else first_plan(row)
     if env is not None:
         for p in env.contact_patches():
             if p.normal_world[2] < 0.999:

@@ -46,8 +46,10 @@ TARGET_HAND_TOTAL_S = 0.015
 
 
 def run(repeats: int = 20) -> list[dict]:
-    """Time the planner's operations on Tables III-V and :data:`HAND_CASE`, ``repeats``
-    samples per figure."""
+    """Time the planner's operations on Tables III-V and :data:`HAND_CASE`.
+
+    ``repeats`` samples per figure.
+    """
     from pushrec_cosim.config.settings import AUTO_LIMB
 
     out = []
@@ -63,17 +65,18 @@ def _case(name: str, env_name: str, com, vel, repeats: int, limb: str | None = N
     """The rows of one case; with ``limb`` the total is the whole call's wall time."""
     import time
 
+    from pushrec_cosim.config import defaults as D
     from pushrec_cosim.model.environment import load_environment
     from pushrec_cosim.simple_model.api import plan
 
     env = load_environment(env_name)
-    kw = {} if limb is None else {"limb": limb}
-    first = plan(env, com, vel, **kw)  # warm-up (solver build)
+    chosen = limb if limb is not None else D.LIMB
+    first = plan(env, com, vel, limb=chosen)  # warm-up (solver build)
     samples: dict[str, list[float]] = {"fall_indicator_s": [], "support_change_s": [],
                                        "static_regions_s": [], "total_s": []}
     for _ in range(repeats):
         t0 = time.perf_counter()
-        p = plan(env, com, vel, **kw)
+        p = plan(env, com, vel, limb=chosen)
         wall = time.perf_counter() - t0
         for k in samples:
             samples[k].append(wall if limb is not None and k == "total_s" else p.timings[k])

@@ -108,14 +108,16 @@ def top_view(g: RunGeometry, title: str = "") -> str:
 
 
 def hand_regions(g: RunGeometry, hand: str, title: str = "") -> str | None:
-    """The static regions without the hand (the feet at t_BR) and with it (the feet and
-    the palm at P), the walls' traces, the palm, P and the COM's projection (planned and
-    actual path, where it stopped)."""
+    """The static regions without the hand (the feet at t_BR) and with it.
+
+    With it: the feet and the palm at P. Drawn with the walls' traces, the palm, P and the
+    COM's projection (planned and actual path, where it stopped).
+    """
     if g.region_before is None and g.region_after is None:
         return None
     fig, ax = new_figure(4.6, 4.6)
     pts: list[np.ndarray] = []
-    for i, (name, poly) in enumerate(g.slopes.items()):
+    for i, poly in enumerate(g.slopes.values()):
         ax.plot(*_closed(poly).T, color="peru", lw=2.0,
                 label="walls and raised surfaces" if i == 0 else None, zorder=1)
     for i, poly in enumerate(g.soles_before.values()):

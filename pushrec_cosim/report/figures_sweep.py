@@ -50,8 +50,10 @@ def _tick(v: object) -> str:
 
 
 def cell_limbs(df: pd.DataFrame) -> str:
-    """The limbs the runs of one cell chose (summary ``limb``), short: ``"R hand"``,
-    ``"L foot, R hand"``; "-" when none changed support."""
+    """The limbs the runs of one cell chose (summary ``limb``), short.
+
+    ``"R hand"``, ``"L foot, R hand"``; "-" when none changed support.
+    """
     names = sorted({str(v) for v in df.get("limb", pd.Series(dtype=object))
                     if isinstance(v, str) and v})
     return ", ".join(f"{n[0].upper()} {n.split('_', 1)[-1]}" for n in names) or "-"
@@ -59,8 +61,10 @@ def cell_limbs(df: pd.DataFrame) -> str:
 
 def success_maps(df: pd.DataFrame, factors: list[str], limbs: bool = False
                  ) -> list[tuple[str, str]]:
-    """[(caption, data URI)] one per pair of factors; ``limbs``: each cell names the
-    limbs its runs chose (:func:`cell_limbs`)."""
+    """[(caption, data URI)] one per pair of factors.
+
+    ``limbs``: each cell names the limbs its runs chose (:func:`cell_limbs`).
+    """
     out = []
     d = df.assign(_ok=_ok(df).astype(float))
     for fx, fy in list(itertools.combinations(factors, 2))[:MAX_MAPS]:

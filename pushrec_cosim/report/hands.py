@@ -44,8 +44,10 @@ def touching_hands(ts: pd.DataFrame) -> list[str]:
 
 
 def uses_hands(s: StudyResults, detailed: bool) -> bool:
-    """Whether any run of ``s`` uses a hand (module docstring); time series are read
-    only when ``detailed`` (the per-run figures read them anyway)."""
+    """Whether any run of ``s`` uses a hand (module docstring).
+
+    Time series are read only when ``detailed`` (the per-run figures read them anyway).
+    """
     if any(hand_plan(row) is not None for _, row in s.runs.iterrows()):
         return True
     return detailed and any(touching_hands(s.timeseries(str(k))) for k in s.runs["key"])
@@ -61,7 +63,8 @@ def hand_section(s: StudyResults, detailed: bool,
     from pushrec_cosim.report.geometry import run_geometry
     from pushrec_cosim.report.series import run_series
 
-    runs, skipped = [], 0
+    runs: list[dict[str, Any]] = []
+    skipped = 0
     for _, row in s.runs.iterrows():
         key = str(row["key"])
         plan = hand_plan(row)
@@ -84,7 +87,7 @@ def hand_section(s: StudyResults, detailed: bool,
         ff = None if is_missing(ff) else float(ff)
         levels = ", ".join(f"{f.split('.')[-1]} {_level(row.get(f))}" for f in s.factors)
         title = f"run {int(row.get('point', 0))}" + (f" ({levels})" if levels else "")
-        forces = fr.contact_forces(hand_ser, fr.event_times(row), ff) \
+        forces = fr.contact_forces(hand_ser, _events(row, plan), ff) \
             if hand_ser is not None and hand_ser.contacts else None
         regions = fr.hand_regions(g, hand, title)
         runs.append({
@@ -93,13 +96,30 @@ def hand_section(s: StudyResults, detailed: bool,
                 {"id": "hand-forces", "uri": forces, "caption":
                  f"{title}: the hand's force along the normal of the surface it touches and "
                  f"its friction use |f_t| / (mu f_n), mu the surface's (0-1.5 s; "
-                 f"{EVENT_LEGEND}; t_E: the hand's touch-down)"},
+                 f"{EVENT_LEGEND}; t_BR and t_E those of the hand's plan, t_E planned: the hand "
+                 "touches down at its first touch)"},
                 {"id": "hand-regions", "uri": regions, "caption":
                  f"{title}: static regions without the hand (the feet at t_BR) and with it "
                  "(the feet and the palm at P), from the hand's plan; the COM's projection "
                  "planned and actual"}]})
     return {"runs": runs, "skipped": skipped,
             "n_hand": len(runs) + skipped}
+
+
+def _events(row: pd.Series, plan: dict | None) -> dict[str, float]:
+    """The run's events, t_BR and t_E those of the hand's plan.
+
+    In run time: the record's times are from its own t_I, ``t_offset_s`` later.
+    """
+    from pushrec_cosim.report.figures_run import event_times
+
+    out = event_times(row)
+    if plan is not None:
+        off = float(plan.get("t_offset_s") or 0.0)
+        for k in ("t_BR", "t_E"):
+            if not is_missing(plan.get(k)):
+                out[k] = float(plan[k]) + off
+    return out
 
 
 def _level(v: Any) -> str:

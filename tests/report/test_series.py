@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from report.runfns import WALL_NORMAL, palm_on_wall_frame
 
 from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.report import series as S
@@ -165,32 +166,11 @@ def test_most_loaded_joints_are_ranked_by_their_share_of_the_limit():
 
 
 def _palm_on_env3_wall(forces):
-    """The standing VH moved right until its right palm lies on env3's wall (``wall.front``,
-    normal -x), one sample per force (N, 3) on the right hand; the left hand never touches."""
-    import pinocchio as pin
-
-    from pushrec_cosim.report.geometry import _vh_model
-
-    vh, model, data = _vh_model()
-    q = pin.neutral(model)
-    q[:3] = vh.standing_base_position_m
-    q[3:7] = vh.standing_base_quaternion_xyzw
-    pin.framesForwardKinematics(model, data, q)
-    q[0] += 0.5 - data.oMf[model.getFrameId("right_palm")].translation[0]
+    """The right palm on env3's wall, one sample per force (N, 3), always touching."""
     n = len(forces)
-    cols = {C.T: 0.01 * np.arange(n)}
-    cols.update({c: np.full(n, x) for c, x in zip(C.q_names(vh.joint_names), q, strict=True)})
-    cols.update({c: np.zeros(n) for c in C.v_names(vh.joint_names)})
-    for hand in ("left_hand", "right_hand"):
-        cols.update({c: np.zeros(n) for c in C.wrench(hand)})
-    for i, c in enumerate(C.vec("force", "right_hand")):
-        cols[c] = forces[:, i]
-    cols[C.contact("right_hand")] = np.ones(n)
-    cols[C.contact("left_hand")] = np.zeros(n)
-    return pd.DataFrame(cols)
+    return palm_on_wall_frame(0.01 * np.arange(n), forces, np.ones(n))
 
 
-WALL_NORMAL = np.array([-1.0, 0.0, 0.0])  # env3's wall.front, towards the VH
 
 
 @pytest.mark.parametrize("share", [0.0, 0.5, 0.999])

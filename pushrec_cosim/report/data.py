@@ -91,29 +91,13 @@ class StudyResults:
         return None
 
     def environment(self, key: str):
-        """The environment of run ``key`` (or None when it cannot be loaded).
-
-        Without its resolved run (a design level that is a path relative to the study
-        file: ``study.toml`` keeps it relative, and the run's key depends on it), the
-        level of ``study.json`` is tried relative to the results folder, then the name.
-        """
+        """The environment of run ``key`` (or None when it cannot be loaded)."""
         run = self.resolved_run(key)
         try:
             if run is not None:
                 return run.environment()
-        except PushRecError:
-            return None
-        from pushrec_cosim.model.environment import load_environment
+            from pushrec_cosim.model.environment import load_environment
 
-        point = next((r.get("point") or {} for r in self.index.get("runs", [])
-                      if r.get("key") == key), {})
-        level = point.get("scenario.environment")
-        if isinstance(level, str) and (self.root / level).is_file():
-            try:
-                return load_environment(self.root / level)
-            except PushRecError:
-                pass
-        try:
             row = self.runs.loc[self.runs["key"] == key].iloc[0]
             return load_environment(row["scenario.environment"])
         except (PushRecError, KeyError, IndexError):

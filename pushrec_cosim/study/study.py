@@ -36,6 +36,8 @@ DEFAULT_RUN_FN = "pushrec_cosim.run:run"
 RUN_FN_ENV = "PUSHREC_RUN_FN"
 
 _SKIP = ("list", "range")  # discriminator tags of a factor: not user keys
+#: The factor whose levels may be environment files, relative to the study file.
+ENV_FACTOR = "scenario.environment"
 _FIX = "see the schema in pushrec_cosim/study/schema.py"
 
 
@@ -122,14 +124,21 @@ class Study:
     def to_toml(self) -> str:
         """The resolved study as TOML (loads back to the same runs).
 
-        Every default is written out, a relative environment path made absolute.
+        Every default is written out, a relative environment path made absolute (the
+        scenario's and the design's levels: the run keys do not change).
         """
         from pushrec_cosim.study.toml_out import dumps
 
+        def absolute(env: Any) -> Any:
+            if self.file and isinstance(env, str) and (env.endswith(".toml") or "/" in env):
+                return str((Path(self.file).parent / env).resolve())
+            return env
+
         data = self.spec.model_dump(exclude_none=True)
-        env = data["scenario"]["environment"]
-        if self.file and (env.endswith(".toml") or "/" in env):
-            data["scenario"]["environment"] = str((Path(self.file).parent / env).resolve())
+        data["scenario"]["environment"] = absolute(data["scenario"]["environment"])
+        factors = (data.get("design") or {}).get("factors") or {}
+        if isinstance(factors.get(ENV_FACTOR), list):
+            factors[ENV_FACTOR] = [absolute(v) for v in factors[ENV_FACTOR]]
         order = ["study", "scenario", "method", "plant", "design", "reference"]
         return dumps({k: data[k] for k in order if data.get(k)})
 

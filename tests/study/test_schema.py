@@ -109,6 +109,26 @@ def test_environment_path_is_relative_to_the_study(tmp_path):
     assert s2.base_run().key == s.base_run().key
 
 
+def test_environment_levels_of_the_design_are_written_out_absolute(tmp_path):
+    """A results folder's study.toml loads from anywhere: the design's environment files
+    too (studies/hands/wall_push.toml has two), with the same run keys."""
+    (tmp_path / "envs").mkdir()
+    env2 = (SWEEPS.parent / "environments" / "env2.toml").read_text()
+    (tmp_path / "envs" / "mine.toml").write_text(env2)
+    p = tmp_path / "s.toml"
+    p.write_text('[study]\nname = "p"\n[scenario]\nenvironment = "env1"\n'
+                 '[scenario.push]\nforce = [0.0, 600.0, 0.0]\n[design]\n'
+                 'type = "full_factorial"\n'
+                 'factors = { "scenario.environment" = ["env1", "envs/mine.toml"] }\n')
+    s = load_study(p)
+    elsewhere = tmp_path / "results"
+    elsewhere.mkdir()
+    (elsewhere / "study.toml").write_text(s.to_toml())
+    again = load_study(elsewhere / "study.toml")
+    assert [r.key for r in again.runs()] == [r.key for r in s.runs()]
+    assert "slope" in {q.name for q in again.runs()[1].environment().contact_patches()}
+
+
 def test_full_factorial_order_and_resolved_toml_round_trip(small_study):
     s = load_study(small_study)
     assert s.factors == ["method.step_time", "scenario.push.magnitude"]

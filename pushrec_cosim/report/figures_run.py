@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from pushrec_cosim.model.hand import HANDS
 from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.report.figures import DETAIL_WINDOW_S, mark_events, new_figure, to_data_uri
 from pushrec_cosim.report.geometry import RunGeometry
@@ -103,6 +104,65 @@ def top_view(g: RunGeometry, title: str = "") -> str:
     ax.set_ylabel("y (m, forward)")
     ax.set_title(title or "top view")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=3, frameon=False)
+    return to_data_uri(fig)
+
+
+def hand_regions(g: RunGeometry, hand: str, title: str = "") -> str | None:
+    """The static regions without the hand (the feet at t_BR) and with it.
+
+    With it: the feet and the palm at P. Drawn with the walls' traces, the palm, P and the
+    COM's projection (planned and actual path, where it stopped).
+    """
+    if g.region_before is None and g.region_after is None:
+        return None
+    fig, ax = new_figure(4.6, 4.6)
+    pts: list[np.ndarray] = []
+    for i, poly in enumerate(g.slopes.values()):
+        ax.plot(*_closed(poly).T, color="peru", lw=2.0,
+                label="walls and raised surfaces" if i == 0 else None, zorder=1)
+    for i, poly in enumerate(g.soles_before.values()):
+        ax.fill(*_closed(poly).T, color="0.6", alpha=0.7,
+                label="soles at t_BR" if i == 0 else None, zorder=2)
+        pts.append(poly)
+    hand_name = hand.replace("_", " ")
+    if g.region_before is not None and len(g.region_before) >= 3:
+        ax.fill(*_closed(g.region_before).T, color="0.3", alpha=0.12, zorder=2)
+        ax.plot(*_closed(g.region_before).T, "k--", lw=1.2,
+                label="static region without the hand", zorder=4)
+        pts.append(g.region_before)
+    if g.region_after is not None and len(g.region_after) >= 3:
+        ax.fill(*_closed(g.region_after).T, color="tab:blue", alpha=0.10, zorder=2)
+        ax.plot(*_closed(g.region_after).T, color="tab:blue", lw=1.4,
+                label=f"static region with the {hand_name}", zorder=4)
+        pts.append(g.region_after)
+    if g.sole_after is not None:
+        ax.plot(*_closed(g.sole_after).T, color="tab:purple", lw=2.5,
+                label=f"{hand_name}'s palm at P", zorder=5)
+    if g.P is not None:
+        ax.plot(g.P[0], g.P[1], marker="*", color="tab:purple", ms=10, ls="none", zorder=6)
+    if g.predicted_com is not None:
+        ax.plot(g.predicted_com[:, 0], g.predicted_com[:, 1], color="tab:orange", lw=1.3,
+                label="COM planned", zorder=5)
+        ax.plot(g.predicted_com[0, 0], g.predicted_com[0, 1], "o", color="tab:orange",
+                ms=4, zorder=6)
+        pts.append(g.predicted_com[:, :2])
+    if g.actual_com is not None and len(g.actual_com):
+        ax.plot(g.actual_com[:, 0], g.actual_com[:, 1], color="tab:red", lw=1.1,
+                label="COM actual", zorder=5)
+        ax.plot(*g.actual_com[-1], "s", color="tab:red", ms=4, label="COM at the end",
+                zorder=6)
+        pts.append(g.actual_com)
+    if pts:
+        allp = np.vstack(pts)
+        lo, hi = allp.min(axis=0), allp.max(axis=0)
+        c, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) + 0.08
+        ax.set_xlim(c[0] - half, c[0] + half)
+        ax.set_ylim(c[1] - half, c[1] + half)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, right)")
+    ax.set_ylabel("y (m, forward)")
+    ax.set_title(title or "static regions")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
     return to_data_uri(fig)
 
 
@@ -235,15 +295,18 @@ def contact_forces(s: RunSeries | None, events: dict[str, float],
 
 
 def cop_paths(s: RunSeries | None, events: dict[str, float]) -> str | None:
-    """COP paths in each sole (sole frame), the sole outline drawn; one colour per surface."""
-    if s is None or not s.contacts or s.sole_outline_m is None:
+    """COP paths in each sole or palm (its frame), its outline drawn; one colour per surface."""
+    if s is None or not s.contacts:
         return None
     n = len(s.contacts)
     fig, axes = new_figure(2.1 * n + 0.8, 3.3, ncols=n, squeeze=False)
-    poly = np.vstack([s.sole_outline_m, s.sole_outline_m[:1]])
     for ax, (limb, c) in zip(axes[0], s.contacts.items(), strict=True):
+        outline = c.outline_m if c.outline_m is not None else s.sole_outline_m
+        if outline is None:
+            continue
+        poly = np.vstack([outline, outline[:1]])
         ax.fill(*poly.T, color="0.92", zorder=0)
-        ax.plot(*poly.T, color="k", lw=1.0, label="sole")
+        ax.plot(*poly.T, color="k", lw=1.0, label="palm" if limb in HANDS else "sole")
         surfaces = [x for x in dict.fromkeys(c.surface) if x]
         for j, surf in enumerate(surfaces):
             m = np.array([x == surf for x in c.surface]) & np.isfinite(c.cop_sole_m[:, 0])
@@ -255,9 +318,9 @@ def cop_paths(s: RunSeries | None, events: dict[str, float]) -> str | None:
         ax.set_xlim(poly[:, 0].min() - 0.03, poly[:, 0].max() + 0.03)
         ax.set_ylim(poly[:, 1].min() - 0.03, poly[:, 1].max() + 0.03)
         ax.set_title(limb.replace("_", " "))
-        ax.set_xlabel("x sole (m)")
+        ax.set_xlabel("x (m)")
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
-    axes[0][0].set_ylabel("y sole (m, toes +)")
+    axes[0][0].set_ylabel("y (m; sole: toes +)")
     return to_data_uri(fig)
 
 

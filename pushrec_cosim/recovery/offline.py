@@ -163,8 +163,11 @@ def plan_at_t_br(t_br_s: float, com_world: np.ndarray, com_vel_world: np.ndarray
 
     choice = None
     if limb == AUTO_LIMB:
-        reach = hands_in_reach(contacts, patches, com_world, com_vel_world,
-                               config.step_time_s, mass_kg) if hands else {}
+        # a hand is added, never moved: one that already holds is not a candidate
+        reach = {h: why for h, why in (hands_in_reach(contacts, patches, com_world,
+                                                       com_vel_world, config.step_time_s,
+                                                       mass_kg) if hands else {}).items()
+                 if h not in in_contact}
         chosen, choice = choose_limb([*FEET, *reach], plan_for)
         if reach:
             choice["hands_in_reach"] = reach

@@ -175,6 +175,7 @@ class PlannerUnit:
         self.out = PlannerOutput()
         self.plans: list[dict] = []
         self._released = False  # the swing limb was seen not established since its command
+        self._landed_at = -np.inf  # s, the last touch-down
         from pushrec_cosim.simple_model.api import warm_up
 
         warm_up()  # the solvers' imports, before the run rather than in its first plan
@@ -210,6 +211,7 @@ class PlannerUnit:
         if o.swing_limb is not None and not o.landed and self._released \
                 and o.swing_limb in established:
             o.landed = True
+            self._landed_at = t
             if self.n_changes == 1:
                 o.touchdown_position = self.sole_poses(q)[o.swing_limb][0]
                 o.touchdown_time_s = t
@@ -219,6 +221,7 @@ class PlannerUnit:
                     self.next_watch_s = t + self.run.method.replan_period
         if self.next_plan_s is None or t < self.next_plan_s - 1e-9:
             if self.next_watch_s is None or t < self.next_watch_s - 1e-9 \
+                    or self._bouncing(t, in_contact) \
                     or not self._falling(t, q, com, com_vel, in_contact):
                 return o
         self.next_plan_s = self.next_watch_s = None
@@ -260,6 +263,17 @@ class PlannerUnit:
         return current_contacts(self.sole_poses(q), in_contact, self.env.contact_patches(),
                                 self.mass_kg, self.sole_local, self.friction_fraction,
                                 self.run.method.controller.cop_margin_m)
+
+    def _bouncing(self, t: float, in_contact: dict[str, bool]) -> bool:
+        """Whether the limb that landed last is off its surface again (an impact bounce).
+
+        Within a post-step time of its touch-down the watch then waits for it to come back
+        rather than plan a change for a support the body is about to regain.
+        """
+        o = self.out
+        return (o.landed and o.swing_limb is not None
+                and not in_contact.get(o.swing_limb, False)
+                and t < self._landed_at + self.run.method.effective_post_step_time - 1e-9)
 
     def _falling(self, t: float, q: np.ndarray, com: np.ndarray, com_vel: np.ndarray,
                  in_contact: dict[str, bool]) -> bool:

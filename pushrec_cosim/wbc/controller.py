@@ -373,19 +373,19 @@ class WholeBodyController:
     def _com_centring(self, terms: DynamicsTerms, contacts: dict) -> ComTask | None:
         """The post-step COM-centring task (None: off, or no foot in contact).
 
-        Towards the mean of the established soles' centres (hands not counted),
-        horizontal, as a critically damped spring: ``a_des = kp (centre - com) - kd
-        v_com``. Only on the stance after a step (the command's limb has landed, no new
-        swing): the paper's cost alone decides the push response and the step.
+        Towards the mean of the established soles' centres, horizontal, as a critically
+        damped spring: ``a_des = kp (centre - com) - kd v_com``. Only on the stance after a
+        step (the command's limb has landed, no new swing) on the feet alone: the paper's
+        cost alone decides the push response and the step, and a body braced on a hand
+        leans on it (pulled over its feet it crept along the wall without a full stop).
         """
         p = self.params
-        if p.com_centring_weight <= 0.0 or not contacts or not self._landed:
-            return None
+        if p.com_centring_weight <= 0.0 or not contacts or not self._landed \
+                or any(limb not in FEET for limb in contacts):
+            return None  # off, before a step, or a hand holds: the feet are not the support
         centres = [terms.frames[frame].position_world
                    + terms.frames[frame].rotation_world @ _SOLE_CENTRE_LOCAL
-                   for limb, (frame, _) in contacts.items() if limb in FEET]
-        if not centres:
-            return None
+                   for frame, _ in contacts.values()]
         err = np.mean(centres, axis=0) - terms.com_world
         a_des = p.com_centring_kp * err - p.com_centring_kd * terms.com_velocity_world
         a_des[2] = 0.0

@@ -38,3 +38,22 @@ def test_a_planned_step_keeps_the_surfaces_own_friction_for_the_controller():
     assert off.infeasible_reason is None and off.command is not None
     assert off.command.mu == pytest.approx(0.8)
     assert off.command.target_position_world[1] < -0.15            # behind (Table IV)
+
+
+def test_a_hand_that_holds_is_not_a_limb_candidate():
+    """A hand is added, never moved: with the right hand on env3's wall, the automatic
+    choice does not plan it again (the same push without it offers the hand)."""
+    from pushrec_cosim.model import hand
+    from pushrec_cosim.simple_model.contact import contact_on_patch, table1_contacts
+
+    env = load_environment("env3")
+    wall = env.patch("wall.front")
+    palm = contact_on_patch("right_hand", wall, np.array([0.5, 0.06, 0.95]),
+                            hand.palm_rectangle_local(), 0.5 * 79.0 * 9.81)
+    com, vel = np.array([0.02, 0.06, 0.86]), np.array([0.7, 0.0, 0.0])
+    feet = table1_contacts(79.0)
+    free = plan_at_t_br(0.1, com, vel, feet, env, "auto", TimelineConfig(), 79.0, hands=True)
+    assert "right_hand" in [c["limb"] for c in free.limb_choice["candidates"]]
+    held = plan_at_t_br(0.1, com, vel, [*feet, palm], env, "auto", TimelineConfig(), 79.0,
+                        hands=True)
+    assert "right_hand" not in [c["limb"] for c in held.limb_choice["candidates"]]

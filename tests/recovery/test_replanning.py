@@ -133,3 +133,20 @@ def test_a_sole_that_flickers_out_of_contact_still_supports_the_plan():
     unit, _ = _unit()
     out = unit.step(0.1, q, com, right_push, flicker, FZ, frozenset({"right_foot"}), False)
     assert out.command is None or out.command.limb != "right_foot"  # really lifted: no stance
+
+
+def test_the_watch_waits_for_a_landed_limb_that_bounces():
+    """A limb that bounces off its surface just after its touch-down is waited for: no
+    change is planned for a support the body is about to regain (the hand on env3's wall
+    bounced for 40 ms and was commanded again)."""
+    unit, vh = _unit()
+    q, com = _state(vh)
+    falling = np.array([0.0, 0.9, 0.0])
+    limb = unit.step(0.1, q, com, falling, SOLES, FZ, frozenset(SOLES), False).command.limb
+    others = frozenset(k for k in SOLES if k != limb)
+    unit.step(0.2, q, com, falling, {**SOLES, limb: False}, FZ, others, False)  # released
+    unit.step(0.3, q, com, falling, SOLES, FZ, frozenset(SOLES), False)  # landed
+    out = unit.step(0.35, q, com, falling, {**SOLES, limb: False}, FZ, others, False)
+    assert out.command_id == 1 and len(unit.plans) == 1  # bouncing: no plan
+    out = unit.step(0.36, q, com, falling, SOLES, FZ, frozenset(SOLES), False)
+    assert out.command_id == 2 and unit.plans[-1]["t_s"] == pytest.approx(0.36)

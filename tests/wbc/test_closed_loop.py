@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pushrec_cosim.model.environment import load_environment
+from pushrec_cosim.model.hand import HANDS, palm_frame_name
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.wbc import (
@@ -34,7 +35,7 @@ def _run(vh_setup, duration_s, push=None, command=None, on_step=None):
     vh, model = vh_setup
     limits = JointLimits(vh.lower_rad, vh.upper_rad, vh.effort_Nm)
     ctrl = WholeBodyController(model, vh.sole_frames, ControllerParams(period_s=PERIOD_S),
-                               limits)
+                               limits, palm_frames={h: palm_frame_name(h) for h in HANDS})
     plant = PyBulletPlant(load_environment("env1"), vh, time_step_s=1e-3)
     plant.reset()
     if push is not None:
@@ -52,7 +53,8 @@ def _run(vh_setup, duration_s, push=None, command=None, on_step=None):
             obs = plant.observe()
             log.append((obs.time_s, obs.com_world.copy(), obs.com_velocity_world.copy()))
             if push is not None and obs.time_s > 0.02:
-                assert all(obs.sole_in_contact.values()), f"a foot left at t={obs.time_s}"
+                assert all(obs.sole_in_contact[f] for f in vh.sole_frames), \
+                    f"a foot left at t={obs.time_s}"
             if on_step is not None:
                 on_step(ctrl, obs)
             assert not obs.fallen, f"fell at t={obs.time_s:.2f} s: {obs.fall_reason}"

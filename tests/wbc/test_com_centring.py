@@ -66,3 +66,13 @@ def test_the_controller_pulls_the_com_towards_the_soles_centre(test_model):
                       for f in frames.values()], axis=0)
     assert task.a_des_world[:2] == pytest.approx(9.0 * (centre - terms.com_world)[:2])
     assert task.a_des_world[2] == 0.0 and task.weight == 1.0
+
+
+def test_the_objective_counts_the_task(test_model):
+    """QPResult.objective is the QP's own cost, the task's term included."""
+    problem = _build(test_model, ComTask(np.array([0.4, -0.3, 0.0]), weight=2.0))[0]
+    res = QPSolver("daqp").solve(problem)
+    x = np.concatenate([res.vdot, res.lam])
+    own = 0.5 * x @ problem.H @ x + problem.g @ x + problem.c
+    assert res.com_centring > 0.0
+    assert res.objective == pytest.approx(own, rel=1e-9, abs=1e-9)

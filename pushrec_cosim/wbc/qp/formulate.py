@@ -170,6 +170,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         g[:nv] += 2.0 * JW @ r
         c += float(r @ (Wd * r))
         track = (Js, r, Wd)
+    com = None
     if com_task is not None and nc and com_task.weight > 0.0:
         # a_com,xy = S lambda / m + g_xy: S holds the rays' world x, y force components
         S = np.hstack([Gi[:2] for Gi in Gs]) / terms.mass_kg
@@ -179,6 +180,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         H[nv:nv + nl, nv:nv + nl] += 2.0 * w * (S.T @ S)
         g[nv:nv + nl] += 2.0 * w * (S.T @ r)
         c += w * float(r @ r)
+        com = (S, r, w)
     # bounds
     lb[:6] = -np.inf
     ub[:6] = np.inf
@@ -212,7 +214,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
                         frames=[contacts[k][0] for k in limbs],
                         surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,
                         C=C, l=l, u=u, lb=lb, ub=ub, M_a=M_a, h_a=h_a, JG_a=JG_a, G=Gs, v=v,
-                        M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track,
+                        M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track, com=com,
                         stacked=(AC, low, upp), soft_joints=soft,
                         soft_sign=(np.where(soft_lo[soft], 1.0, -1.0) if ns else
                                    np.zeros(0)), n_rays=nl)

@@ -163,6 +163,8 @@ class QPProblem:
     M_w: np.ndarray = field(repr=False)
     weights: QPWeights = field(repr=False, default_factory=QPWeights)
     track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False, default=None)
+    #: ``(S, r, weight)`` of a :class:`ComTask`: ``weight |S lambda + r|^2`` (J)
+    com: tuple[np.ndarray, np.ndarray, float] | None = field(repr=False, default=None)
     #: ``(AC, low, upp)``: ``[A; C]`` and the bounds ``[lb, b, l]``, ``[ub, b, u]`` as built
     #: (``A, C, b, ...`` are views of them); ``None`` for a hand-made problem.
     stacked: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False,
@@ -247,6 +249,7 @@ class QPResult:
             ``"cop_margin_N"`` the normal force carried beyond the COP margin (N).
             ``status`` is then ``"relaxed"``.
         relaxation_cost: the penalty of the relaxation (J, in ``objective``).
+        com_centring: the COM-centring task's term (J, in ``objective``; 0 without it).
     """
 
     status: str
@@ -266,10 +269,15 @@ class QPResult:
     joint_limit_slack: dict[int, float] = field(default_factory=dict)
     relaxation: dict[str, float] = field(default_factory=dict)
     relaxation_cost: float = 0.0
+    com_centring: float = 0.0
 
 
 def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
-    """Cost terms (J) at ``x``: E_KCOM and E_KINT at ``T+``, tracking, regularisation."""
+    """Cost terms (J) at ``x`` and their weighted sum (``objective``, the QP's own cost).
+
+    E_KCOM and E_KINT at ``T+``, tracking, COM centring, regularisation, slack and
+    relaxation penalties.
+    """
     nv, dt, w = problem.nv, problem.dt, problem.weights
     vdot = x[:nv]
     he = w.energy_horizon(dt)
@@ -282,6 +290,11 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
         e = Js @ vdot + r
         tracking = float(e @ (Wd * e))
     lam = x[problem.lam_slice]
+    com = 0.0
+    if problem.com is not None:
+        S, r_com, w_com = problem.com
+        e_com = S @ lam + r_com
+        com = w_com * float(e_com @ e_com)
     reg = 0.5 * dt * dt * w.reg_vdot * float(vdot @ vdot) + 0.5 * w.reg_force * float(
         lam @ lam)
     s = problem.slack(x)
@@ -297,9 +310,10 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
         hd = np.diag(problem.H)[k].copy()
         hd[(k >= o.start) & (k < o.stop)] = 0.0
         relax = float(problem.g[k] @ xr) + 0.5 * float(hd @ (xr * xr))
-    return {"e_kcom": e_kcom, "e_kint": e_kint, "tracking": tracking, "regularisation": reg,
-            "relaxation_cost": relax,
-            "objective": w.w_v * e_kcom + w.w_omega * e_kint + tracking + reg + slack + relax}
+    return {"e_kcom": e_kcom, "e_kint": e_kint, "tracking": tracking, "com_centring": com,
+            "regularisation": reg, "relaxation_cost": relax,
+            "objective": (w.w_v * e_kcom + w.w_omega * e_kint + tracking + com + reg + slack
+                          + relax)}
 
 
 def residuals(problem: QPProblem, x: np.ndarray) -> dict[str, float]:

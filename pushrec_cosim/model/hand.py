@@ -1,41 +1,15 @@
 """The hand as a contact limb: palm patch, reach set from the shoulder (issue 18).
 
-All from the VH's anthropometry (:mod:`.anthropometry`, de Leva 1996, scaled to 1.46 m) and
-its collision geometry (:mod:`.body_geometry`), world frame of the paper (x right, y forward,
-z up), m.
-
-* **Palm** (:func:`palm_rectangle_local`): the rectangle of the palm in the contact frame
-  (t1, t2, n) of the surface it lies on, centred on the palm centre P: ``HAND_WIDTH_M``
-  (0.08 m, the hand box's width) along t1 and de Leva's hand length wrist joint centre
-  (WJC) to the 3rd metacarpale (MET3), 0.0723 m, along t2: the palm without the fingers.
-  On a wall t2 is vertical (the fingers up or down), on a level top forward.
-* **Palm centre**: on the hand's long axis, half the WJC-MET3 length from the wrist
-  (:data:`PALM_CENTRE_FROM_WRIST_M`), and ``HAND_THICKNESS_M / 2`` from the palm's surface
-  (:data:`PALM_OFFSET_M`): with the palm flat on a surface of normal n at P, the axis point
-  is ``P + PALM_OFFSET_M n`` (as the ankle is ``P + ankle_height n`` for a sole).
-* **Reach** (:func:`arm_reach_m`): the largest distance from the shoulder joint centre (the
-  origin of the first shoulder joint) to the palm centre's axis point, upper arm + forearm
-  + :data:`PALM_CENTRE_FROM_WRIST_M` = 0.498 m. Every joint centre of the chain and the axis
-  point lie on one line when the arm is straight, so by the triangle inequality no
-  configuration reaches farther and the straight arm reaches exactly this far
-  (``tests/model/test_hand.py`` checks both with Pinocchio). The clavicle joints move the
-  shoulder centre itself by a few cm: not counted (the reach set is conservative there),
-  nor is any trunk lean (unlike the leg's 0.08 m pelvis allowance).
-* **Shoulder offset** (:func:`shoulder_offset_from_com_m`): shoulder joint centre minus the
-  whole-body COM in the standing posture (zero angles), held during the step as the hip's
-  is for a foot.
-* **Palm frame** (:func:`palm_frame_in_hand_link`, ``left_palm`` / ``right_palm``, a
-  Pinocchio frame on the hand body; no URDF link, so the plant's and the dynamics' bodies
-  are unchanged): origin on the palm surface at the palm centre, z out of the surface into
-  the hand (as a sole frame's z points from the sole into the foot), x along the hand's
-  width. The contact face is the hand box's *lateral* face in the standing posture
-  (anatomically the back of the hanging hand, whose palm faces the thigh): the box is
-  symmetric, so this only picks the face that meets a wall beside the VH without turning
-  the forearm half a turn (docs/deviations.md).
-* **Maximal normal force** (:data:`HAND_F_MAX_BODY_WEIGHT_FRACTION`): half the body
-  weight, an engineering bound of the order of what one braced arm carries (in a push-up
-  the two hands carry about two thirds of the body weight); not a measured value. The
-  planner's bound only: the controller's QP does not apply it (its torque limits do).
+From the VH's anthropometry (:mod:`.anthropometry`, de Leva 1996, scaled to 1.46 m) and
+its collision geometry (:mod:`.body_geometry`), world frame of the paper, m:
+:func:`palm_rectangle_local` (the palm without the fingers, 0.080 x 0.0723 m),
+:func:`arm_reach_m` (shoulder joint centre to the palm centre's axis point, straight arm,
+0.498 m: no configuration reaches farther), :func:`shoulder_offset_from_com_m` (held
+during the step as the hip's is for a foot), :func:`palm_frame_in_hand_link` (the
+``left_palm`` / ``right_palm`` Pinocchio frames: z out of the surface into the hand, as a
+sole frame's) and :data:`HAND_F_MAX_BODY_WEIGHT_FRACTION` (half the body weight, an
+engineering bound, the planner's only). Why each, and which face of the hand box is the
+palm: docs/model.md (the hand as a contact limb) and docs/deviations.md rows 34-40.
 """
 
 from __future__ import annotations

@@ -1,35 +1,24 @@
 """The virtual human in PyBullet, behind the :class:`~pushrec_cosim.plant.base.Plant` interface.
 
-Choices that matter for fidelity (each one is a PyBullet default we override):
+Choices that matter for fidelity (each one overrides a PyBullet default; what each costs
+and checks: docs/model.md and docs/performance.md):
 
-* inertias come from the URDF (``URDF_USE_INERTIA_FROM_FILE``); otherwise PyBullet
-  recomputes them from the collision shapes;
-* every joint's velocity motor is disabled (it would act as a strong brake), so the 39
-  joints are purely torque driven; link linear/angular damping is 0, each joint has the
-  VH's passive damping (``VirtualHuman.damping_Nms_rad``, the URDF's);
-* torques and the push are re-applied before every internal step (PyBullet clears
-  external forces and torque commands after each ``stepSimulation``: a torque sent once
-  acts for one step only, checked in tests/plant);
+* inertias from the URDF (``URDF_USE_INERTIA_FROM_FILE``), not from the collision shapes;
+* every joint's velocity motor disabled (it would brake), so the 39 joints are purely
+  torque driven; no link damping, each joint's passive damping from the URDF;
+* torques and the push re-applied before every internal step (PyBullet clears them after
+  each ``stepSimulation``);
 * friction: PyBullet multiplies the two bodies' coefficients, so robot links get 1.0 and
   each environment body the surface's mu;
-* PyBullet reports the base pose and velocity at the base link's centre of mass; the
-  conversion to the pelvis link frame (Pinocchio's free-flyer) is done here;
-* contact solver iterations: 20 per step (``plant.solver_iterations``; PyBullet's
-  default is 50): faster, at the cost of a less converged split of the weight between
-  the soles (what it costs and changes: ``docs/performance.md``);
-* self-collision (``plant.self_collision``, on by default): between every two links with
-  collision shapes except *adjacent bodies*, a shaped link and its nearest shaped
-  ancestor (thigh-pelvis, shank-thigh, sole-shank, upper arm-thorax, ...; the multi-dof
-  joints are chains of shapeless auxiliary links, so URDF parent/child is not enough).
-  A self-contact deeper than :data:`SELF_PENETRATION_TOLERANCE_M` is a fall
-  (``fall_reason = "self_collision: <linkA>/<linkB> <depth> mm"``).
-
-* hands: each hand's box and its forearm (as a foot's sole box and foot link make the
-  foot's contact) touching the environment are reported like a sole, under the limb's
-  name (``right_hand``), their wrench about the palm frame's origin
-  (:func:`pushrec_cosim.model.hand.palm_frame_in_hand_link`). A hand or forearm on a wall
-  or a rail is a brace; touching any other surface (the ground, a step) is a fall as
-  before.
+* the base pose and velocity converted from the base link's centre of mass to the pelvis
+  link frame (Pinocchio's free-flyer);
+* 20 contact solver iterations per step (``plant.solver_iterations``; PyBullet's 50);
+* self-collision (``plant.self_collision``) between every two shaped links but adjacent
+  bodies (a shaped link and its nearest shaped ancestor); a self-contact deeper than
+  :data:`SELF_PENETRATION_TOLERANCE_M` is a fall;
+* hands: a hand's box and forearm touching the environment are reported like a sole
+  (``right_hand``, the wrench about the palm frame's origin); on a wall or a rail they
+  brace, on any other surface they are a fall.
 
 Determinism: one private DIRECT client per plant, a fixed step, no sub-stepping and
 ``deterministicOverlappingPairs``: the same inputs give the same outputs bit for bit.

@@ -93,18 +93,27 @@ def top_view(g: RunGeometry, title: str = "") -> str:
     if g.touchdown is not None:
         ax.plot(g.touchdown[0], g.touchdown[1], marker="o", mfc="none", color="navy", ms=7,
                 ls="none", label="touch-down", zorder=6)
+    _square_top_view(ax, pts, min_half_m=0.3, pad_m=0.1)
+    ax.set_title(title or "top view")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=3, frameon=False)
+    return to_data_uri(fig)
+
+
+def _square_top_view(ax, pts: list, min_half_m: float, pad_m: float) -> None:
+    """A square, equal-aspect world x-y window round the (x, y) points ``pts`` (m).
+
+    Half-width: the larger of half their extent and ``min_half_m``, plus ``pad_m``.
+    """
+    pts = [p for p in pts if len(p)]
     if pts:
-        allp = np.vstack([p for p in pts if len(p)])
+        allp = np.vstack(pts)
         lo, hi = allp.min(axis=0), allp.max(axis=0)
-        c, half = 0.5 * (lo + hi), max(0.5 * float(np.max(hi - lo)), 0.3) + 0.1
+        c, half = 0.5 * (lo + hi), max(0.5 * float(np.max(hi - lo)), min_half_m) + pad_m
         ax.set_xlim(c[0] - half, c[0] + half)
         ax.set_ylim(c[1] - half, c[1] + half)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, right)")
     ax.set_ylabel("y (m, forward)")
-    ax.set_title(title or "top view")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=3, frameon=False)
-    return to_data_uri(fig)
 
 
 def hand_regions(g: RunGeometry, hand: str, title: str = "") -> str | None:
@@ -152,15 +161,7 @@ def hand_regions(g: RunGeometry, hand: str, title: str = "") -> str | None:
         ax.plot(*g.actual_com[-1], "s", color="tab:red", ms=4, label="COM at the end",
                 zorder=6)
         pts.append(g.actual_com)
-    if pts:
-        allp = np.vstack(pts)
-        lo, hi = allp.min(axis=0), allp.max(axis=0)
-        c, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo)) + 0.08
-        ax.set_xlim(c[0] - half, c[0] + half)
-        ax.set_ylim(c[1] - half, c[1] + half)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m, right)")
-    ax.set_ylabel("y (m, forward)")
+    _square_top_view(ax, pts, min_half_m=0.0, pad_m=0.08)
     ax.set_title(title or "static regions")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
     return to_data_uri(fig)

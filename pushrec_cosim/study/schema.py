@@ -2,37 +2,15 @@
 
 Every table rejects unknown keys; numbers must be finite (``nan``/``inf`` are refused) and
 bounded (times <= 60 s, the simulation <= 600 s, forces <= 1e5 N); types are strict (a
-string is not a number, ``true`` is not 1). Defaults are the paper's
-Table II. Times in s, forces in N, angles in deg, gains in SI. The full table with every
-default: ``docs/studies.md``.
-
-* ``[study]``: ``name`` (required; letters, digits, ``._-``), ``description``, ``run_fn``
-  (``"module:function"``; ``PUSHREC_RUN_FN`` overrides it).
-* ``[scenario]``: ``environment`` (a name in ``studies/environments`` or a TOML path
-  relative to the study file), ``initial_posture`` ("standing": quiet stance; "upright":
-  zero angles), ``initial_com_ahead_m`` (m, the standing COM ahead of the ankle axis),
-  ``duration`` (s simulated).
-* ``[scenario.push]`` (required): ``force = [fx, fy, fz]`` (N, world) or ``magnitude`` (N)
-  with ``direction_deg`` (counter-clockwise from forward +y: 90 = left, -x); ``link``,
-  ``onset`` (s, t_I), ``duration`` (s, t_B - t_I, > 0).
-* ``[method]``: ``reflex_time``, ``step_time``, ``post_step_time`` (s), ``h_pst``,
-  ``w_v``, ``w_omega``, ``w_t`` (Table II gives none: a guess), ``controller_period`` (s),
-  ``reaction``, ``limb``, ``horizon_rounding`` ("nearest" | "floor" | "ceil" | "exact":
-  how post_step_time / h_pst is put on the controller clock; "exact" refuses a step that
-  is not a whole number of periods), ``max_steps`` (support changes commanded in a run at
-  most), ``replan_period`` (s: how often the fall indicator checks the measured state
-  when no step is under way; 0: never) and ``max_failed_plans`` (successive plans without
-  a P in a run at most). ``[method.gains]``: PD gains of eq. (6), ``kp_lin``,
-  ``kp_rot`` (1/s^2), ``kd_lin``, ``kd_rot`` (1/s), the values of ``wbc.swing.PDGains``.
-* ``[plant]``: ``time_step`` (s; divides the controller period), ``solver_iterations``,
-  ``self_collision`` (default true).
-* ``[design]`` (optional): ``type``, ``factors`` (dotted key -> values or {low, high,
-  levels}), ``n`` and ``seed`` (latin_hypercube); :mod:`pushrec_cosim.study.designs`.
-* ``[reference]`` (optional): ``<run field> = { value, tol }`` (absolute tolerance; a
-  boolean field must be equal); ``check = false``: a published value shown beside ours in
-  the report's paper table but not checked (a run input such as ``"scenario.push.force"``,
-  or the computation time of another machine). Cross-field rules:
-  :mod:`pushrec_cosim.study.resolve`.
+string is not a number, ``true`` is not 1). Defaults are the paper's Table II. Times in s,
+forces in N, angles in deg, gains in SI. Tables: ``[study]`` (``name`` required,
+``description``, ``run_fn``), ``[scenario]`` and ``[scenario.push]`` (required: ``force``
+or ``magnitude`` with ``direction_deg``), ``[method]`` with ``[method.gains]`` and
+``[method.controller]`` (every controller setting), ``[plant]``, ``[design]`` (optional,
+:mod:`pushrec_cosim.study.designs`) and ``[reference]`` (optional: ``<run field> = {
+value, tol }``; ``check = false`` shows a published value without checking it). Every key
+with its unit, default and meaning: ``docs/studies.md``; cross-field rules:
+:mod:`pushrec_cosim.study.resolve`.
 """
 
 from __future__ import annotations

@@ -2,8 +2,9 @@
 
 One call of :meth:`WholeBodyController.step` per control period: dynamics from Pinocchio,
 the QP of :mod:`pushrec_cosim.wbc.qp` built and solved, the joint torques returned (to be
-zero-order held by the plant over the period). There is no COM or posture reference:
-minimising the kinetic energy alone brings the VH to a stop (the paper's point).
+zero-order held by the plant over the period). The paper's cost minimises the kinetic
+energy; there is no posture reference, and a COM reference only on the stance after a step
+(the low-weight COM-centring task, :meth:`WholeBodyController._com_centring`).
 
 Contact switch. An established contact is a sole reported in contact by the plant, on its
 surface (the ground, or the command's target surface after a touch-down). For the limb of
@@ -14,23 +15,15 @@ pose at that instant to the target; the first contact reported after
 the touch-down: the new contact is added and tracking stops (``s = 0``). If the step time
 ends first, the task keeps tracking the target until the plant reports the contact.
 
-Hands (issue 18): ``palm_frames`` names a contact frame per hand. A hand is a limb like a
-foot, with the palm's rectangle for its corner pyramids (``SupportSurface.patch =
-"palm"``); it is never established at the start, only after the touch-down of its own
-support-change command, on the command's surface (a hand the plant reports touching
-something else is not a contact the QP counts on). During the hand's swing its wrist
-flexion is tracked too, to :data:`~pushrec_cosim.model.hand.WRIST_FLEXION_TARGET_DEG` (the
-swing gains' orientation law), and from the touch-down on it is bounded below by
-:data:`~pushrec_cosim.model.hand.WRIST_FLEXION_MIN_DEG` (soft, like any tight joint bound):
-the flat palm, not the forearm, meets the surface and stays on it.
+Hands (``palm_frames``): a limb like a foot, with the palm's corner pyramids, established
+only after the touch-down of its own command; its wrist flexion is tracked during the
+swing and bounded below while it holds (docs/controller.md, hand contacts).
 
-Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`: a COP
-margin, a minimum normal force, a friction margin, a contact velocity gain, an energy
-horizon of two periods, soft joint limits with a joint-speed damper, an optional
-joint-limit velocity barrier and a relaxed QP when the QP is infeasible. Each is a
-standard measure for a torque-controlled robot on a rigid-contact simulator; why, and what
-the closed loop does without each, is measured in ``docs/deviations.md`` and
-``docs/controller.md``.
+Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`: COP,
+friction and minimum-force margins, a contact velocity gain, an energy horizon of two
+periods, soft joint limits with a joint-speed damper, a relaxed QP when the QP is
+infeasible, the post-step COM centring; why each, and what the closed loop does without
+it: ``docs/deviations.md`` and ``docs/controller.md``.
 """
 
 from __future__ import annotations

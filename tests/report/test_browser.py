@@ -61,24 +61,13 @@ def _vh_pixels(img: np.ndarray) -> int:
 def replay(tmp_path_factory):
     """A replay page of Table III for 0.9 s on the fake plant (see test_replay)."""
     pytest.importorskip("meshcat", reason="the [view] extra is not installed")
-    import re as _re
-
-    from report.util import PAPER
+    from helpers.fake_run import fake_paper_results
 
     from pushrec_cosim.cli import main
-    from pushrec_cosim.study import load_study, run_study
 
     root = tmp_path_factory.mktemp("browser")
-    study = root / "t3.toml"
-    study.write_text(_re.sub(r"(?m)^duration = [0-9.]+", "duration = 0.9",
-                             (PAPER / "table3.toml").read_text(), count=1))
-    mp = pytest.MonkeyPatch()
-    mp.setenv("PUSHREC_RUN_FN", "study.runfns:fake_loop")
-    try:
-        run_study(load_study(study), root / "r", progress=False)
-    finally:
-        mp.undo()
-    assert main(["view", str(root / "r"), "--html", str(root / "v.html")]) == 0
+    results = fake_paper_results(root, 3)
+    assert main(["view", str(results), "--html", str(root / "v.html")]) == 0
     return root / "v.html"
 
 

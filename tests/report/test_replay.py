@@ -136,29 +136,21 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(table3, tmp_path, caps
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_folder_of_several_runs_needs_run(tmp_path, capsys):
+def test_a_folder_of_several_runs_needs_run(tmp_path, capsys, monkeypatch):
     from study.util import SMALL
 
     (tmp_path / "small.toml").write_text(SMALL)
-    mp = pytest.MonkeyPatch()
-    mp.setenv("PUSHREC_RUN_FN", "pushrec_cosim.study.standin:run")
-    try:
-        run_study(load_study(tmp_path / "small.toml"), tmp_path / "s", progress=False)
-    finally:
-        mp.undo()
+    monkeypatch.setenv("PUSHREC_RUN_FN", "pushrec_cosim.study.standin:run")
+    run_study(load_study(tmp_path / "small.toml"), tmp_path / "s", progress=False)
     assert main(["view", str(tmp_path / "s"), "--html", str(tmp_path / "v.html")]) == 2
     err = capsys.readouterr().err
     assert "runs in this folder" in err and "--run KEY" in err and err.count("\n") == 1
     assert not (tmp_path / "v.html").exists()
 
 
-def test_a_run_without_configurations_is_refused(tmp_path, capsys):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("PUSHREC_RUN_FN", "pushrec_cosim.study.standin:run")
-    try:
-        run_study(load_study(PAPER / "table4.toml"), tmp_path / "s", progress=False)
-    finally:
-        mp.undo()
+def test_a_run_without_configurations_is_refused(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("PUSHREC_RUN_FN", "pushrec_cosim.study.standin:run")
+    run_study(load_study(PAPER / "table4.toml"), tmp_path / "s", progress=False)
     assert main(["view", str(tmp_path / "s"), "--html", str(tmp_path / "v.html")]) == 2
     assert "no logged configurations" in capsys.readouterr().err
     assert not (tmp_path / "v.html").exists()

@@ -46,6 +46,7 @@ from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
     ComTask,
     JointLimits,
+    PostureTask,
     QPRelaxation,
     QPResult,
     QPSolver,
@@ -113,6 +114,9 @@ class ControllerParams:
     com_centring_weight: float = D.COM_CENTRING_WEIGHT
     com_centring_kp: float = D.COM_CENTRING_KP_1_S2
     com_centring_kd: float = D.COM_CENTRING_KD_1_S
+    posture_weight: float = D.POSTURE_WEIGHT
+    posture_kp: float = D.POSTURE_KP_1_S2
+    posture_kd: float = D.POSTURE_KD_1_S
     touchdown_depth_m: float = D.TOUCHDOWN_DEPTH_M
     cop_margin_m: float = D.COP_MARGIN_M
     contact_velocity_gain: float = D.CONTACT_VELOCITY_GAIN_1_S
@@ -141,7 +145,8 @@ class ControllerParams:
             touchdown_min_phase=c.touchdown_min_phase,
             midpoint_tracking=c.midpoint_tracking, touchdown_depth_m=c.touchdown_depth_m,
             com_centring_weight=c.com_centring_weight, com_centring_kp=c.com_centring_kp,
-            com_centring_kd=c.com_centring_kd,
+            com_centring_kd=c.com_centring_kd, posture_weight=c.posture_weight,
+            posture_kp=c.posture_kp, posture_kd=c.posture_kd,
             cop_margin_m=c.cop_margin_m, contact_velocity_gain=c.contact_velocity_gain,
             energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
             relaxation=QPRelaxation(
@@ -173,6 +178,14 @@ class ControllerParams:
         return QPWeights(w_v=self.w_v, w_omega=self.w_omega, w_t=self.w_t,
                          rotation_weight=self.rotation_weight, reg_vdot=self.reg_vdot,
                          reg_force=self.reg_force, energy_horizon_s=self.energy_horizon_s)
+
+
+def _subtree_joints(model: pin.Model, joint: str) -> np.ndarray:
+    """Actuated indices (``idx_v - 6``) of ``joint`` and every joint after it in the tree."""
+    if not model.existJointName(joint):
+        return np.zeros(0, dtype=int)
+    sub = model.subtrees[model.getJointId(joint)]
+    return np.array([model.joints[j].idx_v - 6 for j in sub], dtype=int)
 
 
 #: The sole rectangle's centre in the sole frame (m): halfway from heel to toe.
@@ -257,6 +270,15 @@ class WholeBodyController:
         self._wrist = {h: self._wrist_index(h) for h in (palm_frames or {})}
         self._hand_limits = {h: self._wrist_bent(limits, h) for h in (palm_frames or {})}
         self._swing_limits = {h: self._wrist_fast(limits, h) for h in (palm_frames or {})}
+        #: actuated joints of the rest-posture task (all but the legs) and each hand's arm
+        legs = np.zeros(model.nv - 6, dtype=bool)
+        for side in ("left", "right"):
+            legs[_subtree_joints(model, f"{side}_hip_flexion")] = True
+        self._upper_body = ~legs
+        from pushrec_cosim.model.hand import HANDS
+
+        self._arm_joints = {h: _subtree_joints(model, f"{side}_clavicle_elevation")
+                            for h, side in HANDS.items()}
         self.solver = QPSolver(self.params.solver)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
@@ -271,6 +293,7 @@ class WholeBodyController:
         self._wrist_start: float | None = None   # a swinging hand's wrist at lift-off, rad
         self._airborne_seen = False
         self._landed = False
+        self._q_rest: np.ndarray | None = None  # the rest posture: the first step's joints
         self.solver.reset()
         #: steps solved, steps whose joint-limit bounds used slack, largest slack
         #: (rad/s^2), steps solved in the relaxed form (the normal QP infeasible), and of
@@ -384,6 +407,31 @@ class WholeBodyController:
         a_des[2] = 0.0
         return ComTask(a_des_world=a_des, weight=p.com_centring_weight)
 
+    def _posture(self, terms: DynamicsTerms, contacts: Mapping[str, object],
+                 swing: SwingTask | None, q: np.ndarray, v: np.ndarray) -> PostureTask | None:
+        """The upper body's rest-posture task (None: off).
+
+        Trunk, neck and arms towards the joints of the first control step, as a critically
+        damped spring ``a_des = kp (q_rest - q) - kd v``, each joint weighed as E_KINT
+        weighs it alone (``posture_weight h_E^2 / 2 M_jj``): low next to the paper's
+        energies, it brings the arms and trunk back once the body slows. The legs are the
+        contacts' and the swing's; an arm whose hand holds or swings is the hand's.
+        """
+        p = self.params
+        if p.posture_weight <= 0.0:
+            return None
+        if self._q_rest is None:
+            self._q_rest = q[7:].copy()
+        mask = self._upper_body.copy()
+        for hand, joints in self._arm_joints.items():
+            if hand in contacts or (swing is not None and self.command is not None
+                                    and self.command.limb == hand):
+                mask[joints] = False
+        he = self._weights().energy_horizon(p.period_s)
+        w = np.where(mask, 0.5 * p.posture_weight * he * he * np.diag(terms.M)[6:], 0.0)
+        a_des = p.posture_kp * (self._q_rest - q[7:]) - p.posture_kd * v[6:]
+        return PostureTask(a_des=a_des, weight=w)
+
     def _wrist_index(self, hand: str) -> int:
         from pushrec_cosim.model.hand import wrist_flexion_joint
 
@@ -475,12 +523,13 @@ class WholeBodyController:
 
         weights = self._weights()
         com_task = None if swing is not None else self._com_centring(terms, contacts)
+        posture_task = self._posture(terms, contacts, swing, q, v)
         limits = self._limits_now(contacts, swing)
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
                            contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,
                            min_normal_force_N=self.params.min_normal_force_N,
-                           com_task=com_task)
+                           com_task=com_task, posture_task=posture_task)
         t1 = time.perf_counter()
         self.stats["steps"] += 1
         relaxed_now = False
@@ -496,7 +545,7 @@ class WholeBodyController:
                 limits=limits, weights=weights, swing=swing,
                 contact_velocity_gain=self.params.contact_velocity_gain,
                 min_normal_force_N=self.params.min_normal_force_N,
-                relaxation=self.params.relaxation)
+                relaxation=self.params.relaxation, posture_task=posture_task)
             self.stats["relaxed_steps"] += 1
             relaxed_now = True
             try:

@@ -33,6 +33,7 @@ from pushrec_cosim.wbc.qp.formulate import build_qp, joint_limit_bounds
 from pushrec_cosim.wbc.qp.problem import (
     ComTask,
     JointLimits,
+    PostureTask,
     QPProblem,
     QPResult,
     QPWeights,
@@ -45,8 +46,8 @@ from pushrec_cosim.wbc.qp.relax import QPRelaxation, build_relaxed_qp
 from pushrec_cosim.wbc.qp.solvers import DEFAULT_SOLVER, SOLVERS, QPSolver, installed_solvers
 
 __all__ = [
-    "DEFAULT_SOLVER", "SOLVERS", "ComTask", "JointLimits", "QPProblem", "QPRelaxation",
-    "QPResult", "QPSolver", "QPWeights", "RelaxedLayout", "SwingTask", "build_qp",
+    "DEFAULT_SOLVER", "SOLVERS", "ComTask", "JointLimits", "PostureTask", "QPProblem",
+    "QPRelaxation", "QPResult", "QPSolver", "QPWeights", "RelaxedLayout", "SwingTask", "build_qp",
     "build_relaxed_qp",
     "cost_terms", "installed_solvers", "joint_limit_bounds", "residuals",
 ]

@@ -11,7 +11,14 @@ import numpy as np
 from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
 from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
-from pushrec_cosim.wbc.qp.problem import ComTask, JointLimits, QPProblem, QPWeights, SwingTask
+from pushrec_cosim.wbc.qp.problem import (
+    ComTask,
+    JointLimits,
+    PostureTask,
+    QPProblem,
+    QPWeights,
+    SwingTask,
+)
 
 
 def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.ndarray,
@@ -67,7 +74,8 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
              dt: float, contacts: dict[str, tuple[str, SupportSurface]],
              limits: JointLimits, weights: QPWeights, swing: SwingTask | None = None,
              contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0,
-             com_task: ComTask | None = None) -> QPProblem:
+             com_task: ComTask | None = None,
+             posture_task: PostureTask | None = None) -> QPProblem:
     """Build the QP of one control step.
 
     Args:
@@ -85,6 +93,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         min_normal_force_N: each established contact presses with at least this normal
             force (N) (one inequality row per contact, after the torque rows).
         com_task: a horizontal COM acceleration task on the contact forces (None: none).
+        posture_task: a joint-space rest-posture task (None: none).
     """
     nv = terms.M.shape[0]
     na = nv - 6
@@ -181,6 +190,14 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         g[nv:nv + nl] += 2.0 * w * (S.T @ r)
         c += w * float(r @ r)
         com = (S, r, w)
+    posture = None
+    if posture_task is not None:
+        a_p = np.asarray(posture_task.a_des, float)
+        w_p = np.asarray(posture_task.weight, float)
+        Hv.flat[(6 * (nv + 1))::nv + 1] += 2.0 * w_p
+        g[6:nv] -= 2.0 * w_p * a_p
+        c += float(w_p @ (a_p * a_p))
+        posture = (a_p, w_p)
     # bounds
     lb[:6] = -np.inf
     ub[:6] = np.inf
@@ -215,6 +232,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
                         surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,
                         C=C, l=l, u=u, lb=lb, ub=ub, M_a=M_a, h_a=h_a, JG_a=JG_a, G=Gs, v=v,
                         M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track, com=com,
+                        posture=posture,
                         stacked=(AC, low, upp), soft_joints=soft,
                         soft_sign=(np.where(soft_lo[soft], 1.0, -1.0) if ns else
                                    np.zeros(0)), n_rays=nl)

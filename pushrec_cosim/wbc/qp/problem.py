@@ -111,6 +111,18 @@ class ComTask:
 
 
 @dataclass(frozen=True)
+class PostureTask:
+    """A joint-space rest-posture task: ``sum_j weight_j (vdot_j - a_des_j)^2`` (J).
+
+    Over the actuated joints (Pinocchio order, size nv - 6): ``a_des`` rad/s^2,
+    ``weight`` J/(rad/s^2)^2 per joint (0: the joint is free of it).
+    """
+
+    a_des: np.ndarray
+    weight: np.ndarray
+
+
+@dataclass(frozen=True)
 class RelaxedLayout:
     """Where the relaxation variables of a relaxed :class:`QPProblem` are.
 
@@ -165,6 +177,8 @@ class QPProblem:
     track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False, default=None)
     #: ``(S, r, weight)`` of a :class:`ComTask`: ``weight |S lambda + r|^2`` (J)
     com: tuple[np.ndarray, np.ndarray, float] | None = field(repr=False, default=None)
+    #: ``(a_des, weight)`` of a :class:`PostureTask` (actuated joints)
+    posture: tuple[np.ndarray, np.ndarray] | None = field(repr=False, default=None)
     #: ``(AC, low, upp)``: ``[A; C]`` and the bounds ``[lb, b, l]``, ``[ub, b, u]`` as built
     #: (``A, C, b, ...`` are views of them); ``None`` for a hand-made problem.
     stacked: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(repr=False,
@@ -250,6 +264,7 @@ class QPResult:
             ``status`` is then ``"relaxed"``.
         relaxation_cost: the penalty of the relaxation (J, in ``objective``).
         com_centring: the COM-centring task's term (J, in ``objective``; 0 without it).
+        posture: the rest-posture task's term (J, in ``objective``; 0 without it).
     """
 
     status: str
@@ -270,13 +285,14 @@ class QPResult:
     relaxation: dict[str, float] = field(default_factory=dict)
     relaxation_cost: float = 0.0
     com_centring: float = 0.0
+    posture: float = 0.0
 
 
 def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
     """Cost terms (J) at ``x`` and their weighted sum (``objective``, the QP's own cost).
 
-    E_KCOM and E_KINT at ``T+``, tracking, COM centring, regularisation, slack and
-    relaxation penalties.
+    E_KCOM and E_KINT at ``T+``, tracking, COM centring, rest posture, regularisation,
+    slack and relaxation penalties.
     """
     nv, dt, w = problem.nv, problem.dt, problem.weights
     vdot = x[:nv]
@@ -295,6 +311,11 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
         S, r_com, w_com = problem.com
         e_com = S @ lam + r_com
         com = w_com * float(e_com @ e_com)
+    posture = 0.0
+    if problem.posture is not None:
+        a_des, w_p = problem.posture
+        e_p = vdot[6:] - a_des
+        posture = float(w_p @ (e_p * e_p))
     reg = 0.5 * dt * dt * w.reg_vdot * float(vdot @ vdot) + 0.5 * w.reg_force * float(
         lam @ lam)
     s = problem.slack(x)
@@ -311,9 +332,9 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
         hd[(k >= o.start) & (k < o.stop)] = 0.0
         relax = float(problem.g[k] @ xr) + 0.5 * float(hd @ (xr * xr))
     return {"e_kcom": e_kcom, "e_kint": e_kint, "tracking": tracking, "com_centring": com,
-            "regularisation": reg, "relaxation_cost": relax,
-            "objective": (w.w_v * e_kcom + w.w_omega * e_kint + tracking + com + reg + slack
-                          + relax)}
+            "posture": posture, "regularisation": reg, "relaxation_cost": relax,
+            "objective": (w.w_v * e_kcom + w.w_omega * e_kint + tracking + com + posture
+                          + reg + slack + relax)}
 
 
 def residuals(problem: QPProblem, x: np.ndarray) -> dict[str, float]:

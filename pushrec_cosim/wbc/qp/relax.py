@@ -38,6 +38,7 @@ from pushrec_cosim.wbc.dynamics import DynamicsTerms
 from pushrec_cosim.wbc.qp.formulate import build_qp
 from pushrec_cosim.wbc.qp.problem import (
     JointLimits,
+    PostureTask,
     QPProblem,
     QPWeights,
     RelaxedLayout,
@@ -74,7 +75,8 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
                      contacts: dict[str, tuple[str, SupportSurface]], limits: JointLimits,
                      weights: QPWeights, swing: SwingTask | None = None,
                      contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0,
-                     relaxation: QPRelaxation = QPRelaxation()) -> QPProblem:
+                     relaxation: QPRelaxation = QPRelaxation(),
+                     posture_task: PostureTask | None = None) -> QPProblem:
     """Build the relaxed QP of one control step.
 
     Arguments as :func:`~pushrec_cosim.wbc.qp.formulate.build_qp`, plus the penalties.
@@ -87,7 +89,7 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
     hard = build_qp(terms, v, q_joints, time_s=time_s, dt=dt, contacts=contacts,
                     limits=soft_limits, weights=weights, swing=swing,
                     contact_velocity_gain=contact_velocity_gain,
-                    min_normal_force_N=min_normal_force_N)
+                    min_normal_force_N=min_normal_force_N, posture_task=posture_task)
     rx = relaxation
     nv, nc = hard.nv, len(hard.contacts)
     na = nv - 6
@@ -162,6 +164,6 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
                      C=C, l=low[n + ne:], u=upp[n + ne:], lb=low[:n], ub=upp[:n],
                      M_a=hard.M_a, h_a=hard.h_a, JG_a=-C[:na, nv:c_s], G=hard.G, v=v,
                      M_v=hard.M_v, M_w=hard.M_w, weights=weights, track=hard.track,
-                     stacked=(AC, low, upp), soft_joints=hard.soft_joints,
+                     posture=hard.posture, stacked=(AC, low, upp), soft_joints=hard.soft_joints,
                      soft_sign=hard.soft_sign, n_rays=nl + nlo, G_outer=G_outer or None,
                      relaxed=layout)

@@ -75,11 +75,10 @@ class ControllerSettings(StrictSpec):
     com_centring_kd: float = Field(default=D.COM_CENTRING_KD_1_S, ge=0.0,
                                    description="1/s, its damping")
     posture_weight: float = Field(default=D.POSTURE_WEIGHT, ge=0.0,
-                                  description="the upper body's rest-posture task, a "
-                                              "fraction of E_KINT's curvature (0: off)")
-    posture_kp: float = Field(default=D.POSTURE_KP_1_S2, ge=0.0,
-                              description="1/s^2, its stiffness")
-    posture_kd: float = Field(default=D.POSTURE_KD_1_S, ge=0.0, description="1/s, its damping")
+                                  description="the upper body's rest-posture task, "
+                                              "relative to E_KINT (0: off)")
+    posture_rate: float = Field(default=D.POSTURE_RATE_1_S, ge=0.0,
+                                description="1/s, its reference speed per rad from rest")
     solver: Literal["daqp", "proxsuite", "clarabel"] = D.QP_SOLVER
     reg_vdot: float = Field(default=D.REG_VDOT, ge=0.0, description="fraction of dt^2")
     reg_force: float = Field(default=D.REG_FORCE_J_N2, ge=0.0, description="J/N^2")

@@ -115,8 +115,7 @@ class ControllerParams:
     com_centring_kp: float = D.COM_CENTRING_KP_1_S2
     com_centring_kd: float = D.COM_CENTRING_KD_1_S
     posture_weight: float = D.POSTURE_WEIGHT
-    posture_kp: float = D.POSTURE_KP_1_S2
-    posture_kd: float = D.POSTURE_KD_1_S
+    posture_rate: float = D.POSTURE_RATE_1_S
     touchdown_depth_m: float = D.TOUCHDOWN_DEPTH_M
     cop_margin_m: float = D.COP_MARGIN_M
     contact_velocity_gain: float = D.CONTACT_VELOCITY_GAIN_1_S
@@ -146,7 +145,7 @@ class ControllerParams:
             midpoint_tracking=c.midpoint_tracking, touchdown_depth_m=c.touchdown_depth_m,
             com_centring_weight=c.com_centring_weight, com_centring_kp=c.com_centring_kp,
             com_centring_kd=c.com_centring_kd, posture_weight=c.posture_weight,
-            posture_kp=c.posture_kp, posture_kd=c.posture_kd,
+            posture_rate=c.posture_rate,
             cop_margin_m=c.cop_margin_m, contact_velocity_gain=c.contact_velocity_gain,
             energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
             relaxation=QPRelaxation(
@@ -411,11 +410,13 @@ class WholeBodyController:
                  swing: SwingTask | None, q: np.ndarray, v: np.ndarray) -> PostureTask | None:
         """The upper body's rest-posture task (None: off).
 
-        Trunk, neck and arms towards the joints of the first control step, as a critically
-        damped spring ``a_des = kp (q_rest - q) - kd v``, each joint weighed as E_KINT
-        weighs it alone (``posture_weight h_E^2 / 2 M_jj``): low next to the paper's
-        energies, it brings the arms and trunk back once the body slows. The legs are the
-        contacts' and the swing's; an arm whose hand holds or swings is the hand's.
+        Trunk, neck and arms towards the joints of the first control step: the kinetic
+        energy of each joint alone, ``posture_weight / 2 M_jj (v_j + h_E vdot_j - r_j)^2``,
+        measured against a slow return ``r = posture_rate (q_rest - q)`` instead of rest.
+        Its damping is E_KINT's (the same horizon), so it does not soften the paper's
+        braking; it only shifts the speed the minimiser aims at, by a fraction, towards the
+        rest posture. The legs are the contacts' and the swing's; an arm whose hand holds
+        or swings is the hand's.
         """
         p = self.params
         if p.posture_weight <= 0.0:
@@ -429,7 +430,7 @@ class WholeBodyController:
                 mask[joints] = False
         he = self._weights().energy_horizon(p.period_s)
         w = np.where(mask, 0.5 * p.posture_weight * he * he * np.diag(terms.M)[6:], 0.0)
-        a_des = p.posture_kp * (self._q_rest - q[7:]) - p.posture_kd * v[6:]
+        a_des = (p.posture_rate * (self._q_rest - q[7:]) - v[6:]) / he
         return PostureTask(a_des=a_des, weight=w)
 
     def _wrist_index(self, hand: str) -> int:

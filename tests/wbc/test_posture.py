@@ -83,8 +83,9 @@ def test_the_controller_pulls_the_upper_body_to_its_first_posture(test_model):
     names = [model.names[j] for j in range(2, model.njoints)]
     legs = np.array([any(k in n for k in ("hip", "knee", "ankle")) for n in names])
     assert np.all(task.weight[legs] == 0.0) and np.all(task.weight[~legs] > 0.0)
-    assert task.a_des == pytest.approx(np.full(model.nv - 6, -0.9))  # kp 9 x -0.1 rad
     he = ControllerParams().energy_horizon_s
+    # the speed aimed at: 2 1/s x -0.1 rad, from rest (v = 0), within the energy horizon
+    assert task.a_des == pytest.approx(np.full(model.nv - 6, -0.2 / he))
     m_jj = np.diag(terms.M)[6:]
     assert task.weight[~legs] == pytest.approx(0.5 * 0.5 * he * he * m_jj[~legs])
     # a hand on a surface: its arm is the hand's, not the posture's

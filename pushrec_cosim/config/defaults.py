@@ -44,6 +44,7 @@ KD_ROT_1_S = 100.0
 FRICTION_FRACTION = 0.55  # of each surface's mu in the QP's pyramids (and the planner's)
 COP_MARGIN_M = 0.02  # the COP of an established sole stays this far inside its edges
 MIN_NORMAL_FORCE_N = 50.0  # per established contact
+CONTACT_RELEASE_GAP_M = 0.005  # an established foot risen less than this stays established
 CONTACT_VELOCITY_GAIN_1_S = 10.0  # J_c vdot + Jdot_c v = -k_c J_c v
 ENERGY_HORIZON_S = 0.02  # energies minimised at v + h_E vdot
 ROTATION_WEIGHT_M2 = 1.0  # rotation vs translation tracking errors

@@ -54,6 +54,10 @@ class ControllerSettings(StrictSpec):
                                 description="m, COP inside the sole edges")
     min_normal_force_N: float = Field(default=D.MIN_NORMAL_FORCE_N, ge=0.0,
                                       description="N, per established contact")
+    contact_release_gap_m: float = Field(default=D.CONTACT_RELEASE_GAP_M, ge=0.0, le=0.05,
+                                         description="m, an established foot stays so "
+                                                     "while risen less (0: the plant's "
+                                                     "contact alone)")
     contact_velocity_gain: float = Field(default=D.CONTACT_VELOCITY_GAIN_1_S, ge=0.0,
                                          description="1/s, k_c")
     energy_horizon_s: float = Field(default=D.ENERGY_HORIZON_S, gt=0.0,

@@ -121,6 +121,7 @@ class ControllerParams:
     contact_velocity_gain: float = D.CONTACT_VELOCITY_GAIN_1_S
     energy_horizon_s: float | None = D.ENERGY_HORIZON_S
     min_normal_force_N: float = D.MIN_NORMAL_FORCE_N
+    contact_release_gap_m: float = D.CONTACT_RELEASE_GAP_M
     relaxation: QPRelaxation = QPRelaxation()
 
     @classmethod
@@ -148,6 +149,7 @@ class ControllerParams:
             posture_rate=c.posture_rate,
             cop_margin_m=c.cop_margin_m, contact_velocity_gain=c.contact_velocity_gain,
             energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
+            contact_release_gap_m=c.contact_release_gap_m,
             relaxation=QPRelaxation(
                 joint_limit_weight=c.relax_joint_limit_weight, cop_weight=c.relax_cop_weight,
                 min_force_weight=c.relax_min_force_weight,
@@ -186,6 +188,9 @@ def _subtree_joints(model: pin.Model, joint: str) -> np.ndarray:
     sub = model.subtrees[model.getJointId(joint)]
     return np.array([model.joints[j].idx_v - 6 for j in sub], dtype=int)
 
+
+#: The sole rectangle's corners in the sole frame (4, 3), m.
+_SOLE_CORNERS_LOCAL = np.c_[bg.sole_rectangle_local(), np.zeros(4)]
 
 #: The sole rectangle's centre in the sole frame (m): halfway from heel to toe.
 _SOLE_CENTRE_LOCAL = np.array([0.0, 0.5 * (bg.SOLE_TOE_M - bg.SOLE_HEEL_M), 0.0])
@@ -293,6 +298,9 @@ class WholeBodyController:
         self._airborne_seen = False
         self._landed = False
         self._q_rest: np.ndarray | None = None  # the rest posture: the first step's joints
+        #: foot -> sole corners (4, 3) world, m, when the plant last reported its contact
+        self._anchor: dict[str, np.ndarray] = {}
+        self._held: set[str] = set()  # the contacts established at the previous step
         self.solver.reset()
         #: steps solved, steps whose joint-limit bounds used slack, largest slack
         #: (rad/s^2), steps solved in the relaxed form (the normal QP infeasible), and of
@@ -325,6 +333,7 @@ class WholeBodyController:
         # a limb counts once its surface is known: the feet from the start, a hand from
         # the touch-down of its command
         established = {k for k, c in in_contact.items() if bool(c) and k in self.surfaces}
+        self._hold_feet(established, terms)
         swing = None
         cmd = self.command
         if cmd is not None and time_s >= cmd.lift_off_s - 1e-9 and not self._landed:
@@ -381,9 +390,32 @@ class WholeBodyController:
                 swing = SwingTask(frame=frame, a_des=a_des)
                 if limb in self._wrist:
                     swing = self._wrist_task(swing, limb, time_s + h, q, v)
+        self._held = set(established)
         contacts = {k: (self.sole_frames[k], self.surfaces[k])
                     for k in self.sole_frames if k in established}
         return contacts, swing
+
+    def _hold_feet(self, established: set[str], terms: DynamicsTerms) -> None:
+        """Keep a foot established while it has risen less than ``contact_release_gap_m``.
+
+        A sole held at the minimum normal force flickers in and out of the plant's contact
+        (a millimetre's gap as the body rolls); dropped, it becomes a free limb that the
+        energy minimiser keeps in the air. Held, the QP goes on pressing it on its surface
+        and it touches again. Rise: the largest displacement along the surface normal of a
+        sole corner since the plant last reported the contact. Adds to ``established``.
+        """
+        gap = self.params.contact_release_gap_m
+        for k in self.feet:
+            fs = terms.frames.get(self.sole_frames[k])
+            if fs is None:
+                continue
+            corners = fs.position_world + _SOLE_CORNERS_LOCAL @ fs.rotation_world.T
+            if k in established:
+                self._anchor[k] = corners
+            elif gap > 0.0 and k in self._held and k in self._anchor:
+                n = np.asarray(self.surfaces[k].normal_world, dtype=float)
+                if float(np.max((corners - self._anchor[k]) @ n)) <= gap:
+                    established.add(k)
 
     def _com_centring(self, terms: DynamicsTerms, contacts: dict) -> ComTask | None:
         """The post-step COM-centring task (None: off, or no foot in contact).

@@ -93,10 +93,6 @@ class LimbSpec:
             foot) but a height cap (:func:`hand_height_cap`).
         max_rise_m: a hand's palm centre (axis point) at most this high above the
             shoulder, m (negative: below it); None: no cap.
-        leg_tilt_max_rad: ``(outward, inward)``: the largest angle, in the plane of the
-            patch normal and the stance sole's lateral axis, between the leg (hip to the
-            ankle point at t_E) and the patch normal, away from the body's midline and
-            towards it (:func:`leg_tilt_halfplanes`); None: no bound.
 
     Reach is measured from the hip joint centre to the ankle point ``P + ankle_height_m n``,
     as :class:`pushrec_cosim.model.vh.LimbGeometry` defines it.
@@ -115,7 +111,6 @@ class LimbSpec:
     leg_footprint_m: tuple[float, float, float] = LEG_FOOTPRINT_M
     kind: str = "foot"
     max_rise_m: float | None = None
-    leg_tilt_max_rad: tuple[float, float] | None = None
 
 
 #: How far a hand's P may lie beyond the body's midline, on the other hand's side, m (half
@@ -172,22 +167,7 @@ def default_limb(name: str = "left_foot", mass_kg: float = VH_MASS_KG) -> LimbSp
     hx, hy, hz = (float(x) for x in limb.hip_offset_from_com_m)
     hip = (hx, hy, hz)
     return LimbSpec(name, hip, float(limb.reach_m), bg.sole_rectangle_local(),
-                    bg.ANKLE_HEIGHT_M, mass_kg * GRAVITY_MPS2, source="vh",
-                    leg_tilt_max_rad=ankle_roll_range_rad(name))
-
-
-def ankle_roll_range_rad(foot: str) -> tuple[float, float]:
-    """``(inversion, eversion)`` range of the VH's ``foot`` ankle, rad (both >= 0).
-
-    A foot lands flat only if its ankle can roll the sole back by the leg's tilt: a leg
-    tilted away from the midline needs inversion, one tilted towards it (a crossover)
-    eversion (``model/joint_limits.py``: 35 and 15 degrees).
-    """
-    from pushrec_cosim.model.vh import build_vh
-
-    vh = build_vh()
-    k = vh.joint_index(f"{foot.split('_')[0]}_ankle_inversion")
-    return float(vh.upper_rad[k]), float(-vh.lower_rad[k])
+                    bg.ANKLE_HEIGHT_M, mass_kg * GRAVITY_MPS2, source="vh")
 
 
 @dataclass(frozen=True)
@@ -394,9 +374,6 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
         # where the ankle may be with the whole sole on the patch
         pa, pb_s = inset_halfplanes(*halfplanes_of_polygon(patch.vertices_local),
                                     limb.sole_local)
-        if limb.leg_tilt_max_rad is not None:
-            ta, tb = leg_tilt_halfplanes(patch, limb, hip, ref)
-            pa, pb_s = np.vstack([pa, ta]), np.concatenate([pb_s, tb])
         r2 = patch.rotation_world[:, :2]
         shrunk = halfplane_intersection(pa, pb_s)
         halfplanes = [hand_height_cap(patch, limb, hip)] if limb.kind == "hand" else [
@@ -423,29 +400,6 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
                           "ank": ank, "reg": reg, "reg_xy": reg_xy, "bound_xy": bound_xy,
                           "edge": ge, "disk": (centre, rad)})
     return cands
-
-
-def leg_tilt_halfplanes(patch: ContactPatch, limb: LimbSpec, hip: np.ndarray,
-                        ref: ContactSurface) -> tuple[np.ndarray, np.ndarray]:
-    """Two half-planes ``a u <= b`` on P (patch coordinates u, m): the leg's frontal tilt.
-
-    ``d = P + ank - hip`` (hip to the ankle point). With ``n`` the patch normal and ``e``
-    the stance sole's lateral axis, made orthogonal to ``n`` and pointing to the limb's
-    side: ``e.d <= tan(out) (-n.d)`` and ``-e.d <= tan(in) (-n.d)``, ``(out, in) =
-    limb.leg_tilt_max_rad``. Both are linear in u.
-    """
-    n = np.asarray(patch.normal_world, float)
-    t1 = np.asarray(ref.rotation_world, float)[:, 0]
-    e = t1 - (t1 @ n) * n
-    e /= np.linalg.norm(e)
-    if float(np.asarray(limb.hip_offset_from_com_m, float) @ e) < 0.0:
-        e = -e
-    assert limb.leg_tilt_max_rad is not None
-    out, inward = limb.leg_tilt_max_rad
-    r2 = patch.rotation_world[:, :2]
-    base = patch.origin_world + limb.ankle_height_m * n - hip
-    rows = [e + math.tan(out) * n, -e + math.tan(inward) * n]
-    return (np.array([g @ r2 for g in rows]), np.array([-float(g @ base) for g in rows]))
 
 
 def hand_height_cap(patch: ContactPatch, limb: LimbSpec, hip: np.ndarray

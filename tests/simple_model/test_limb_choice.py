@@ -25,9 +25,8 @@ def test_a_lateral_push_steps_with_the_foot_on_its_side(vx, limb):
     choice = p.limb_choice
     assert choice["criterion"] == CRITERION and choice["chosen"] == limb
     margins = {c["limb"]: c["margin_m"] for c in choice["candidates"]}
-    assert margins[limb] == max(m for m in margins.values() if m is not None)
-    other = next(k for k in margins if k != limb)
-    assert choice["runner_up"] == (other if margins[other] is not None else None)
+    assert margins[limb] == max(margins.values())
+    assert choice["runner_up"] == next(k for k in margins if k != limb)
     assert static_margin_m(p) == pytest.approx(margins[limb], abs=1e-6)
 
 

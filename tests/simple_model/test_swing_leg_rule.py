@@ -89,12 +89,9 @@ def test_the_rule_turns_with_the_stance_foot():
 def test_a_push_to_the_right_gives_a_crossover_in_front_not_beside():
     com, vel = (0.02, 0.06, 0.86), (0.55, 0.0, 0.0)
     cfg = TimelineConfig(max_support_changes=1)
-    # the swing-leg rule alone (without the leg-tilt bound, which refuses this crossover:
-    # tests/simple_model/test_leg_tilt.py)
-    untilted = replace(default_limb(), leg_tilt_max_rad=None)
     old = plan("env1", com, vel, config=cfg,
-               limb=replace(untilted, swing_leg_clearance_m=None))
-    new = plan("env1", com, vel, config=cfg, limb=untilted)
+               limb=replace(default_limb(), swing_leg_clearance_m=None))
+    new = plan("env1", com, vel, config=cfg)
     assert old.support_change and new.support_change
     # without the rule: beside the stance foot, the swing leg through the stance leg
     assert old.P[0] > 0.1 + 0.09 and abs(old.P[1]) < 0.1

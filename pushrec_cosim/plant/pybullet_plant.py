@@ -26,6 +26,7 @@ Determinism: one private DIRECT client per plant, a fixed step, no sub-stepping 
 
 from __future__ import annotations
 
+import math
 from itertools import chain
 
 import numpy as np
@@ -171,6 +172,8 @@ class PyBulletPlant:
             self.hand_links[hand] = {li, forearm}
             self._limb_of.update({li: hand, forearm: hand})
             self._contact_origin[hand] = (li, palm_frame_in_hand_link(hand)[1])
+        self._hand_link_ids = set().union(*self.hand_links.values())
+        self._nq, self._nv = 7 + len(self.joint_ids), 6 + len(self.joint_ids)
 
     def _index_self_collision_pairs(self) -> None:
         """Shaped links, adjacent bodies (excluded from self-collision), the other pairs."""
@@ -208,6 +211,21 @@ class PyBulletPlant:
             deepest[pair] = max(deepest.get(pair, -np.inf), -cp[8])
         return sorted(((names[a], names[z], d) for (a, z), d in deepest.items()),
                       key=lambda x: -x[2])
+
+    def _deepest_self_contact(self) -> tuple[float, tuple[str, str] | None]:
+        """The deepest self-contact of the last step: (depth m, its links), as the first
+        entry of :meth:`self_contacts` (``(0.0, None)`` when there is none)."""
+        c, b = self._cid, self.body
+        deepest: dict[tuple[int, int], float] = {}
+        for cp in pb.getContactPoints(bodyA=b, bodyB=b, physicsClientId=c):
+            pair = (cp[3], cp[4]) if cp[3] < cp[4] else (cp[4], cp[3])
+            d = -cp[8]
+            if d > deepest.get(pair, -np.inf):
+                deepest[pair] = d
+        if not deepest:
+            return 0.0, None
+        (a, z), d = max(deepest.items(), key=lambda x: x[1])   # the first of the deepest
+        return d, (self.link_names[a], self.link_names[z])
 
     def min_self_distance(self, max_distance_m: float = 1.0
                           ) -> tuple[float, str | None, str | None]:
@@ -301,23 +319,31 @@ class PyBulletPlant:
         rot = quat_to_matrix(orn.tolist())
         pos = pos_com - rot @ self._base_com_local
         vlin_t, omega_t = pb.getBaseVelocity(b, physicsClientId=c)
-        vlin_com, omega = np.array(vlin_t), np.array(omega_t)
-        v_origin = vlin_com + _cross(omega_t, (pos - pos_com).tolist())
+        v_origin = np.array(vlin_t) + _cross(omega_t, (pos - pos_com).tolist())
         js = pb.getJointStates(b, self.joint_ids, physicsClientId=c)
-        q = np.concatenate([pos, orn, [s[0] for s in js]])
-        v = np.concatenate([rot.T @ v_origin, rot.T @ omega, [s[1] for s in js]])
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        # q, v filled in place (the same values as concatenating the parts)
+        q, v = np.empty(self._nq), np.empty(self._nv)
+        q[:3] = pos
+        q[3:7] = orn
+        q[7:] = [s[0] for s in js]
+        rot_t = rot.T
+        v[:3] = rot_t @ v_origin
+        v[3:6] = rot_t @ np.array(omega_t)
+        v[6:] = [s[1] for s in js]
+        if not (math.isfinite(q.sum()) and math.isfinite(v.sum())) and not (
+                np.isfinite(q).all() and np.isfinite(v).all()):   # a finite sum: all finite
             raise PlantDiverged(f"plant state diverged at t={self._time_s:.3f} s (not finite)")
-        k = int(np.argmax(np.abs(v[3:])))
-        if np.abs(v[:3]).max() > DIVERGED_LINEAR_SPEED_M_S \
-                or abs(v[3 + k]) > DIVERGED_JOINT_SPEED_RAD_S:
-            what = ("the pelvis's linear speed" if np.abs(v[:3]).max() > DIVERGED_LINEAR_SPEED_M_S
+        speed = np.abs(v)
+        k = int(speed[3:].argmax())
+        lin = float(speed[:3].max())
+        if lin > DIVERGED_LINEAR_SPEED_M_S or speed[3 + k] > DIVERGED_JOINT_SPEED_RAD_S:
+            what = ("the pelvis's linear speed" if lin > DIVERGED_LINEAR_SPEED_M_S
                     else "the pelvis's angular rate" if k < 3
                     else f"{self.vh.joint_names[k - 3]}'s rate")
             raise PlantDiverged(
                 f"plant state diverged at t={self._time_s:.3f} s: {what} beyond a human "
                 f"body's (joint rates > {DIVERGED_JOINT_SPEED_RAD_S:g} rad/s or pelvis > "
-                f"{DIVERGED_LINEAR_SPEED_M_S:g} m/s; max joint rate {np.abs(v[6:]).max():.3g} "
+                f"{DIVERGED_LINEAR_SPEED_M_S:g} m/s; max joint rate {speed[6:].max():.3g} "
                 "rad/s)")
         # one call for every link's COM state and frame origin (computeForwardKinematics=0:
         # the poses of the last step, as getLinkState gives them)
@@ -327,17 +353,17 @@ class PyBulletPlant:
         fallen, reason = False, None
         if pos[2] < FALL_PELVIS_HEIGHT_M:
             fallen, reason = True, f"pelvis below {FALL_PELVIS_HEIGHT_M} m"
-        others = sorted({self.link_names[i] for i in touching - braced if i not in self._feet})
+        others = touching - braced - self._feet
         if others:
-            fallen, reason = True, f"{others[0]} touches the environment"
+            fallen, reason = True, \
+                f"{min(self.link_names[i] for i in others)} touches the environment"
         extras: dict = {}
         if self.self_collision:
-            selfc = self.self_contacts()
-            depth = selfc[0][2] if selfc else 0.0
+            depth, pair = self._deepest_self_contact()
             extras["self_penetration_m"] = max(depth, 0.0)
             if depth > SELF_PENETRATION_TOLERANCE_M and not fallen:
                 fallen = True
-                reason = f"self_collision: {selfc[0][0]}/{selfc[0][1]} {1e3 * depth:.1f} mm"
+                reason = (f"self_collision: {pair[0]}/{pair[1]} {1e3 * depth:.1f} mm")
         return PlantObservation(
             time_s=self._time_s, q=q, v=v, com_world=com, com_velocity_world=com_vel,
             sole_in_contact=in_contact, sole_wrench_world=wrenches, sole_cop_world=cops,
@@ -381,26 +407,27 @@ class PyBulletPlant:
         3-vector numpy). ``braced``: the hand links touching only walls and rails.
         """
         c, b = self._cid, self.body
-        # per limb: force (3), torque (3), sum of fn * point (3), sum of fn
-        acc = {limb: [0.0] * 10 for limb in self._contact_origin}
-        origins: dict[str, tuple[float, float, float]] = {}
+        # per limb touched: force (3), torque (3), sum of fn * point (3), sum of fn, and the
+        # contact frame's origin (3)
+        acc: dict[str, list[float]] = {}
         touching: set[int] = set()
         braces: set[int] = set()
         not_braces: set[int] = set()
         limb_of = self._limb_of
         for env in self._env_bodies:
-            brace = env in self._brace_bodies
-            for cp in pb.getContactPoints(b, env, physicsClientId=c):
-                link = cp[3]
-                touching.add(link)
-                (braces if brace else not_braces).add(link)
-                limb = limb_of.get(link)
+            points = pb.getContactPoints(b, env, physicsClientId=c)
+            if not points:
+                continue
+            links = {cp[3] for cp in points}
+            touching |= links
+            (braces if env in self._brace_bodies else not_braces).update(links)
+            for cp in points:
+                limb = limb_of.get(cp[3])
                 if limb is None:
                     continue
-                a = acc[limb]
-                if limb not in origins:
-                    origins[limb] = self._origin(limb, states)
-                ox, oy, oz = origins[limb]
+                a = acc.get(limb)
+                if a is None:
+                    a = acc[limb] = [0.0] * 10 + list(self._origin(limb, states))
                 px, py, pz = cp[6]
                 fn, (nx, ny, nz) = cp[9], cp[7]
                 f1, (d1x, d1y, d1z) = cp[10], cp[11]
@@ -409,7 +436,7 @@ class PyBulletPlant:
                 fx = fn * nx + f1 * d1x + f2 * d2x
                 fy = fn * ny + f1 * d1y + f2 * d2y
                 fz = fn * nz + f1 * d1z + f2 * d2z
-                rx, ry, rz = px - ox, py - oy, pz - oz
+                rx, ry, rz = px - a[10], py - a[11], pz - a[12]
                 a[0] += fx
                 a[1] += fy
                 a[2] += fz
@@ -420,11 +447,18 @@ class PyBulletPlant:
                 a[7] += fn * py
                 a[8] += fn * pz
                 a[9] += fn
-        wrenches = {limb: np.array(a[:6]) for limb, a in acc.items()}
-        cops = {limb: (np.array(a[6:9]) / a[9] if a[9] > 1e-9 else None)
-                for limb, a in acc.items()}
-        in_contact = {limb: a[9] > 1e-6 for limb, a in acc.items()}
-        braced = (braces - not_braces) & set().union(*self.hand_links.values())
+        wrenches: dict[str, np.ndarray] = {}
+        cops: dict[str, np.ndarray | None] = {}
+        in_contact: dict[str, bool] = {}
+        for limb in self._contact_origin:
+            a = acc.get(limb)
+            if a is None:     # no contact point: zero sums
+                wrenches[limb], cops[limb], in_contact[limb] = np.zeros(6), None, False
+                continue
+            wrenches[limb] = np.array(a[:6])
+            cops[limb] = np.array(a[6:9]) / a[9] if a[9] > 1e-9 else None
+            in_contact[limb] = a[9] > 1e-6
+        braced = (braces - not_braces) & self._hand_link_ids
         return wrenches, cops, in_contact, touching, braced
 
 

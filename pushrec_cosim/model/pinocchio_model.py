@@ -26,6 +26,8 @@ PyBullet correspondence (checked in ``tests/model/test_vh_pinocchio_pybullet.py`
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import pinocchio as pin
 
@@ -36,20 +38,31 @@ from pushrec_cosim.model.vh import VirtualHuman, build_vh
 def load_pinocchio(vh: VirtualHuman | None = None) -> tuple[pin.Model, pin.Data]:
     """A fresh ``(model, data)`` of the VH (free-flyer root, 39 revolute joints).
 
+    The URDF is parsed once per process and VH; each call returns a copy of that model
+    (a caller may change its copy's limits).
+
     Raises:
         ModelError: Pinocchio's joint order differs from ``vh.joint_names``.
     """
     vh = vh or build_vh()
-    model = pin.buildModelFromXML(vh.urdf(), pin.JointModelFreeFlyer())
+    model = pin.Model(_parsed(vh.urdf(), vh.joint_names, tuple(vh.sole_frames.values())))
+    return model, model.createData()
+
+
+@lru_cache(maxsize=4)
+def _parsed(urdf: str, joint_names: tuple[str, ...], sole_frames: tuple[str, ...]
+            ) -> pin.Model:
+    """The model of a URDF text, checked against the VH's joints and soles (not to change)."""
+    model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer())
     names = tuple(model.names[2:])   # [0] universe, [1] root_joint
-    if names != vh.joint_names:
+    if names != tuple(joint_names):
         raise ModelError("Pinocchio's joint order differs from VirtualHuman.joint_names; "
                          "regenerate both from the same pushrec_cosim version")
-    for frame in vh.sole_frames.values():
+    for frame in sole_frames:
         if not model.existFrame(frame):
             raise ModelError(f"sole frame {frame!r} missing from the Pinocchio model")
     _add_palm_frames(model)
-    return model, model.createData()
+    return model
 
 
 def _add_palm_frames(model: pin.Model) -> None:

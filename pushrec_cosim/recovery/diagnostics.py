@@ -102,20 +102,28 @@ def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman, limbs: tuple[st
     tilt: tuple[float, str | None, float | None] = (0.0, None, None)
     wrench = {lb: frame[C.wrench(lb)].to_numpy() for lb in limbs}
     contact = {lb: frame[C.contact(lb)].to_numpy() > 0.5 for lb in limbs}
+    normals = [np.asarray(s.normal_world, float) for s in patches]
+    up = np.array([0, 0, 1.0])
     for k in range(len(t)):
-        pin.framesForwardKinematics(model, data, q_all[k])
+        # the soles' placements only (the same products as every frame's)
+        pin.forwardKinematics(model, data, q_all[k])
         for lb in limbs:
-            f, tq = wrench[lb][k, :3], wrench[lb][k, 3:]
-            R = data.oMf[fids[lb]].rotation
-            fl, tl = R.T @ f, R.T @ tq
-            if np.linalg.norm(f) > peak[0]:
-                peak = (float(np.linalg.norm(f)), lb, float(t[k]))
-            if fl[2] <= LOADED_N or not contact[lb][k]:
+            oMf = pin.updateFramePlacement(model, data, fids[lb])
+            f = wrench[lb][k, :3]
+            norm = float(np.linalg.norm(f))
+            if norm > peak[0]:
+                peak = (norm, lb, float(t[k]))
+            if not contact[lb][k]:
                 continue
-            p = data.oMf[fids[lb]].translation
-            normal = (np.asarray(min(patches, key=lambda s: abs(s.signed_distance(p)))
-                                 .normal_world, float) if patches else np.array([0, 0, 1.0]))
-            angle = float(np.arccos(np.clip(R[:, 2] @ normal, -1.0, 1.0)))
+            R = oMf.rotation
+            fl = R.T @ f
+            if fl[2] <= LOADED_N:
+                continue
+            tl = R.T @ wrench[lb][k, 3:]
+            p = oMf.translation
+            normal = (min(zip(patches, normals), key=lambda s: abs(s[0].signed_distance(p)))[1]
+                      if patches else up)
+            angle = float(np.arccos(min(max(R[:, 2] @ normal, -1.0), 1.0)))
             if angle > tilt[0]:
                 tilt = (angle, lb, float(t[k]))
             # centre of pressure in the sole frame (sole plane z = 0): x across, y along

@@ -103,7 +103,8 @@ class ControllerUnit:
             self._command_id = command_id
             self.controller.set_command(command)
         out = self.controller.step(t, q, v, in_contact)
-        _, e_kcom, e_kint = kinetic_energies(out.terms, np.asarray(v, dtype=float))
+        _, e_kcom, e_kint = kinetic_energies(out.terms, np.asarray(v, dtype=float),
+                                             total=False)
         soles = {lb: out.terms.frames[f].position_world.copy()
                  for lb, f in self.sole_frames.items()}
         r = out.result

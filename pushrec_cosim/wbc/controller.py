@@ -363,6 +363,14 @@ class WholeBodyController:
                     for k in self.sole_frames if k in established}
         return contacts, swing
 
+    def _frames_now(self, in_contact: Mapping[str, bool]) -> list[str]:
+        """The contact frames this step reads: the soles, a hand's palm while it is the
+        command's limb or holds (its surface known and in contact)."""
+        cmd = self.command
+        return [frame for limb, frame in self.sole_frames.items()
+                if limb in self.feet or (cmd is not None and cmd.limb == limb)
+                or (limb in self.surfaces and bool(in_contact.get(limb, False)))]
+
     def _com_centring(self, terms: DynamicsTerms, contacts: dict) -> ComTask | None:
         """The post-step COM-centring task (None: off, or no foot in contact).
 
@@ -376,10 +384,13 @@ class WholeBodyController:
         if p.com_centring_weight <= 0.0 or not contacts or not self._landed \
                 or any(limb not in FEET for limb in contacts):
             return None  # off, before a step, or a hand holds: the feet are not the support
-        centres = [terms.frames[frame].position_world
-                   + terms.frames[frame].rotation_world @ _SOLE_CENTRE_LOCAL
-                   for frame, _ in contacts.values()]
-        err = np.mean(centres, axis=0) - terms.com_world
+        total = None
+        for frame, _ in contacts.values():
+            fs = terms.frames[frame]
+            centre = fs.position_world + fs.rotation_world @ _SOLE_CENTRE_LOCAL
+            total = centre if total is None else total + centre
+        # their mean (np.mean's sum in order, then the division)
+        err = total / len(contacts) - terms.com_world
         a_des = p.com_centring_kp * err - p.com_centring_kd * terms.com_velocity_world
         a_des[2] = 0.0
         return ComTask(a_des_world=a_des, weight=p.com_centring_weight)
@@ -466,7 +477,7 @@ class WholeBodyController:
         """
         t0 = time.perf_counter()
         try:
-            terms = self.dynamics.compute(q, v)
+            terms = self.dynamics.compute(q, v, self._frames_now(in_contact))
         except ValueError as exc:
             raise ControllerInputError(f"t={time_s:.3f} s: {exc}") from exc
         q = np.asarray(q, dtype=float)

@@ -88,9 +88,10 @@ def energy_matrices(M: np.ndarray, mass_kg: float) -> tuple[np.ndarray, np.ndarr
     return M_v, M - M_v
 
 
-def kinetic_energies(terms: DynamicsTerms, v: np.ndarray) -> tuple[float, float, float]:
-    """``(E_K, E_KCOM, E_KINT)`` at velocity ``v``, J."""
-    e_k = 0.5 * float(v @ terms.M @ v)
+def kinetic_energies(terms: DynamicsTerms, v: np.ndarray, total: bool = True
+                     ) -> tuple[float, float, float]:
+    """``(E_K, E_KCOM, E_KINT)`` at velocity ``v``, J (``total`` False: E_K not computed, nan)."""
+    e_k = 0.5 * float(v @ terms.M @ v) if total else float("nan")
     e_com = 0.5 * float(v @ terms.M_v @ v)
     return e_k, e_com, 0.5 * float(v @ terms.M_w @ v)
 
@@ -153,16 +154,22 @@ class DynamicsComputer:
         self._zero_v = np.zeros(model.nv)
         self._lower = np.tril(np.ones((model.nv, model.nv), dtype=bool), -1)
 
-    def compute(self, q: np.ndarray, v: np.ndarray) -> DynamicsTerms:
-        """All terms at ``(q, v)`` (validated by :func:`check_state`)."""
+    def compute(self, q: np.ndarray, v: np.ndarray,
+                frames: Sequence[str] | None = None) -> DynamicsTerms:
+        """All terms at ``(q, v)`` (validated by :func:`check_state`).
+
+        ``frames``: the frames whose :class:`FrameState` is computed (default: all of
+        this computer's); the others are left out of :attr:`DynamicsTerms.frames`.
+        """
         model, data = self.model, self.data
         q, v = check_state(model, q, v, free_flyer=self._free_flyer)
+        ids = self.frame_ids if frames is None else {n: self.frame_ids[n] for n in frames}
         # Kinematics with zero acceleration: frame accelerations are then the drifts.
         pin.forwardKinematics(model, data, q, v, self._zero_v)
         pin.computeJointJacobians(model, data)      # at the placements just computed
         pin.updateFramePlacements(model, data)
         frames: dict[str, FrameState] = {}
-        for name, fid in self.frame_ids.items():
+        for name, fid in ids.items():
             oMf = data.oMf[fid]
             frames[name] = FrameState(
                 position_world=oMf.translation.copy(), rotation_world=oMf.rotation.copy(),

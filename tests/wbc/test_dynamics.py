@@ -116,3 +116,19 @@ def test_bad_state_is_rejected(test_model, bad):
         q = q[:-1]
     with pytest.raises(ValueError, match="non-finite|entries"):
         dc.compute(q, v)
+
+
+def test_a_subset_of_frames_gives_the_same_terms(test_model):
+    # the controller computes only the frames it reads (the soles, a palm in use): the
+    # frames computed and every other term are bit for bit those of all frames
+    model = test_model.model
+    frames = list(test_model.sole_frames.values())
+    dc = DynamicsComputer(model, frames)
+    q, v = _random_state(model, np.random.default_rng(3))
+    every, some = dc.compute(q, v), dc.compute(q, v, frames[:1])
+    assert list(some.frames) == frames[:1] and len(every.frames) == len(frames)
+    for name in ("position_world", "rotation_world", "twist_world", "jacobian", "drift"):
+        np.testing.assert_array_equal(getattr(some.frames[frames[0]], name),
+                                      getattr(every.frames[frames[0]], name))
+    for name in ("M", "h", "com_world", "com_velocity_world", "M_v", "M_w"):
+        np.testing.assert_array_equal(getattr(some, name), getattr(every, name))

@@ -105,6 +105,8 @@ def test_a_hand_is_established_only_after_its_own_touch_down(vh_model):
     touching = {"left_foot": True, "right_foot": True, "right_hand": True}
     out = ctrl.step(0.0, q, v, touching)
     assert out.contacts == ("left_foot", "right_foot") and not out.tracking
+    # the controller computes the frames it reads: the palms only once a hand is in use
+    assert set(out.terms.frames) == {"left_sole", "right_sole"}
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
     p = data.oMf[model.getFrameId("right_palm")].translation
@@ -112,8 +114,12 @@ def test_a_hand_is_established_only_after_its_own_touch_down(vh_model):
                                           0.6))
     out = ctrl.step(0.02, q, v, {**touching, "right_hand": False})
     assert out.contacts == ("left_foot", "right_foot") and out.tracking
+    assert set(out.terms.frames) == {"left_sole", "right_sole", "right_palm"}
     out = ctrl.step(0.2, q, v, touching)    # past 80 % of the step time, touching
     assert out.contacts == ("left_foot", "right_foot", "right_hand") and not out.tracking
+    ctrl.set_command(None)            # no command: the held hand's palm is still read
+    out = ctrl.step(0.21, q, v, touching)
+    assert "right_hand" in out.contacts and "right_palm" in out.terms.frames
     surface = ctrl.surfaces["right_hand"]
     assert surface.patch == "palm" and surface.normal_world == (-1.0, 0.0, 0.0)
     assert surface.mu == pytest.approx(0.6 * ControllerParams().friction_fraction)

@@ -299,7 +299,7 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
         lam @ lam)
     s = problem.slack(x)
     s0 = problem.lam_slice.stop
-    slack = (0.5 * float(np.diag(problem.H)[s0:s0 + s.size] @ (s * s)) if s.size else 0.0)
+    slack = (0.5 * float(problem.H.diagonal()[s0:s0 + s.size] @ (s * s)) if s.size else 0.0)
     relax = 0.0
     if problem.relaxed is not None:
         # the penalties of the relaxation variables (diagonal; the outer rays' quadratic
@@ -307,7 +307,7 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
         k = problem.relaxed.penalised
         xr = x[k]
         o = problem.relaxed.outer_rays
-        hd = np.diag(problem.H)[k].copy()
+        hd = problem.H.diagonal()[k]   # a copy (fancy indexing)
         hd[(k >= o.start) & (k < o.stop)] = 0.0
         relax = float(problem.g[k] @ xr) + 0.5 * float(hd @ (xr * xr))
     return {"e_kcom": e_kcom, "e_kint": e_kint, "tracking": tracking, "com_centring": com,

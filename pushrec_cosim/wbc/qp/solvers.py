@@ -7,6 +7,7 @@ Each back-end is an optional import; the problem is built by :mod:`.formulate` (
 from __future__ import annotations
 
 import importlib.util
+import math
 import time
 
 import numpy as np
@@ -82,14 +83,14 @@ class QPSolver:
         else:
             x, iters = self._solve_clarabel(problem)
         t_solve = time.perf_counter() - t0
-        if not np.all(np.isfinite(x)):
+        if not math.isfinite(x.sum()) and not np.isfinite(x).all():   # a finite sum: all are
             raise ControllerQPFailed(f"{self.solver} returned a non-finite solution",
                                      time_s=problem.time_s, reason="non_finite")
         terms = cost_terms(problem, x)
         nv = problem.nv
         s = problem.slack(x)
-        used = {int(j): abs(float(sj)) for j, sj in zip(problem.soft_joints, s, strict=True)
-                if abs(sj) > 1e-6}
+        used = {int(problem.soft_joints[k]): abs(float(s[k]))
+                for k in np.flatnonzero(np.abs(s) > 1e-6)}
         relaxed = problem.relaxed is not None
         return QPResult(status="relaxed" if relaxed else "solved", solver=self.solver,
                         vdot=x[:nv].copy(), tau=problem.tau(x), wrenches=problem.wrenches(x),

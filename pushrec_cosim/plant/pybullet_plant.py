@@ -227,8 +227,10 @@ class PyBulletPlant:
                       key=lambda x: -x[2])
 
     def _deepest_self_contact(self) -> tuple[float, tuple[str, str] | None]:
-        """The deepest self-contact of the last step: (depth m, its links), as the first
-        entry of :meth:`self_contacts` (``(0.0, None)`` when there is none)."""
+        """The deepest self-contact of the last step: (depth m, its two links).
+
+        The first entry of :meth:`self_contacts`; ``(0.0, None)`` when there is none.
+        """
         c, b = self._cid, self.body
         deepest: dict[tuple[int, int], float] = {}
         for cp in pb.getContactPoints(bodyA=b, bodyB=b, physicsClientId=c):
@@ -375,7 +377,7 @@ class PyBulletPlant:
         if self.self_collision:
             depth, pair = self._deepest_self_contact()
             extras["self_penetration_m"] = max(depth, 0.0)
-            if depth > SELF_PENETRATION_TOLERANCE_M and not fallen:
+            if pair is not None and depth > SELF_PENETRATION_TOLERANCE_M and not fallen:
                 fallen = True
                 reason = (f"self_collision: {pair[0]}/{pair[1]} {1e3 * depth:.1f} mm")
         return PlantObservation(

@@ -121,8 +121,8 @@ def _soles(frame: pd.DataFrame, t: np.ndarray, vh: VirtualHuman, limbs: tuple[st
                 continue
             tl = R.T @ wrench[lb][k, 3:]
             p = oMf.translation
-            normal = (min(zip(patches, normals), key=lambda s: abs(s[0].signed_distance(p)))[1]
-                      if patches else up)
+            normal = (min(zip(patches, normals, strict=True),
+                          key=lambda s: abs(s[0].signed_distance(p)))[1] if patches else up)
             angle = float(np.arccos(min(max(R[:, 2] @ normal, -1.0), 1.0)))
             if angle > tilt[0]:
                 tilt = (angle, lb, float(t[k]))

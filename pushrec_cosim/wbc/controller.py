@@ -364,8 +364,11 @@ class WholeBodyController:
         return contacts, swing
 
     def _frames_now(self, in_contact: Mapping[str, bool]) -> list[str]:
-        """The contact frames this step reads: the soles, a hand's palm while it is the
-        command's limb or holds (its surface known and in contact)."""
+        """The contact frames this step reads.
+
+        The soles, and a hand's palm while it is the command's limb or holds (its surface
+        known and in contact).
+        """
         cmd = self.command
         return [frame for limb, frame in self.sole_frames.items()
                 if limb in self.feet or (cmd is not None and cmd.limb == limb)
@@ -384,11 +387,12 @@ class WholeBodyController:
         if p.com_centring_weight <= 0.0 or not contacts or not self._landed \
                 or any(limb not in FEET for limb in contacts):
             return None  # off, before a step, or a hand holds: the feet are not the support
-        total = None
+        total: np.ndarray | None = None
         for frame, _ in contacts.values():
             fs = terms.frames[frame]
             centre = fs.position_world + fs.rotation_world @ _SOLE_CENTRE_LOCAL
             total = centre if total is None else total + centre
+        assert total is not None   # contacts is not empty
         # their mean (np.mean's sum in order, then the division)
         err = total / len(contacts) - terms.com_world
         a_des = p.com_centring_kp * err - p.com_centring_kd * terms.com_velocity_world

@@ -168,10 +168,10 @@ class DynamicsComputer:
         pin.forwardKinematics(model, data, q, v, self._zero_v)
         pin.computeJointJacobians(model, data)      # at the placements just computed
         pin.updateFramePlacements(model, data)
-        frames: dict[str, FrameState] = {}
+        states: dict[str, FrameState] = {}
         for name, fid in ids.items():
             oMf = data.oMf[fid]
-            frames[name] = FrameState(
+            states[name] = FrameState(
                 position_world=oMf.translation.copy(), rotation_world=oMf.rotation.copy(),
                 twist_world=pin.getFrameVelocity(model, data, fid, _LWA).vector,
                 jacobian=pin.getFrameJacobian(model, data, fid, _LWA),
@@ -186,7 +186,7 @@ class DynamicsComputer:
         M_v, M_w = energy_matrices(M, self.mass_kg)
         return DynamicsTerms(M=M, h=h, mass_kg=self.mass_kg, com_world=data.com[0].copy(),
                              com_velocity_world=hg[:3] / self.mass_kg, centroidal_momentum=hg,
-                             M_v=M_v, M_w=M_w, frames=frames)
+                             M_v=M_v, M_w=M_w, frames=states)
 
 
 def frame_names_of(sole_frames: Mapping[str, str]) -> list[str]:

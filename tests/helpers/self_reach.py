@@ -57,7 +57,7 @@ def min_distance_within_limits(plant, a: int, z: int, n_random: int, seed: int =
             b, b, max_distance_m, linkIndexA=a, linkIndexB=z, physicsClientId=c)),
             default=max_distance_m)
 
-    found = sorted(((distance(x), tuple(x)) for x in samples))
+    found = sorted((distance(x), tuple(x)) for x in samples)
     # then a local search from the closest few: the minimum is often inside the box
     best = found[0][0]
     for d0, x0 in found[:n_refine]:

@@ -5,10 +5,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.self_reach import min_distance_within_limits
 
 from pushrec_cosim.model.environment import load_environment
 from pushrec_cosim.plant import PyBulletPlant
-from helpers.self_reach import min_distance_within_limits
 from pushrec_cosim.plant.pybullet_plant import (
     SELF_PENETRATION_TOLERANCE_M,
     UNREACHABLE_SELF_PAIRS,

@@ -14,8 +14,7 @@ and checks: docs/model.md and docs/performance.md):
   link frame (Pinocchio's free-flyer);
 * 20 contact solver iterations per step (``plant.solver_iterations``; PyBullet's 50);
 * self-collision (``plant.self_collision``) between every two shaped links but adjacent
-  bodies (a shaped link and its nearest shaped ancestor) and the pairs that cannot meet
-  within the joint limits (:data:`UNREACHABLE_SELF_PAIRS`); a self-contact deeper than
+  bodies (a shaped link and its nearest shaped ancestor); a self-contact deeper than
   :data:`SELF_PENETRATION_TOLERANCE_M` is a fall;
 * hands: a hand's box and forearm touching the environment are reported like a sole
   (``right_hand``, the wrench about the palm frame's origin); on a wall or a rail they
@@ -59,15 +58,6 @@ DIVERGED_LINEAR_SPEED_M_S = 20.0
 #: beyond what the solver leaves and a tenth of the shank's radius: a deeper self-contact
 #: is one the solver could not resolve, a pose the body cannot take.
 SELF_PENETRATION_TOLERANCE_M = 0.005
-#: Non-adjacent link pairs that cannot meet within the joint limits: their shapes stay
-#: at least 62 mm apart (abdomen/head; pelvis/head 122 mm, a thigh and its own sole
-#: 130 mm) over every corner of the limits of the joints between them, 2000 uniform
-#: samples inside and a local search from the closest (tests/plant/test_self_collision.py,
-#: docs/model.md). Their self-collision is switched off like the adjacent pairs': PyBullet
-#: then skips their narrow phase (the abdomen's and the head's boxes overlap in nearly
-#: every step of a run).
-UNREACHABLE_SELF_PAIRS = (("abdomen", "head"), ("pelvis", "head"),
-                          ("left_thigh", "left_sole"), ("right_thigh", "right_sole"))
 
 
 class PyBulletPlant:
@@ -202,12 +192,8 @@ class PyBulletPlant:
         self.self_collision_pairs = [(a, z) for k, a in enumerate(shaped) for z in shaped[k + 1:]
                                      if frozenset((a, z)) not in adjacent]
         self.adjacent_pairs = sorted(tuple(sorted(p)) for p in adjacent)
-        #: pairs of link indices (shaped, not adjacent) that cannot meet
-        self.unreachable_pairs = sorted(
-            tuple(sorted((self.link_index[x], self.link_index[y])))
-            for x, y in UNREACHABLE_SELF_PAIRS)
         if self.self_collision:
-            for a, z in self.adjacent_pairs + self.unreachable_pairs:
+            for a, z in self.adjacent_pairs:
                 pb.setCollisionFilterPair(b, b, a, z, 0, physicsClientId=c)
 
     def self_contacts(self) -> list[tuple[str, str, float]]:

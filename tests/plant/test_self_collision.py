@@ -1,18 +1,13 @@
 """Self-collision of the VH in the plant (pushrec_cosim.plant.pybullet_plant)."""
 
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers.self_reach import min_distance_within_limits
 
 from pushrec_cosim.model.environment import load_environment
 from pushrec_cosim.plant import PyBulletPlant
-from pushrec_cosim.plant.pybullet_plant import (
-    SELF_PENETRATION_TOLERANCE_M,
-    UNREACHABLE_SELF_PAIRS,
-)
+from pushrec_cosim.plant.pybullet_plant import SELF_PENETRATION_TOLERANCE_M
 
 
 @pytest.fixture(scope="module")
@@ -126,38 +121,3 @@ def test_the_study_setting_reaches_the_resolved_run():
     off = parse_study({**base, "plant": {"self_collision": False}}).base_run()
     assert on.plant.self_collision is True and off.plant.self_collision is False
     assert on.key != off.key
-
-
-@pytest.mark.parametrize("pair", UNREACHABLE_SELF_PAIRS)
-def test_pairs_switched_off_cannot_meet_within_the_joint_limits(plant, pair):
-    # every corner of the limits of the joints between the two links, 2000 samples
-    # inside and a local search: the shapes stay > 50 mm apart (the smallest: abdomen /
-    # head, 62 mm), ten times the self-penetration tolerance
-    a, z = (plant.link_index[n] for n in pair)
-    assert tuple(sorted((a, z))) in plant.unreachable_pairs
-    assert min_distance_within_limits(plant, a, z, n_random=2000) > 0.05
-
-
-def test_a_pair_that_can_meet_is_found_to_meet(plant):
-    # the check above can fail: the pelvis and a shank come within 3 mm at full hip
-    # flexion, a thigh and the other shank touch
-    a, z = plant.link_index["pelvis"], plant.link_index["left_shank"]
-    assert min_distance_within_limits(plant, a, z, n_random=200) < 0.005
-    a, z = plant.link_index["left_thigh"], plant.link_index["right_shank"]
-    assert min_distance_within_limits(plant, a, z, n_random=200) < 0.0
-
-
-def test_switching_off_the_unreachable_pairs_leaves_the_motion_unchanged(monkeypatch):
-    # Table III's first 0.6 s (push, step, touch-down on the slope) in process, with the
-    # unreachable pairs colliding and switched off: the same time series bit for bit
-    from pushrec_cosim.plant import pybullet_plant
-    from pushrec_cosim.recovery import run_recovery
-    from pushrec_cosim.study import load_study
-
-    run = load_study(Path(__file__).parents[2] / "studies/paper/table3.toml").base_run()
-    run = run.model_copy(update={"scenario": run.scenario.model_copy(update={"duration": 0.6})})
-    off = run_recovery(run).timeseries
-    monkeypatch.setattr(pybullet_plant, "UNREACHABLE_SELF_PAIRS", ())
-    on = run_recovery(run).timeseries
-    assert len(off) == len(on) == 61
-    np.testing.assert_array_equal(off.to_numpy(), on.to_numpy())

@@ -1,8 +1,8 @@
 # ruff: noqa  (a measurement script for docs/)
 """docs/model.md, docs/performance.md: which self-collision pairs can meet, what they cost.
 
-usage: PYTHONPATH=. python docs/measure/self_collision_reach.py reach [N_RANDOM]
-           per non-adjacent pair of shaped links, the smallest distance between their
+usage: PYTHONPATH=. python docs/measure/self_collision_reach.py reach [N_RANDOM] [PAIR...]
+           per non-adjacent pair (or per PAIR given as link_a/link_b) of shaped links, the smallest distance between their
            collision shapes within the joint limits: every corner of the limits of the
            joints on the chain between the two links, N_RANDOM (default 2000) uniform
            samples inside, and a local search (Powell, within the limits) from the 5
@@ -79,14 +79,15 @@ def min_distance_within_limits(plant, a: int, z: int, n_random: int, seed: int =
     return float(best)
 
 
-def reach(n_random=2000):
+def reach(n_random=2000, names=()):
     with PyBulletPlant(load_environment("env1")) as p:
-        rows = []
-        for a, z in p.self_collision_pairs:
+        if names:
+            p.self_collision_pairs = [tuple(p.link_index[x] for x in n.split("/"))
+                                      for n in names]
+        for a, z in p.self_collision_pairs:   # one line per pair, as it is found
             d = min_distance_within_limits(p, a, z, n_random)
-            rows.append((d, p.link_names[a], p.link_names[z]))
-        for d, a, z in sorted(rows, reverse=True):
-            print(f"{a:>16s} / {z:<16s} {1e3 * d:8.1f} mm")
+            print(f"{p.link_names[a]:>16s} / {p.link_names[z]:<16s} {1e3 * d:8.1f} mm",
+                  flush=True)
 
 
 def cost(repeats=5):
@@ -135,4 +136,4 @@ def cost(repeats=5):
 if __name__ == "__main__":
     what = sys.argv[1] if len(sys.argv) > 1 else "reach"
     arg = int(sys.argv[2]) if len(sys.argv) > 2 else None
-    reach(arg or 2000) if what == "reach" else cost(arg or 5)
+    reach(arg or 2000, sys.argv[3:]) if what == "reach" else cost(arg or 5)

@@ -54,7 +54,7 @@ def plant_for_run(run: ResolvedRun, vh=None, engine: str = "pybullet") -> Plant:
                               solver_iterations=run.plant.solver_iterations,
                               self_collision=run.plant.self_collision,
                               initial_posture=sc.initial_posture,
-                              initial_com_ahead_m=sc.initial_com_ahead_m)
+                              initial_com_ahead_m=sc.initial_com_ahead_m, visual_shapes=False)
     else:
         import pinocchio as pin
 

@@ -61,13 +61,18 @@ SELF_PENETRATION_TOLERANCE_M = 0.005
 
 
 class PyBulletPlant:
-    """Torque-controlled VH on a PyBullet environment. See the module docstring."""
+    """Torque-controlled VH on a PyBullet environment. See the module docstring.
+
+    ``visual_shapes`` False: the VH is loaded without its visual shapes (a plant that is
+    not drawn, as a run's; the dynamics and collisions are the same).
+    """
 
     def __init__(self, environment: Environment, vh=None, time_step_s: float = 1e-3,
                  gravity_world: tuple[float, float, float] = GRAVITY_WORLD_MPS2,
                  solver_iterations: int = 20, initial_posture: str = "standing",
                  initial_com_ahead_m: float | None = None,
-                 self_collision: bool = D.PLANT_SELF_COLLISION) -> None:
+                 self_collision: bool = D.PLANT_SELF_COLLISION,
+                 visual_shapes: bool = True) -> None:
         from pushrec_cosim.model.posture import initial_configuration
         from pushrec_cosim.model.vh import build_vh, urdf_path
 
@@ -91,6 +96,8 @@ class PyBulletPlant:
                               if isinstance(s, WallSpec | RailSpec)}
         self.self_collision = bool(self_collision)
         flags = pb.URDF_USE_INERTIA_FROM_FILE
+        if not visual_shapes:   # nothing to draw: 4.5 instead of 11 ms to load the VH
+            flags |= pb.URDF_IGNORE_VISUAL_SHAPES
         if self.self_collision:
             flags |= pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
         self.body = pb.loadURDF(str(urdf_path(self.vh)), flags=flags, physicsClientId=c)

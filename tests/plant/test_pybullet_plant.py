@@ -195,3 +195,24 @@ def test_speeds_beyond_a_human_bodys_are_a_diverged_plant(env1, index, speed, wh
             assert build_vh().joint_names[index - 6] in str(exc.value)
     finally:
         plant.close()
+
+
+def test_a_plant_without_visual_shapes_moves_the_same(env1):
+    # a run's plant loads the VH without its visual shapes (nothing draws it): the same
+    # states and contact wrenches, bit for bit, under a push and varying torques
+    push = PushSpec("thorax", (0.0, 300.0, 0.0), 0.0, 0.1)
+    rng = np.random.default_rng(0)
+    taus = rng.normal(scale=0.3, size=(30, 39))   # small: the light wrists stay slow
+    runs = []
+    for visual in (True, False):
+        with PyBulletPlant(env1, visual_shapes=visual) as plant:
+            plant.set_push(push)
+            rows = []
+            for tau in taus:
+                plant.step(tau, 10)
+                obs = plant.observe()
+                rows.append(np.concatenate([obs.q, obs.v, obs.com_world,
+                                            *obs.sole_wrench_world.values()]))
+            runs.append(np.array(rows))
+    assert np.abs(runs[0][-1, 7:46] - runs[0][0, 7:46]).max() > 0.01   # it moved
+    np.testing.assert_array_equal(runs[0], runs[1])

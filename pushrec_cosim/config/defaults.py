@@ -81,6 +81,13 @@ MAX_RUNS = 10_000  # a design of more runs is refused unless `--max-runs` raises
 PLANT_TIME_STEP_S = 0.001
 PLANT_SOLVER_ITERATIONS = 20
 PLANT_SELF_COLLISION = True  # collisions between the VH's non-adjacent links
+#: Soft-tissue contact of the VH's links but the soles, hands and forearms (PyBullet's
+#: per-link contact stiffness, N/m, and damping, N s/m; two such links in contact: the
+#: stiffnesses in series, the dampings summed). 0: rigid contacts (PyBullet's default, and
+#: the shipped one: 1e5 N/m and 500 N s/m did not remove the diverged runs,
+#: docs/robustness.md).
+PLANT_TISSUE_STIFFNESS_N_M = 0.0
+PLANT_TISSUE_DAMPING_N_S_M = 500.0
 
 # --- the planner (simple model) -----------------------------------------------------------
 SWING_LEG_CLEARANCE_M = 0.02  # swing leg footprint to the stance leg's, m (support_change)

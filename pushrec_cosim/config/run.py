@@ -102,6 +102,9 @@ class ResolvedPlant(_Resolved):
     solver_iterations: int = Field(description="contact solver iterations per physics step")
     self_collision: bool = Field(default=D.PLANT_SELF_COLLISION,
                                  description="collisions between the VH's non-adjacent links")
+    tissue_stiffness: float = Field(default=D.PLANT_TISSUE_STIFFNESS_N_M,
+                                    description="N/m, soft-tissue contact (0: rigid)")
+    tissue_damping: float = Field(default=D.PLANT_TISSUE_DAMPING_N_S_M, description="N s/m")
     steps_per_period: int = Field(description="plant steps per controller period")
 
 

@@ -106,3 +106,8 @@ class PlantSettings(StrictSpec):
     self_collision: bool = Field(default=D.PLANT_SELF_COLLISION,
                                  description="collisions between the VH's non-adjacent links; "
                                              "an interpenetration beyond 5 mm is a fall")
+    tissue_stiffness: float = Field(default=D.PLANT_TISSUE_STIFFNESS_N_M, ge=0.0,
+                                    description="N/m, soft-tissue contact of the links but the "
+                                                "soles, hands and forearms (0: rigid)")
+    tissue_damping: float = Field(default=D.PLANT_TISSUE_DAMPING_N_S_M, ge=0.0,
+                                  description="N s/m, with tissue_stiffness > 0")

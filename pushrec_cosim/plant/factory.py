@@ -53,6 +53,8 @@ def plant_for_run(run: ResolvedRun, vh=None, engine: str = "pybullet") -> Plant:
         plant = PyBulletPlant(run.environment(), vh, time_step_s=run.plant.time_step,
                               solver_iterations=run.plant.solver_iterations,
                               self_collision=run.plant.self_collision,
+                              tissue_stiffness_N_m=run.plant.tissue_stiffness,
+                              tissue_damping_N_s_m=run.plant.tissue_damping,
                               initial_posture=sc.initial_posture,
                               initial_com_ahead_m=sc.initial_com_ahead_m)
     else:

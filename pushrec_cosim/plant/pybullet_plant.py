@@ -16,6 +16,10 @@ and checks: docs/model.md and docs/performance.md):
 * self-collision (``plant.self_collision``) between every two shaped links but adjacent
   bodies (a shaped link and its nearest shaped ancestor); a self-contact deeper than
   :data:`SELF_PENETRATION_TOLERANCE_M` is a fall;
+* soft tissue (``plant.tissue_stiffness``, off by default): every shaped link but the
+  soles, hands and forearms gets a compliant contact, so that a limb hitting the body is
+  a cushioned impact; the limbs that touch the environment as contacts stay rigid. What
+  it changes: docs/robustness.md;
 * hands: a hand's box and forearm touching the environment are reported like a sole
   (``right_hand``, the wrench about the palm frame's origin); on a wall or a rail they
   brace, on any other surface they are a fall.
@@ -57,6 +61,11 @@ DIVERGED_LINEAR_SPEED_M_S = 20.0
 #: beyond what the solver leaves and a tenth of the shank's radius: a deeper self-contact
 #: is one the solver could not resolve, a pose the body cannot take.
 SELF_PENETRATION_TOLERANCE_M = 0.005
+#: The same for a self-contact of a soft-tissue link (see ``tissue_stiffness_N_m``), m: its
+#: depth is the tissue's compression (about 1 mm per 50 N); two layers of the 1-3 cm of soft
+#: tissue over the trunk, thighs and arms, compressed by more than 2 cm (1000 N), is a pose
+#: the body cannot take.
+TISSUE_PENETRATION_TOLERANCE_M = 0.02
 
 
 class PyBulletPlant:
@@ -66,7 +75,9 @@ class PyBulletPlant:
                  gravity_world: tuple[float, float, float] = GRAVITY_WORLD_MPS2,
                  solver_iterations: int = 20, initial_posture: str = "standing",
                  initial_com_ahead_m: float | None = None,
-                 self_collision: bool = D.PLANT_SELF_COLLISION) -> None:
+                 self_collision: bool = D.PLANT_SELF_COLLISION,
+                 tissue_stiffness_N_m: float = D.PLANT_TISSUE_STIFFNESS_N_M,
+                 tissue_damping_N_s_m: float = D.PLANT_TISSUE_DAMPING_N_S_M) -> None:
         from pushrec_cosim.model.posture import initial_configuration
         from pushrec_cosim.model.vh import build_vh, urdf_path
 
@@ -95,6 +106,7 @@ class PyBulletPlant:
         self.body = pb.loadURDF(str(urdf_path(self.vh)), flags=flags, physicsClientId=c)
         self._index_links_and_joints()
         self._index_self_collision_pairs()
+        self._set_tissue_contact(tissue_stiffness_N_m, tissue_damping_N_s_m)
         self._push = PushSpec()
         self._step_count = 0
         self.reset()
@@ -192,6 +204,31 @@ class PyBulletPlant:
         if self.self_collision:
             for a, z in self.adjacent_pairs:
                 pb.setCollisionFilterPair(b, b, a, z, 0, physicsClientId=c)
+
+    def _set_tissue_contact(self, stiffness_N_m: float, damping_N_s_m: float) -> None:
+        """Compliant contact of the shaped links but the soles, hands, forearms (0: rigid)."""
+        if stiffness_N_m < 0.0 or damping_N_s_m < 0.0:
+            raise StudySpecError(f"must be >= 0, got {stiffness_N_m!r} N/m, {damping_N_s_m!r} "
+                                 "N s/m", key="plant.tissue")
+        c, b = self._cid, self.body
+        # the limbs' links that touch the environment as contacts (soles; hands and forearms
+        # on a wall or a rail) keep PyBullet's rigid contact
+        rigid = set(self.sole_links.values()).union(*self.hand_links.values())
+        #: the links with a soft-tissue contact (link indices)
+        self.tissue_links = sorted(
+            i for i in self.link_names
+            if stiffness_N_m > 0.0 and i not in rigid
+            and pb.getCollisionShapeData(b, i, physicsClientId=c))
+        self._tissue_names = {self.link_names[i] for i in self.tissue_links}
+        for i in self.tissue_links:
+            pb.changeDynamics(b, i, contactStiffness=stiffness_N_m,
+                              contactDamping=damping_N_s_m, physicsClientId=c)
+
+    def _self_tolerance_m(self, link_a: str, link_b: str) -> float:
+        """The interpenetration (m) beyond which a self-contact of two links is a fall."""
+        soft = self._tissue_names
+        return (TISSUE_PENETRATION_TOLERANCE_M if link_a in soft or link_b in soft
+                else SELF_PENETRATION_TOLERANCE_M)
 
     def self_contacts(self) -> list[tuple[str, str, float]]:
         """Self-contacts PyBullet found at the last step, deepest first.
@@ -335,9 +372,10 @@ class PyBulletPlant:
             selfc = self.self_contacts()
             depth = selfc[0][2] if selfc else 0.0
             extras["self_penetration_m"] = max(depth, 0.0)
-            if depth > SELF_PENETRATION_TOLERANCE_M and not fallen:
+            deep = [(a, z, d) for a, z, d in selfc if d > self._self_tolerance_m(a, z)]
+            if deep and not fallen:
                 fallen = True
-                reason = f"self_collision: {selfc[0][0]}/{selfc[0][1]} {1e3 * depth:.1f} mm"
+                reason = f"self_collision: {deep[0][0]}/{deep[0][1]} {1e3 * deep[0][2]:.1f} mm"
         return PlantObservation(
             time_s=self._time_s, q=q, v=v, com_world=com, com_velocity_world=com_vel,
             sole_in_contact=in_contact, sole_wrench_world=wrenches, sole_cop_world=cops,

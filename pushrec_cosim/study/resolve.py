@@ -148,6 +148,8 @@ def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> 
             effective_post_step_time=round(m.h_pst * step, 12)),
         plant=ResolvedPlant(time_step=pl.time_step, solver_iterations=pl.solver_iterations,
                             self_collision=pl.self_collision,
+                            tissue_stiffness=pl.tissue_stiffness,
+                            tissue_damping=pl.tissue_damping,
                             steps_per_period=n_steps))
 
 

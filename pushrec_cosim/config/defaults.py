@@ -66,6 +66,10 @@ JOINT_SLACK_WEIGHT = 100.0  # J per (rad/s^2)^2
 JOINT_BRAKING_ACCEL_RAD_S2 = 0.0  # 0: no velocity barrier near the limits
 JOINT_SPEED_MAX_RAD_S = 15.0  # the velocity damper's bound (also the URDF's velocity limit)
 JOINT_SPEED_HORIZON_S = 0.05  # the damper's time constant
+ARM_CLEARANCE_INFLUENCE_M = 0.05  # arm-body pairs closer than this get a QP row (0: off)
+ARM_CLEARANCE_SAFETY_M = 0.01  # the distance the damper keeps, m
+ARM_CLEARANCE_TIME_S = 0.05  # the damper's time constant, s
+ARM_CLEARANCE_WEIGHT = 100.0  # J per (m/s^2)^2 of slack
 # relaxed QP (solved when the QP is infeasible)
 RELAX_JOINT_LIMIT_WEIGHT = 0.01
 RELAX_COP_WEIGHT = 1.0

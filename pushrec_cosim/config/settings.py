@@ -89,6 +89,9 @@ class ControllerSettings(StrictSpec):
                                    description="rad/s, the velocity damper's bound")
     joint_speed_horizon_s: float = Field(default=D.JOINT_SPEED_HORIZON_S, gt=0.0,
                                          description="s, the damper's time constant")
+    arm_clearance_m: float = Field(default=D.ARM_CLEARANCE_INFLUENCE_M, ge=0.0,
+                                   description="m, arm-body pairs closer than this get a "
+                                               "clearance row in the QP (0: off)")
     relax_joint_limit_weight: float = Field(default=D.RELAX_JOINT_LIMIT_WEIGHT, ge=0.0)
     relax_cop_weight: float = Field(default=D.RELAX_COP_WEIGHT, ge=0.0)
     relax_min_force_weight: float = Field(default=D.RELAX_MIN_FORCE_WEIGHT, ge=0.0)

@@ -74,3 +74,9 @@ def standing_configuration(model: pin.Model, vh: VirtualHuman | None = None) -> 
 def joint_slice(model: pin.Model) -> slice:
     """Slice of the 39 joint angles in ``q`` (and of the joint rates in ``v``: 6 + ...)."""
     return slice(7, model.nq)
+
+
+def collision_geometry(model: pin.Model, vh: VirtualHuman | None = None) -> pin.GeometryModel:
+    """The VH's collision shapes (the URDF's, as the plant's) on ``model``'s frames."""
+    vh = vh or build_vh()
+    return pin.buildGeomFromUrdfString(model, vh.urdf(), pin.GeometryType.COLLISION)

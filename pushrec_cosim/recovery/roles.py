@@ -26,7 +26,7 @@ import pinocchio as pin
 from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.config.settings import AUTO_LIMB, FEET
 from pushrec_cosim.model.hand import HANDS, contact_frames, palm_frame_name
-from pushrec_cosim.model.pinocchio_model import load_pinocchio
+from pushrec_cosim.model.pinocchio_model import collision_geometry, load_pinocchio
 from pushrec_cosim.model.vh import VirtualHuman
 from pushrec_cosim.recovery.offline import (
     OfflineResult,
@@ -89,7 +89,8 @@ class ControllerUnit:
         self.controller = WholeBodyController(
             model, vh.sole_frames, params,
             params.joint_limits(vh.lower_rad, vh.upper_rad, vh.effort_Nm),
-            palm_frames={h: palm_frame_name(h) for h in HANDS})
+            palm_frames={h: palm_frame_name(h) for h in HANDS},
+            geometry=collision_geometry(model, vh))
         self._command_id = 0
 
     def step(self, t: float, q: np.ndarray, v: np.ndarray, in_contact: dict[str, bool],

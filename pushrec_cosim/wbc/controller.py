@@ -41,6 +41,7 @@ from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
 from pushrec_cosim.model import body_geometry as bg
+from pushrec_cosim.wbc.clearance import ArmClearance, ClearanceParams
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
@@ -118,6 +119,7 @@ class ControllerParams:
     contact_velocity_gain: float = D.CONTACT_VELOCITY_GAIN_1_S
     energy_horizon_s: float | None = D.ENERGY_HORIZON_S
     min_normal_force_N: float = D.MIN_NORMAL_FORCE_N
+    arm_clearance_m: float = D.ARM_CLEARANCE_INFLUENCE_M
     relaxation: QPRelaxation = QPRelaxation()
 
     @classmethod
@@ -144,6 +146,7 @@ class ControllerParams:
             com_centring_kd=c.com_centring_kd,
             cop_margin_m=c.cop_margin_m, contact_velocity_gain=c.contact_velocity_gain,
             energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
+            arm_clearance_m=c.arm_clearance_m,
             relaxation=QPRelaxation(
                 joint_limit_weight=c.relax_joint_limit_weight, cop_weight=c.relax_cop_weight,
                 min_force_weight=c.relax_min_force_weight,
@@ -237,7 +240,8 @@ class WholeBodyController:
 
     def __init__(self, model: pin.Model, sole_frames: Mapping[str, str],
                  params: ControllerParams | None = None, limits: JointLimits | None = None,
-                 palm_frames: Mapping[str, str] | None = None) -> None:
+                 palm_frames: Mapping[str, str] | None = None,
+                 geometry: pin.GeometryModel | None = None) -> None:
         self.model = model
         self.params = params or ControllerParams()
         self.feet = tuple(sorted(sole_frames))
@@ -258,6 +262,10 @@ class WholeBodyController:
         self._hand_limits = {h: self._wrist_bent(limits, h) for h in (palm_frames or {})}
         self._swing_limits = {h: self._wrist_fast(limits, h) for h in (palm_frames or {})}
         self.solver = QPSolver(self.params.solver)
+        #: the arm-body clearance rows (None without a collision geometry or when off)
+        self.clearance = (ArmClearance(model, geometry, ClearanceParams(
+            influence_m=self.params.arm_clearance_m))
+            if geometry is not None and self.params.arm_clearance_m > 0.0 else None)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
 
@@ -480,7 +488,9 @@ class WholeBodyController:
                            contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,
                            min_normal_force_N=self.params.min_normal_force_N,
-                           com_task=com_task)
+                           com_task=com_task,
+                           clearance=(None if self.clearance is None else
+                                      self.clearance.rows(q, v, self.params.period_s)))
         t1 = time.perf_counter()
         self.stats["steps"] += 1
         relaxed_now = False

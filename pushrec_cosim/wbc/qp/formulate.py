@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
+from pushrec_cosim.wbc.clearance import ClearanceRows
 from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
 from pushrec_cosim.wbc.qp.problem import ComTask, JointLimits, QPProblem, QPWeights, SwingTask
@@ -67,7 +68,8 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
              dt: float, contacts: dict[str, tuple[str, SupportSurface]],
              limits: JointLimits, weights: QPWeights, swing: SwingTask | None = None,
              contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0,
-             com_task: ComTask | None = None) -> QPProblem:
+             com_task: ComTask | None = None,
+             clearance: ClearanceRows | None = None) -> QPProblem:
     """Build the QP of one control step.
 
     Args:
@@ -85,6 +87,8 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         min_normal_force_N: each established contact presses with at least this normal
             force (N) (one inequality row per contact, after the torque rows).
         com_task: a horizontal COM acceleration task on the contact forces (None: none).
+        clearance: soft rows ``J vdot + s >= a_min`` (the arm-body clearance,
+            :mod:`pushrec_cosim.wbc.clearance`), their slacks after the joint-limit ones.
     """
     nv = terms.M.shape[0]
     na = nv - 6
@@ -98,7 +102,8 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     a_lo, a_hi, soft_lo, soft_hi = joint_limit_bounds(limits, q_joints, v[6:], dt)
     soft = np.flatnonzero(soft_lo | soft_hi)
     ns = soft.size
-    n = nv + nl + ns
+    nk = 0 if clearance is None else clearance.a_min.size
+    n = nv + nl + ns + nk
     ne = 6 + 6 * nc
     M, h = terms.M, terms.h
     # One block for the equality and inequality rows (A on top of C: torque rows, the
@@ -107,7 +112,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     # [lb, b, l] / [ub, b, u]: the solvers that stack them take these as they are; A, C,
     # b, l, u, lb, ub are views.
     nf = nc if min_normal_force_N > 0.0 else 0
-    ni = na + nf + ns
+    ni = na + nf + ns + nk
     AC = np.zeros((ne + ni, n))
     low = np.empty(n + ne + ni)
     upp = np.empty(n + ne + ni)
@@ -200,16 +205,29 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         # at a lower, -1 at an upper bound), penalty slack_weight / 2 s_j^2 (J)
         sig = np.where(soft_lo[soft], 1.0, -1.0)
         rows = np.arange(ns)
-        Cs = C[na + nf:]
+        Cs = C[na + nf:na + nf + ns]
         Cs[rows, 6 + soft] = 1.0
         Cs[rows, nv + nl + rows] = sig
-        l[na + nf:] = a_lo[soft]
-        u[na + nf:] = a_hi[soft]
+        l[na + nf:na + nf + ns] = a_lo[soft]
+        u[na + nf:na + nf + ns] = a_hi[soft]
         lb[6 + soft] = -np.inf
         ub[6 + soft] = np.inf
-        lb[nv + nl:] = 0.0
-        ub[nv + nl:] = np.inf
-        H.flat[(nv + nl) * (n + 1)::n + 1] = limits.slack_weight
+        lb[nv + nl:nv + nl + ns] = 0.0
+        ub[nv + nl:nv + nl + ns] = np.inf
+        H.flat[(nv + nl) * (n + 1):(nv + nl + ns) * (n + 1):n + 1] = limits.slack_weight
+    if nk:
+        # arm-body clearance: J vdot + s >= a_min, s >= 0, penalty weight / 2 s^2 (J)
+        assert clearance is not None
+        o = nv + nl + ns
+        rows = np.arange(nk)
+        Ck = C[na + nf + ns:]
+        Ck[:, :nv] = clearance.J
+        Ck[rows, o + rows] = 1.0
+        l[na + nf + ns:] = clearance.a_min
+        u[na + nf + ns:] = np.inf
+        lb[o:] = 0.0
+        ub[o:] = np.inf
+        H.flat[o * (n + 1)::n + 1] = clearance.weight
     problem = QPProblem(time_s=time_s, dt=dt, nv=nv, contacts=limbs,
                         frames=[contacts[k][0] for k in limbs],
                         surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,

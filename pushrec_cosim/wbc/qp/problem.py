@@ -300,6 +300,10 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
     s = problem.slack(x)
     s0 = problem.lam_slice.stop
     slack = (0.5 * float(np.diag(problem.H)[s0:s0 + s.size] @ (s * s)) if s.size else 0.0)
+    if problem.relaxed is None and x.size > s0 + s.size:
+        # the arm-body clearance's slacks, after the joint-limit ones
+        sk = x[s0 + s.size:]
+        slack += 0.5 * float(np.diag(problem.H)[s0 + s.size:] @ (sk * sk))
     relax = 0.0
     if problem.relaxed is not None:
         # the penalties of the relaxation variables (diagonal; the outer rays' quadratic

@@ -69,6 +69,10 @@ JOINT_SLACK_WEIGHT = 100.0  # J per (rad/s^2)^2
 JOINT_BRAKING_ACCEL_RAD_S2 = 0.0  # 0: no velocity barrier near the limits
 JOINT_SPEED_MAX_RAD_S = 15.0  # the velocity damper's bound (also the URDF's velocity limit)
 JOINT_SPEED_HORIZON_S = 0.05  # the damper's time constant
+ARM_CLEARANCE_INFLUENCE_M = 0.05  # arm-body pairs closer than this get a QP row (0: off)
+ARM_CLEARANCE_SAFETY_M = 0.01  # the distance the damper keeps, m
+ARM_CLEARANCE_TIME_S = 0.05  # the damper's time constant, s
+ARM_CLEARANCE_WEIGHT = 100.0  # J per (m/s^2)^2 of slack
 # relaxed QP (solved when the QP is infeasible)
 RELAX_JOINT_LIMIT_WEIGHT = 0.01
 RELAX_COP_WEIGHT = 1.0
@@ -84,6 +88,13 @@ MAX_RUNS = 10_000  # a design of more runs is refused unless `--max-runs` raises
 PLANT_TIME_STEP_S = 0.001
 PLANT_SOLVER_ITERATIONS = 20
 PLANT_SELF_COLLISION = True  # collisions between the VH's non-adjacent links
+#: Soft-tissue contact of the VH's links but the soles, hands and forearms (PyBullet's
+#: per-link contact stiffness, N/m, and damping, N s/m; two such links in contact: the
+#: stiffnesses in series, the dampings summed). 0: rigid contacts (PyBullet's default, and
+#: the shipped one: 1e5 N/m and 500 N s/m did not remove the diverged runs,
+#: docs/robustness.md).
+PLANT_TISSUE_STIFFNESS_N_M = 0.0
+PLANT_TISSUE_DAMPING_N_S_M = 500.0
 
 # --- the planner (simple model) -----------------------------------------------------------
 SWING_LEG_CLEARANCE_M = 0.02  # swing leg footprint to the stance leg's, m (support_change)

@@ -98,6 +98,9 @@ class ControllerSettings(StrictSpec):
                                    description="rad/s, the velocity damper's bound")
     joint_speed_horizon_s: float = Field(default=D.JOINT_SPEED_HORIZON_S, gt=0.0,
                                          description="s, the damper's time constant")
+    arm_clearance_m: float = Field(default=D.ARM_CLEARANCE_INFLUENCE_M, ge=0.0,
+                                   description="m, arm-body pairs closer than this get a "
+                                               "clearance row in the QP (0: off)")
     relax_joint_limit_weight: float = Field(default=D.RELAX_JOINT_LIMIT_WEIGHT, ge=0.0)
     relax_cop_weight: float = Field(default=D.RELAX_COP_WEIGHT, ge=0.0)
     relax_min_force_weight: float = Field(default=D.RELAX_MIN_FORCE_WEIGHT, ge=0.0)
@@ -115,3 +118,8 @@ class PlantSettings(StrictSpec):
     self_collision: bool = Field(default=D.PLANT_SELF_COLLISION,
                                  description="collisions between the VH's non-adjacent links; "
                                              "an interpenetration beyond 5 mm is a fall")
+    tissue_stiffness: float = Field(default=D.PLANT_TISSUE_STIFFNESS_N_M, ge=0.0,
+                                    description="N/m, soft-tissue contact of the links but the "
+                                                "soles, hands and forearms (0: rigid)")
+    tissue_damping: float = Field(default=D.PLANT_TISSUE_DAMPING_N_S_M, ge=0.0,
+                                  description="N s/m, with tissue_stiffness > 0")

@@ -41,6 +41,7 @@ from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
 from pushrec_cosim.model import body_geometry as bg
+from pushrec_cosim.wbc.clearance import ArmClearance, ClearanceParams
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
@@ -122,6 +123,7 @@ class ControllerParams:
     energy_horizon_s: float | None = D.ENERGY_HORIZON_S
     min_normal_force_N: float = D.MIN_NORMAL_FORCE_N
     contact_release_gap_m: float = D.CONTACT_RELEASE_GAP_M
+    arm_clearance_m: float = D.ARM_CLEARANCE_INFLUENCE_M
     relaxation: QPRelaxation = QPRelaxation()
 
     @classmethod
@@ -150,6 +152,7 @@ class ControllerParams:
             cop_margin_m=c.cop_margin_m, contact_velocity_gain=c.contact_velocity_gain,
             energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
             contact_release_gap_m=c.contact_release_gap_m,
+            arm_clearance_m=c.arm_clearance_m,
             relaxation=QPRelaxation(
                 joint_limit_weight=c.relax_joint_limit_weight, cop_weight=c.relax_cop_weight,
                 min_force_weight=c.relax_min_force_weight,
@@ -254,7 +257,8 @@ class WholeBodyController:
 
     def __init__(self, model: pin.Model, sole_frames: Mapping[str, str],
                  params: ControllerParams | None = None, limits: JointLimits | None = None,
-                 palm_frames: Mapping[str, str] | None = None) -> None:
+                 palm_frames: Mapping[str, str] | None = None,
+                 geometry: pin.GeometryModel | None = None) -> None:
         self.model = model
         self.params = params or ControllerParams()
         self.feet = tuple(sorted(sole_frames))
@@ -284,6 +288,10 @@ class WholeBodyController:
         self._arm_joints = {h: _subtree_joints(model, f"{side}_clavicle_elevation")
                             for h, side in HANDS.items()}
         self.solver = QPSolver(self.params.solver)
+        #: the arm-body clearance rows (None without a collision geometry or when off)
+        self.clearance = (ArmClearance(model, geometry, ClearanceParams(
+            influence_m=self.params.arm_clearance_m))
+            if geometry is not None and self.params.arm_clearance_m > 0.0 else None)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
 
@@ -577,7 +585,9 @@ class WholeBodyController:
                            contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,
                            min_normal_force_N=self.params.min_normal_force_N,
-                           com_task=com_task, posture_task=posture_task)
+                           com_task=com_task, posture_task=posture_task,
+                           clearance=(None if self.clearance is None else
+                                      self.clearance.rows(q, v, self.params.period_s)))
         t1 = time.perf_counter()
         self.stats["steps"] += 1
         relaxed_now = False

@@ -101,6 +101,12 @@ class ControllerSettings(StrictSpec):
     arm_clearance_m: float = Field(default=D.ARM_CLEARANCE_INFLUENCE_M, ge=0.0,
                                    description="m, arm-body pairs closer than this get a "
                                                "clearance row in the QP (0: off)")
+    arm_clearance_safety_m: float = Field(default=D.ARM_CLEARANCE_SAFETY_M, ge=0.0,
+                                          description="m, the distance its damper keeps")
+    arm_clearance_time_s: float = Field(default=D.ARM_CLEARANCE_TIME_S, gt=0.0,
+                                        description="s, the damper's time constant")
+    arm_clearance_weight: float = Field(default=D.ARM_CLEARANCE_WEIGHT, ge=0.0,
+                                        description="J per (m/s^2)^2 of its slack")
     relax_joint_limit_weight: float = Field(default=D.RELAX_JOINT_LIMIT_WEIGHT, ge=0.0)
     relax_cop_weight: float = Field(default=D.RELAX_COP_WEIGHT, ge=0.0)
     relax_min_force_weight: float = Field(default=D.RELAX_MIN_FORCE_WEIGHT, ge=0.0)

@@ -124,6 +124,9 @@ class ControllerParams:
     min_normal_force_N: float = D.MIN_NORMAL_FORCE_N
     contact_release_gap_m: float = D.CONTACT_RELEASE_GAP_M
     arm_clearance_m: float = D.ARM_CLEARANCE_INFLUENCE_M
+    arm_clearance_safety_m: float = D.ARM_CLEARANCE_SAFETY_M
+    arm_clearance_time_s: float = D.ARM_CLEARANCE_TIME_S
+    arm_clearance_weight: float = D.ARM_CLEARANCE_WEIGHT
     relaxation: QPRelaxation = QPRelaxation()
 
     @classmethod
@@ -153,6 +156,9 @@ class ControllerParams:
             energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
             contact_release_gap_m=c.contact_release_gap_m,
             arm_clearance_m=c.arm_clearance_m,
+            arm_clearance_safety_m=c.arm_clearance_safety_m,
+            arm_clearance_time_s=c.arm_clearance_time_s,
+            arm_clearance_weight=c.arm_clearance_weight,
             relaxation=QPRelaxation(
                 joint_limit_weight=c.relax_joint_limit_weight, cop_weight=c.relax_cop_weight,
                 min_force_weight=c.relax_min_force_weight,
@@ -289,8 +295,10 @@ class WholeBodyController:
                             for h, side in HANDS.items()}
         self.solver = QPSolver(self.params.solver)
         #: the arm-body clearance rows (None without a collision geometry or when off)
+        p = self.params
         self.clearance = (ArmClearance(model, geometry, ClearanceParams(
-            influence_m=self.params.arm_clearance_m))
+            influence_m=p.arm_clearance_m, safety_m=p.arm_clearance_safety_m,
+            time_s=p.arm_clearance_time_s, weight=p.arm_clearance_weight))
             if geometry is not None and self.params.arm_clearance_m > 0.0 else None)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()

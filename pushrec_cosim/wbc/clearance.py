@@ -12,6 +12,12 @@ URDF's collision shapes), the witness points and the normal ``n`` (from b to a) 
 (``a0``: the points' accelerations at ``vdot = 0``): after the step the arm approaches no
 faster than ``(d - d_s) / T``, and moves away when closer than ``d_s`` (Faverjon and
 Tournassoud's velocity damper). Each row has a slack like the soft joint limits.
+
+Cost (docs/performance.md): one bounding-sphere test over all pairs in numpy a step, the
+exact distance only for the pairs it passes, the Jacobians and velocities only at a step
+with a row. The spheres pass exactly the pairs of a pair-by-pair test: hpp-fcl starts each
+pair's GJK at its last result (Pinocchio's cached guess), so which pairs are computed when
+shows in the distances at the GJK tolerance, and the runs stay bitwise the same.
 """
 
 from __future__ import annotations
@@ -29,6 +35,8 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 ARM_LINKS = ("upper_arm", "forearm", "hand")
 BODY_LINKS = ("pelvis", "abdomen", "thorax", "head", "left_thigh", "right_thigh")
 ADJACENT = {("upper_arm", "thorax")}
+#: m: a bounding-sphere gap this close to the influence distance is tested pair by pair
+_TIE_M = 1e-12
 
 
 def _bounding_radius(shape) -> float:
@@ -96,6 +104,23 @@ class ArmClearance:
         self._zero = np.zeros(model.nv)
         self._radius = np.array([_bounding_radius(o.geometry)
                                  for o in self.geometry.geometryObjects])
+        objects, pairs = self.geometry.geometryObjects, self.geometry.collisionPairs
+        body = np.array([pair.first for pair in pairs], dtype=int)
+        arm = np.array([pair.second for pair in pairs], dtype=int)
+        self._body, self._arm = body, arm
+        self._radius_body, self._radius_arm = self._radius[body], self._radius[arm]
+        #: (pairs, objects): +1 at the pair's body, -1 at its arm (centre differences)
+        self._pair_difference = np.zeros((len(body), len(objects)))
+        self._pair_difference[np.arange(len(body)), body] = 1.0
+        self._pair_difference[np.arange(len(body)), arm] = -1.0
+        self._thresholds_of: tuple[float, np.ndarray, np.ndarray] | None = None
+        #: per pair: (arm joint, body joint, arm link, body link)
+        self._pair_links = [(objects[a].parentJoint, objects[b].parentJoint,
+                             model.frames[objects[a].parentFrame].name,
+                             model.frames[objects[b].parentFrame].name)
+                            for a, b in zip(arm.tolist(), body.tolist(), strict=True)]
+        # views of the objects' world positions (updateGeometryPlacements writes them)
+        self._centres = [m.translation for m in self.geometry_data.oMg]
 
     def rows(self, q: np.ndarray, v: np.ndarray, dt: float) -> ClearanceRows | None:
         """The rows of the pairs closer than ``influence_m`` at ``(q, v)``; None if none."""
@@ -103,33 +128,57 @@ class ArmClearance:
         if p.influence_m <= 0.0:
             return None
         m, d, g, gd = self.model, self.data, self.geometry, self.geometry_data
-        pin.forwardKinematics(m, d, q, v, self._zero)
-        pin.computeJointJacobians(m, d)
+        pin.forwardKinematics(m, d, q)   # placements; velocities at the first row
         pin.updateGeometryPlacements(m, d, g, gd)
         J_rows, a_min, pairs = [], [], []
-        centre = [gd.oMg[i].translation for i in range(len(self._radius))]
-        for k, pair in enumerate(g.collisionPairs):
-            i, j = pair.first, pair.second
-            if (np.linalg.norm(centre[i] - centre[j]) - self._radius[i] - self._radius[j]
-                    >= p.influence_m):
-                continue   # the bounding spheres are further apart
+        kinematics = False
+        for k in self._sphere_candidates(p.influence_m):
             res = pin.computeDistance(g, gd, k)
             dist = float(res.min_distance)
             if dist >= p.influence_m:
                 continue
+            if not kinematics:
+                pin.forwardKinematics(m, d, q, v, self._zero)
+                pin.computeJointJacobians(m, d)
+                kinematics = True
             n = np.asarray(res.normal, float)
-            ob, oa = g.geometryObjects[pair.first], g.geometryObjects[pair.second]
-            Ja, aa = self._point(oa.parentJoint, np.asarray(res.getNearestPoint2(), float))
-            Jb, ab = self._point(ob.parentJoint, np.asarray(res.getNearestPoint1(), float))
+            joint_a, joint_b, link_a, link_b = self._pair_links[k]
+            Ja, aa = self._point(joint_a, np.asarray(res.getNearestPoint2(), float))
+            Jb, ab = self._point(joint_b, np.asarray(res.getNearestPoint1(), float))
             row = n @ (Ja - Jb)
             rate = float(row @ v)
             J_rows.append(row)
             a_min.append((-(dist - p.safety_m) / p.time_s - rate) / dt - float(n @ (aa - ab)))
-            pairs.append((m.frames[oa.parentFrame].name, m.frames[ob.parentFrame].name, dist))
+            pairs.append((link_a, link_b, dist))
         if not J_rows:
             return None
         return ClearanceRows(J=np.array(J_rows), a_min=np.array(a_min), weight=p.weight,
                              pairs=tuple(pairs))
+
+    def _sphere_candidates(self, influence_m: float) -> list[int]:
+        """The pairs whose bounding spheres are closer than ``influence_m``, in pair order.
+
+        The pairs of the scalar test ``|c_b - c_a| - r_b - r_a < influence_m`` exactly:
+        the vectorised squared distance differs from it by rounding only, and a pair
+        within :data:`_TIE_M` of the threshold is decided by the scalar test itself.
+        """
+        centre = np.array(self._centres)
+        diff = self._pair_difference @ centre
+        dist2 = np.einsum("ij,ij->i", diff, diff)
+        sure, maybe = self._thresholds(influence_m)
+        return [k for k in np.flatnonzero(dist2 < maybe).tolist()
+                if dist2[k] <= sure[k]
+                or (np.linalg.norm(centre[self._body[k]] - centre[self._arm[k]])
+                    - self._radius_body[k] - self._radius_arm[k] < influence_m)]
+
+    def _thresholds(self, influence_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """Squared centre distances (m^2) below which a pair surely, maybe passes."""
+        cached = self._thresholds_of
+        if cached is None or cached[0] != influence_m:
+            reach = influence_m + self._radius_body + self._radius_arm
+            cached = (influence_m, np.maximum(reach - _TIE_M, 0.0) ** 2, (reach + _TIE_M) ** 2)
+            self._thresholds_of = cached
+        return cached[1], cached[2]
 
     def _point(self, joint: int, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Linear Jacobian (3, nv) and acceleration at ``vdot = 0`` of a point on ``joint``.
@@ -144,6 +193,13 @@ class ArmClearance:
         vel = pin.getVelocity(m, d, joint, _LWA)
         acc = pin.getAcceleration(m, d, joint, _LWA)
         w = vel.angular
-        vp = vel.linear + np.cross(w, r)
-        ap = acc.linear + np.cross(acc.angular, r) + np.cross(w, vp)
+        vp = vel.linear + _cross(w, r)
+        ap = acc.linear + _cross(acc.angular, r) + _cross(w, vp)
         return Jp, ap
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` of two 3-vectors, rounded as :func:`numpy.cross` (a tenth of its time)."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))

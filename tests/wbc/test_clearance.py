@@ -99,3 +99,119 @@ def test_the_controller_slows_an_arm_swinging_into_the_trunk(vh_model):
     on_rate, _ = rates[True]
     assert off_rate < bound - 0.1           # the paper's QP: the arm keeps coming
     assert on_rate >= bound - 0.02          # the damper holds (up to its slack)
+
+
+def _random_states(vh, model, n, seed):
+    """A random walk of ``n`` states (q, v): the rest pose moved by up to the joint limits'
+    range, the base turned and moved, random velocities. Consecutive states are near each
+    other (hpp-fcl starts each pair's GJK at its last result) and every fourth is anywhere
+    in the joints' ranges (the arms through the trunk too)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+    q = _standing(vh)
+    for i in range(n):
+        q = q.copy()
+        if i % 4 == 3:
+            q[7:] = rng.uniform(lo, hi)
+        else:
+            q[7:] = np.clip(q[7:] + rng.normal(scale=0.1, size=lo.size), lo, hi)
+        q[:3] += rng.normal(scale=0.05, size=3)
+        quat = pin.Quaternion(q[6], *q[3:6]) * pin.Quaternion(
+            pin.rpy.rpyToMatrix(*rng.normal(scale=0.1, size=3)))
+        q[3:7] = quat.normalized().coeffs()
+        yield q, rng.normal(scale=2.0, size=model.nv)
+
+
+def _reference_rows(clear, q, v, dt):
+    """The rows as Session 7 built them: all pairs one by one, the sphere test in the
+    loop, the kinematics and Jacobians at every step, numpy's cross products."""
+    p, m, d, g, gd = clear.params, clear.model, clear.data, clear.geometry, clear.geometry_data
+    pin.forwardKinematics(m, d, q, v, np.zeros(m.nv))
+    pin.computeJointJacobians(m, d)
+    pin.updateGeometryPlacements(m, d, g, gd)
+
+    def point(joint, x):
+        J = pin.getJointJacobian(m, d, joint, pin.LOCAL_WORLD_ALIGNED)
+        r = x - d.oMi[joint].translation
+        vel = pin.getVelocity(m, d, joint, pin.LOCAL_WORLD_ALIGNED)
+        acc = pin.getAcceleration(m, d, joint, pin.LOCAL_WORLD_ALIGNED)
+        vp = vel.linear + np.cross(vel.angular, r)
+        return (J[:3] - pin.skew(r) @ J[3:],
+                acc.linear + np.cross(acc.angular, r) + np.cross(vel.angular, vp))
+
+    centre = [gd.oMg[i].translation for i in range(len(g.geometryObjects))]
+    rows, a_min, pairs = [], [], []
+    for k, pair in enumerate(g.collisionPairs):
+        i, j = pair.first, pair.second
+        if (np.linalg.norm(centre[i] - centre[j]) - clear._radius[i] - clear._radius[j]
+                >= p.influence_m):
+            continue
+        res = pin.computeDistance(g, gd, k)
+        dist = float(res.min_distance)
+        if dist >= p.influence_m:
+            continue
+        n = np.asarray(res.normal, float)
+        ob, oa = g.geometryObjects[i], g.geometryObjects[j]
+        Ja, aa = point(oa.parentJoint, np.asarray(res.getNearestPoint2(), float))
+        Jb, ab = point(ob.parentJoint, np.asarray(res.getNearestPoint1(), float))
+        row = n @ (Ja - Jb)
+        rows.append(row)
+        a_min.append((-(dist - p.safety_m) / p.time_s - float(row @ v)) / dt
+                     - float(n @ (aa - ab)))
+        pairs.append((m.frames[oa.parentFrame].name, m.frames[ob.parentFrame].name, dist))
+    return pairs, rows, a_min
+
+
+@pytest.mark.parametrize("influence_m", [0.05, 0.2])
+def test_the_rows_are_bitwise_those_of_the_pair_by_pair_loop(vh_model, influence_m):
+    """On the same sequence of states the fast path gives the pairs, rows and bounds of
+    the loop it replaced, to the bit (the broad phase computes the same pairs, so each
+    pair's GJK warm start has the same history)."""
+    vh, model, geom = vh_model
+    params = ClearanceParams(influence_m=influence_m)
+    fast, ref = ArmClearance(model, geom, params), ArmClearance(model, geom, params)
+    n_rows = steps_with_rows = 0
+    for q, v in _random_states(vh, model, 400, seed=7):
+        rows = fast.rows(q, v, 0.01)
+        pairs, J, a_min = _reference_rows(ref, q, v, 0.01)
+        if rows is None:
+            assert pairs == []
+            continue
+        assert rows.pairs == tuple(pairs)
+        assert np.array_equal(rows.J, np.array(J))
+        assert np.array_equal(rows.a_min, np.array(a_min))
+        n_rows += len(pairs)
+        steps_with_rows += 1
+    assert steps_with_rows >= 100 and n_rows >= 300   # the comparison saw rows
+
+
+def test_the_sphere_test_never_drops_a_pair_the_exact_distances_keep(vh_model):
+    """Every pair an exact distance of all pairs puts closer than the influence distance
+    passes the bounding-sphere test, and each sphere gap is below the exact distance."""
+    vh, model, geom = vh_model
+    clear = ArmClearance(model, geom)
+    g, gd = clear.geometry, clear.geometry_data
+    tol = max(gd.distanceRequests[0].gjk_tolerance, gd.distanceRequests[0].epa_tolerance)
+    exact_near = 0
+    for q, _ in _random_states(vh, model, 300, seed=11):
+        pin.forwardKinematics(model, clear.data, q)
+        pin.updateGeometryPlacements(model, clear.data, g, gd)
+        dist = np.array([pin.computeDistance(g, gd, k).min_distance
+                         for k in range(len(g.collisionPairs))])
+        centre = np.array([gd.oMg[i].translation for i in range(len(g.geometryObjects))])
+        gap = (np.linalg.norm(centre[clear._body] - centre[clear._arm], axis=1)
+               - clear._radius_body - clear._radius_arm)
+        assert np.all(gap <= dist + tol)
+        for influence_m in (0.01, 0.05, 0.2):
+            kept = set(np.flatnonzero(dist < influence_m).tolist())
+            assert kept <= set(clear._sphere_candidates(influence_m))
+            exact_near += len(kept)
+    assert exact_near >= 500
+
+
+def test_the_cross_product_rounds_as_numpy():
+    from pushrec_cosim.wbc.clearance import _cross
+
+    rng = np.random.default_rng(5)
+    for a, b in rng.normal(scale=10.0, size=(1000, 2, 3)):
+        assert np.array_equal(_cross(a, b), np.cross(a, b))

@@ -3,11 +3,14 @@
 One call of :meth:`WholeBodyController.step` per control period: dynamics from Pinocchio,
 the QP of :mod:`pushrec_cosim.wbc.qp` built and solved, the joint torques returned (to be
 zero-order held by the plant over the period). The paper's cost minimises the kinetic
-energy; there is no posture reference, and a COM reference only on the stance after a step
-(the low-weight COM-centring task, :meth:`WholeBodyController._com_centring`).
+energy; a COM reference only on the stance after a step (the low-weight COM-centring task,
+:meth:`WholeBodyController._com_centring`), a posture reference only when asked for
+(:meth:`WholeBodyController._posture`, off by default).
 
 Contact switch. An established contact is a sole reported in contact by the plant, on its
-surface (the ground, or the command's target surface after a touch-down). For the limb of
+surface (the ground, or the command's target surface after a touch-down), or a foot
+established at the previous step that has risen less than ``contact_release_gap_m``
+(:meth:`WholeBodyController._hold_feet`). For the limb of
 a :class:`SupportChangeCommand`: at lift-off (``time >= lift_off_s``) its contact is
 released and the swing tracking task is on (``s = 1``) for ``step_time_s``, from the sole
 pose at that instant to the target; the first contact reported after
@@ -15,15 +18,15 @@ pose at that instant to the target; the first contact reported after
 the touch-down: the new contact is added and tracking stops (``s = 0``). If the step time
 ends first, the task keeps tracking the target until the plant reports the contact.
 
-Hands (``palm_frames``): a limb like a foot, with the palm's corner pyramids, established
-only after the touch-down of its own command; its wrist flexion is tracked during the
-swing and bounded below while it holds (docs/controller.md, hand contacts).
+Hands (``palm_frames``): a limb like a foot (palm corner pyramids), established only after
+its own command's touch-down; its wrist is tracked in the swing, bounded while it holds.
 
 Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`: COP,
 friction and minimum-force margins, a contact velocity gain, an energy horizon of two
 periods, soft joint limits with a joint-speed damper, a relaxed QP when the QP is
-infeasible, the post-step COM centring; why each, and what the closed loop does without
-it: ``docs/deviations.md`` and ``docs/controller.md``.
+infeasible, the post-step COM centring, the contact hold, the arm-body clearance
+(:mod:`pushrec_cosim.wbc.clearance`); why each, and what the closed loop does without it:
+``docs/deviations.md`` and ``docs/controller.md``.
 """
 
 from __future__ import annotations

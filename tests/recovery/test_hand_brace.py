@@ -49,11 +49,12 @@ def _assert_braced_by_the_right_hand(run, res) -> None:
 
 @pytest.mark.slow
 def test_a_push_the_feet_do_not_survive_is_recovered_with_the_right_hand():
-    # 35 N s: either foot's planned step falls in the closed loop (the right foot's arm
+    # 40 N s: either foot's planned step falls in the closed loop (the right foot's arm
     # meets the wall, the left foot's crossover falls), the automatic choice takes the hand
+    # (at 35 N s the left foot's crossover recovers since session 7's contact hold)
     for foot in ("right_foot", "left_foot"):
-        assert not run_recovery(_run(350.0, foot)).summary["recovered"]
-    run = _run(350.0)
+        assert not run_recovery(_run(400.0, foot)).summary["recovered"]
+    run = _run(400.0)
     _assert_braced_by_the_right_hand(run, run_recovery(run))
 
 

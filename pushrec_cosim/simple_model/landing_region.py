@@ -130,7 +130,7 @@ def _feasible_at(P: np.ndarray, c: dict, stance, mass_kg, X, V, T, h, config, li
                              config.n_facets, config.contact_model)
     out = solve_candidate(stance, contact, mass_kg, X, V, T, h, config.final, patch,
                            c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip, limb.reach_m,
-                           P, c["reg"], c["disk"], legs)
+                           P, c["reg"], c["disk"], legs, c["reach_reg"])
     return out is not None and math.sqrt(out[0]) <= tol_m
 
 

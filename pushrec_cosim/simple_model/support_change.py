@@ -398,7 +398,7 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
             bound_xy = counterclockwise(patch.origin_world[:2] + reach_poly @ r2[:2].T)
             cands.append({"patch": patch, "pa": pa, "pb": pb_s, "gu": gu, "hu": hu,
                           "ank": ank, "reg": reg, "reg_xy": reg_xy, "bound_xy": bound_xy,
-                          "edge": ge, "disk": (centre, rad)})
+                          "edge": ge, "disk": (centre, rad), "reach_reg": reach_poly})
     return cands
 
 
@@ -486,7 +486,8 @@ def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
 
         out = solve_candidate(stance, contact, mass, X, V, T, h, config.final, patch,
                                c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip,
-                               limb.reach_m, nom, c["reg"], c["disk"], legs)
+                               limb.reach_m, nom, c["reg"], c["disk"], legs,
+                               c["reach_reg"])
         log.append({"surface": patch.name, "edge_normal": c["edge"].tolist(),
                     "nominal": nom.tolist(), "bound_m": lb, "ok": out is not None,
                     "distance_m": None if out is None else math.sqrt(out[0])})

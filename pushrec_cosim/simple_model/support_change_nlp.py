@@ -22,6 +22,7 @@ from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.geometry.polygon import point_polygon_distance
 from pushrec_cosim.simple_model import nlp_cache
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps
+from pushrec_cosim.simple_model.stop_bound import cannot_stop
 
 if TYPE_CHECKING:
     from pushrec_cosim.simple_model.support_change import LegBounds
@@ -195,19 +196,24 @@ def _traj(w, X0, V0, T, m, nc, h, g):
 
 
 _UNBOUNDED = 1e3  # m: an inf bound as the NLP's finite parameter
-
-
 def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, gu, hu, ank,
-                     hip, reach, nom, reg, disk, legs: LegBounds | None = None):
+                     hip, reach, nom, reg, disk, legs: LegBounds | None = None,
+                     reach_reg: np.ndarray | None = None):
     """Solve the NLP on one candidate patch region (SQP, then IPOPT).
 
     ``legs``: the stance legs' reach and the COM's lowest height over the post-step (None:
-    only the new leg's reach is bounded, at every period).
+    only the new leg's reach is bounded, at every period). ``reach_reg``: ``reg`` clipped
+    to a polygon around the reach disk (a superset of P, patch coordinates), for the
+    proof of :mod:`.stop_bound` that no P of the region can stop the COM, which skips
+    the NLP (None: ``reg``).
 
     Returns ``(cost, P, wrenches, trajectory, u)`` (cost: squared distance to the nominal
     P, m^2; P world, m; u in the patch frame), or None when no solver reaches a point that
     passes the re-check of the constraints and of the moment balance.
     """
+    if cannot_stop(stance, contact, mass, X, V, T, h, patch,
+                   reg if reach_reg is None else reach_reg, disk, legs):
+        return None  # no P of the region can stop the COM (:mod:`.stop_bound`)
     allc = list(stance) + [contact]
     cons = [c.constraints_world() for c in allc]
     rows = tuple(len(a) for a, _ in cons)

@@ -55,9 +55,9 @@ _MIN_FZ = 1e-6
 #: Slack on the vertical forces' budget (m g), above the NLP's tolerance on Zd_F.
 _BUDGET_TOL = 1e-3
 #: Boxes the branch and bound may visit before it gives up (no rejection).
-_MAX_BOXES = 100
+_MAX_BOXES = 500
 #: A box narrower than this (m g) in every force is not split further: no rejection.
-_MIN_WIDTH = 0.05
+_MIN_WIDTH = 0.02
 
 
 @functools.lru_cache(maxsize=64)

@@ -12,21 +12,26 @@ for any height ``z_0``. Every wrench of the exact corner cone is a non-negative 
 generators ``g_r`` (:func:`.wrench_cone.corner_generators_local`), each a unit normal force
 at a sole corner ``p_r``; for a generator, ``c = f_z p_d - f_d (p_z - z_0)``. When every
 generator has ``f_z > 0`` this gives ``c_i <= beta f_{i,z}`` with ``beta`` the largest
-``c / f_z`` over the generators (the new contact: over the corners of its candidate region,
-the bound being convex in P), so with ``h_k = X_{k,z} - z_0 > 0``
+``c / f_z`` over the generators (the new contact: over its candidate region clipped to its
+reach, the bound being linear in P per generator), so with ``h_k = X_{k,z} - z_0 > 0``
 
-    acc_d >= -omega_k^2 (beta - X_d)^+,   omega_k^2 = g F_z,max / h_k,min
+    acc_d,k >= -g F_z,k (beta - X_d,k)^+ / h_k
 
-(``F_z,max`` the largest total vertical force in units of ``m g``, ``h_k,min`` from the
-COM's lowest height, :class:`.support_change.LegBounds`). The right-hand side does not
-decrease with ``X_d`` and the period map increases with ``X``, ``Xd`` and the
-acceleration, so the trajectory that brakes with the bound at every period is below every
-feasible one at every period: if its velocity along ``d`` at t_F is still positive, or its
-position at rest is beyond ``beta`` (a static final state has ``X_d <= beta``), no P of
-the region can stop the COM and the NLP would find none. The rejection thresholds are far
-above what the NLP's tolerances (``CHECK_TOL``) can move, so a candidate the NLP accepts
-is never rejected. Not applicable (no rejection): another contact model, a generator with
-``f_z <= 0`` (a wall in contact), an unbounded normal force or no lowest COM height.
+(``F_z,k`` the period's total vertical force in units of ``m g``). The right-hand side
+does not decrease with ``X_d`` and the period map increases with ``X``, ``Xd`` and the
+acceleration, so the trajectory that brakes with the bound is below the COM's at every
+period. The vertical forces are free in ``[0, F_z,max]`` with ``sum_k F_z,k`` fixed by
+``Zd_F = 0``; a branch and bound over boxes of them takes, per box, the largest forces for
+the braking and the smallest for the heights ``h_k`` (and at least the NLP's lowest COM
+height, :class:`.support_change.LegBounds`). A box is ruled out when its braked velocity
+along ``d`` at t_F is still positive, its position at rest is beyond ``beta`` (a static
+final state has ``X_d <= beta``) or beyond a stance leg's reach at a period end. When
+every box is ruled out, no P of the region can stop the COM and the NLP would find none.
+The thresholds are three orders of magnitude above what the NLP's tolerances
+(``CHECK_TOL``) can move, so a candidate the NLP accepts is never rejected
+(``tests/simple_model/test_stop_bound.py``). Not applicable (no rejection): the
+``"torsion"`` model, a generator with ``f_z <= 0`` (a wall in contact), an unbounded
+normal force or no lowest COM height.
 """
 
 from __future__ import annotations
@@ -170,8 +175,8 @@ class _Braking:
             z, vz = z + T * vz + 0.5 * T * T * az, vz + T * az
             zk = max(z, self.z_min)
             for c_d, c_z, reach in self.legs:
-                dz = max(zk - c_z, 0.0)
-                if dz >= reach or x > c_d + math.sqrt(reach * reach - dz * dz) + REJECT_BEYOND_M:
+                dz, r = max(zk - c_z, 0.0), reach + REJECT_BEYOND_M
+                if dz >= r or x > c_d + math.sqrt(r * r - dz * dz):
                     return True
         return v > REJECT_SPEED_MPS or x > beta + REJECT_BEYOND_M
 

@@ -23,6 +23,7 @@ torque about the frame origin, world axes) is ``J^T w``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -114,7 +115,7 @@ def check_state(model: pin.Model, q: np.ndarray, v: np.ndarray, *,
     if v.shape != (model.nv,):
         raise ValueError(f"v has {v.size} entries, the model needs nv={model.nv} "
                          "(LOCAL linear, LOCAL angular, joint rates)")
-    if not (np.isfinite(q.sum()) and np.isfinite(v.sum())):   # cheap test first
+    if not (math.isfinite(q.sum()) and math.isfinite(v.sum())):   # cheap test first
         for name, x in (("q", q), ("v", v)):
             if not np.all(np.isfinite(x)):
                 bad = np.flatnonzero(~np.isfinite(x)).tolist()
@@ -125,7 +126,7 @@ def check_state(model: pin.Model, q: np.ndarray, v: np.ndarray, *,
         free_flyer = model.joints[1].shortname() == "JointModelFreeFlyer"
     if free_flyer:
         qb = q[3:7]
-        nrm = float(np.sqrt(qb @ qb))
+        nrm = math.sqrt(qb @ qb)
         if abs(nrm - 1.0) > 1e-3:
             raise ValueError(f"base quaternion q[3:7] has norm {nrm:.6g}, expected 1 "
                              "(normalise it)")
@@ -169,8 +170,9 @@ class DynamicsComputer:
         pin.computeJointJacobians(model, data)      # at the placements just computed
         pin.updateFramePlacements(model, data)
         states: dict[str, FrameState] = {}
+        oMfs = data.oMf
         for name, fid in ids.items():
-            oMf = data.oMf[fid]
+            oMf = oMfs[fid]
             states[name] = FrameState(
                 position_world=oMf.translation.copy(), rotation_world=oMf.rotation.copy(),
                 twist_world=pin.getFrameVelocity(model, data, fid, _LWA).vector,

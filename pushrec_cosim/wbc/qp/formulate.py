@@ -6,6 +6,8 @@ The formulation, the measures and the soft joint limits are described in
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
@@ -40,8 +42,10 @@ def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.n
     hz = dt * limits.horizon_steps
     inv_dt2 = 2.0 / (hz * hz)
     qj_next = q_joints + hz * v_joints
-    a_lo = (limits.q_min - qj_next) * inv_dt2
-    a_hi = (limits.q_max - qj_next) * inv_dt2
+    a_lo = np.subtract(limits.q_min, qj_next)
+    a_lo *= inv_dt2
+    a_hi = np.subtract(limits.q_max, qj_next, out=qj_next)
+    a_hi *= inv_dt2
     a_b = limits.accel_cap if limits.braking_accel is None else limits.braking_accel
     if a_b > 0.0:
         # velocity-acceleration barrier: the speed after the step lets the joint stop
@@ -52,12 +56,17 @@ def joint_limit_bounds(limits: JointLimits, q_joints: np.ndarray, v_joints: np.n
         v_dn = np.sqrt(2.0 * a_b * np.maximum(q1 - limits.q_min, 0.0))
         np.minimum(a_hi, (v_up - v_joints) / dt, out=a_hi)
         np.maximum(a_lo, (-v_dn - v_joints) / dt, out=a_lo)
-    if np.isfinite(limits.velocity_max).any():
+    vmax = limits.velocity_max
+    if (math.isfinite(vmax) if isinstance(vmax, float) else np.isfinite(vmax).any()):
         # velocity damper: |v| stays below velocity_max (a joint above it is brought back
         # within velocity_horizon_s)
         tv = limits.velocity_horizon_s
-        np.minimum(a_hi, (limits.velocity_max - v_joints) / tv, out=a_hi)
-        np.maximum(a_lo, (-limits.velocity_max - v_joints) / tv, out=a_lo)
+        t = np.subtract(vmax, v_joints)
+        t /= tv
+        np.minimum(a_hi, t, out=a_hi)
+        np.subtract(-vmax, v_joints, out=t)
+        t /= tv
+        np.maximum(a_lo, t, out=a_lo)
     np.minimum(a_lo, limits.accel_cap, out=a_lo)
     np.maximum(a_hi, -limits.accel_cap, out=a_hi)
     if limits.slack_weight > 0.0:
@@ -163,11 +172,12 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     Hv = H[:nv, :nv]
     he = weights.energy_horizon(dt)
     np.multiply(Q, he * he, out=Hv)
-    Hv.flat[::nv + 1] += dt * dt * weights.reg_vdot
+    Hf = H.reshape(-1)   # a view: H's diagonal as strided slices of it
+    Hf[:nv * (n + 1):n + 1] += dt * dt * weights.reg_vdot
     Qv = Q @ v
     np.multiply(Qv, he, out=g[:nv])
     c = 0.5 * float(v @ Qv)
-    H.flat[nv * (n + 1):(nv + nl) * (n + 1):n + 1] = weights.reg_force
+    Hf[nv * (n + 1):(nv + nl) * (n + 1):n + 1] = weights.reg_force
     track = None
     if swing is not None:
         Js = terms.frames[swing.frame].jacobian
@@ -199,7 +209,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     if posture_task is not None:
         a_p = np.asarray(posture_task.a_des, float)
         w_p = np.asarray(posture_task.weight, float)
-        Hv.flat[(6 * (nv + 1))::nv + 1] += 2.0 * w_p
+        Hf[6 * (n + 1):nv * (n + 1):n + 1] += 2.0 * w_p
         g[6:nv] -= 2.0 * w_p * a_p
         c += float(w_p @ (a_p * a_p))
         posture = (a_p, w_p)
@@ -212,7 +222,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         # n . f_i = sum_j lambda_ij / sqrt(1 + mu^2) >= f_min (unit pyramid edges)
         for i, limb in enumerate(limbs):
             mu = contacts[limb][1].mu
-            C[na + i, nv + N_RAYS * i:nv + N_RAYS * (i + 1)] = 1.0 / np.sqrt(1.0 + mu * mu)
+            C[na + i, nv + N_RAYS * i:nv + N_RAYS * (i + 1)] = 1.0 / math.sqrt(1.0 + mu * mu)
         l[na:na + nf] = min_normal_force_N
         u[na:na + nf] = np.inf
     lb[6:nv] = a_lo
@@ -231,7 +241,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         ub[6 + soft] = np.inf
         lb[nv + nl:nv + nl + ns] = 0.0
         ub[nv + nl:nv + nl + ns] = np.inf
-        H.flat[(nv + nl) * (n + 1):(nv + nl + ns) * (n + 1):n + 1] = limits.slack_weight
+        Hf[(nv + nl) * (n + 1):(nv + nl + ns) * (n + 1):n + 1] = limits.slack_weight
     if nk:
         # arm-body clearance: J vdot + s >= a_min, s >= 0, penalty weight / 2 s^2 (J)
         assert clearance is not None
@@ -244,7 +254,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         u[na + nf + ns:] = np.inf
         lb[o:] = 0.0
         ub[o:] = np.inf
-        H.flat[o * (n + 1)::n + 1] = clearance.weight
+        Hf[o * (n + 1)::n + 1] = clearance.weight
     problem = QPProblem(time_s=time_s, dt=dt, nv=nv, contacts=limbs,
                         frames=[contacts[k][0] for k in limbs],
                         surfaces=[contacts[k][1] for k in limbs], H=H, g=g, c=c, A=A, b=b,
@@ -252,6 +262,5 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
                         M_v=terms.M_v, M_w=terms.M_w, weights=weights, track=track, com=com,
                         posture=posture,
                         stacked=(AC, low, upp), soft_joints=soft,
-                        soft_sign=(np.where(soft_lo[soft], 1.0, -1.0) if ns else
-                                   np.zeros(0)), n_rays=nl)
+                        soft_sign=sig if ns else np.zeros(0), n_rays=nl)
     return problem

@@ -130,9 +130,11 @@ class QPSolver:
         np.maximum(low, -1e30, out=low_c)
         np.minimum(upp, 1e30, out=upp_c)
         low, upp = low_c, upp_c
-        sense.fill(0)
-        sense[n:n + ne] = 5                     # equality: active + immutable
-        seed = self._active if self.warm_start and self._active_key == key else None
+        same = self._active_key == key
+        if not same:
+            sense.fill(0)
+            sense[n:n + ne] = 5                 # equality: active + immutable
+        seed = self._active if self.warm_start and same else None
         warm = seed is not None
         if seed is not None:
             np.bitwise_or(sense, seed, out=seeded)
@@ -149,11 +151,12 @@ class QPSolver:
                 f"after {info['iterations']} iterations; check the contact set, torque and "
                 "joint limits", time_s=p.time_s, reason=reason)
         if self.warm_start:
-            lam = np.asarray(info["lam"])
+            lam = info["lam"]
             active = (lam != 0.0).astype(np.int32)          # 1: active
             active[lam < 0.0] |= 2                          # 2: at the lower bound
             active[n:n + ne] = 0                            # equalities: set above
-            self._active, self._active_key = active, key
+            self._active = active
+        self._active_key = key    # sense (filled above) holds this key's constraint types
         return np.asarray(x), int(info["iterations"])
 
     # -- proxsuite -------------------------------------------------------------------

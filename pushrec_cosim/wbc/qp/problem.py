@@ -7,6 +7,7 @@ See :mod:`pushrec_cosim.wbc.qp` for the formulation; :mod:`.formulate` and :mod:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -265,27 +266,75 @@ class QPResult:
         relaxation_cost: the penalty of the relaxation (J, in ``objective``).
         com_centring: the COM-centring task's term (J, in ``objective``; 0 without it).
         posture: the rest-posture task's term (J, in ``objective``; 0 without it).
+        problem, x: the problem and its solution; ``wrenches`` and the cost terms (from
+            ``e_kcom`` to ``posture``) are computed from them when first read.
     """
 
     status: str
     solver: str
     vdot: np.ndarray
     tau: np.ndarray
-    wrenches: dict[str, np.ndarray]
     lam: np.ndarray
-    e_kcom: float
-    e_kint: float
-    tracking: float
-    regularisation: float
-    objective: float
     solve_time_s: float
     build_time_s: float = 0.0
     iterations: int = 0
     joint_limit_slack: dict[int, float] = field(default_factory=dict)
     relaxation: dict[str, float] = field(default_factory=dict)
-    relaxation_cost: float = 0.0
-    com_centring: float = 0.0
-    posture: float = 0.0
+    #: the problem and its solution ``x``: the cost terms and wrenches are computed from
+    #: them on first access (a closed loop reads neither)
+    problem: QPProblem | None = field(default=None, repr=False, compare=False)
+    x: np.ndarray | None = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def wrenches(self) -> dict[str, np.ndarray]:
+        """Contact wrench per limb (see the class docstring)."""
+        assert self.problem is not None and self.x is not None
+        return self.problem.wrenches(self.x)
+
+    @cached_property
+    def _terms(self) -> dict[str, float]:
+        assert self.problem is not None and self.x is not None
+        return cost_terms(self.problem, self.x)
+
+    @property
+    def e_kcom(self) -> float:
+        """E_KCOM at ``T+``, J."""
+        return self._terms["e_kcom"]
+
+    @property
+    def e_kint(self) -> float:
+        """E_KINT at ``T+``, J."""
+        return self._terms["e_kint"]
+
+    @property
+    def tracking(self) -> float:
+        """The swing tracking term, J."""
+        return self._terms["tracking"]
+
+    @property
+    def regularisation(self) -> float:
+        """The regularisation, J."""
+        return self._terms["regularisation"]
+
+    @property
+    def objective(self) -> float:
+        """The total cost, J."""
+        return self._terms["objective"]
+
+    @property
+    def relaxation_cost(self) -> float:
+        """The relaxation's penalty, J."""
+        return self._terms["relaxation_cost"]
+
+    @property
+    def com_centring(self) -> float:
+        """The COM-centring term, J."""
+        return self._terms["com_centring"]
+
+    @property
+    def posture(self) -> float:
+        """The rest-posture term, J."""
+        return self._terms["posture"]
 
 
 def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:

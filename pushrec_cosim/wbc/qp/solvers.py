@@ -14,7 +14,7 @@ import numpy as np
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.errors import ControllerQPFailed
-from pushrec_cosim.wbc.qp.problem import QPProblem, QPResult, cost_terms
+from pushrec_cosim.wbc.qp.problem import QPProblem, QPResult
 
 #: The QP solvers :class:`QPSolver` knows (each an optional import).
 SOLVERS = ("daqp", "proxsuite", "clarabel")
@@ -86,17 +86,17 @@ class QPSolver:
         if not math.isfinite(x.sum()) and not np.isfinite(x).all():   # a finite sum: all are
             raise ControllerQPFailed(f"{self.solver} returned a non-finite solution",
                                      time_s=problem.time_s, reason="non_finite")
-        terms = cost_terms(problem, x)
         nv = problem.nv
         s = problem.slack(x)
         used = {int(problem.soft_joints[k]): abs(float(s[k]))
                 for k in np.flatnonzero(np.abs(s) > 1e-6)}
         relaxed = problem.relaxed is not None
         return QPResult(status="relaxed" if relaxed else "solved", solver=self.solver,
-                        vdot=x[:nv].copy(), tau=problem.tau(x), wrenches=problem.wrenches(x),
+                        vdot=x[:nv].copy(), tau=problem.tau(x),
                         lam=x[problem.lam_slice].copy(), solve_time_s=t_solve,
                         build_time_s=build_time_s, iterations=iters, joint_limit_slack=used,
-                        relaxation=_relaxation_used(problem, x) if relaxed else {}, **terms)
+                        relaxation=_relaxation_used(problem, x) if relaxed else {},
+                        problem=problem, x=x)
 
     # -- daqp ------------------------------------------------------------------------
     _DAQP_EXIT = {-1: "primal_infeasible", -2: "cycling", -3: "unbounded",

@@ -130,11 +130,10 @@ class QPSolver:
         np.maximum(low, -1e30, out=low_c)
         np.minimum(upp, 1e30, out=upp_c)
         low, upp = low_c, upp_c
-        same = self._active_key == key
-        if not same:
-            sense.fill(0)
-            sense[n:n + ne] = 5                 # equality: active + immutable
-        seed = self._active if self.warm_start and same else None
+        # filled at every call: DAQP writes its working set into the array it is given
+        sense.fill(0)
+        sense[n:n + ne] = 5                     # equality: active + immutable
+        seed = self._active if self.warm_start and self._active_key == key else None
         warm = seed is not None
         if seed is not None:
             np.bitwise_or(sense, seed, out=seeded)
@@ -155,8 +154,7 @@ class QPSolver:
             active = (lam != 0.0).astype(np.int32)          # 1: active
             active[lam < 0.0] |= 2                          # 2: at the lower bound
             active[n:n + ne] = 0                            # equalities: set above
-            self._active = active
-        self._active_key = key    # sense (filled above) holds this key's constraint types
+            self._active, self._active_key = active, key
         return np.asarray(x), int(info["iterations"])
 
     # -- proxsuite -------------------------------------------------------------------

@@ -14,7 +14,7 @@ import numpy as np
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.errors import ControllerQPFailed
-from pushrec_cosim.wbc.qp.problem import QPProblem, QPResult, cost_terms
+from pushrec_cosim.wbc.qp.problem import QPProblem, QPResult
 
 #: The QP solvers :class:`QPSolver` knows (each an optional import).
 SOLVERS = ("daqp", "proxsuite", "clarabel")
@@ -86,17 +86,17 @@ class QPSolver:
         if not math.isfinite(x.sum()) and not np.isfinite(x).all():   # a finite sum: all are
             raise ControllerQPFailed(f"{self.solver} returned a non-finite solution",
                                      time_s=problem.time_s, reason="non_finite")
-        terms = cost_terms(problem, x)
         nv = problem.nv
         s = problem.slack(x)
         used = {int(problem.soft_joints[k]): abs(float(s[k]))
                 for k in np.flatnonzero(np.abs(s) > 1e-6)}
         relaxed = problem.relaxed is not None
         return QPResult(status="relaxed" if relaxed else "solved", solver=self.solver,
-                        vdot=x[:nv].copy(), tau=problem.tau(x), wrenches=problem.wrenches(x),
+                        vdot=x[:nv].copy(), tau=problem.tau(x),
                         lam=x[problem.lam_slice].copy(), solve_time_s=t_solve,
                         build_time_s=build_time_s, iterations=iters, joint_limit_slack=used,
-                        relaxation=_relaxation_used(problem, x) if relaxed else {}, **terms)
+                        relaxation=_relaxation_used(problem, x) if relaxed else {},
+                        problem=problem, x=x)
 
     # -- daqp ------------------------------------------------------------------------
     _DAQP_EXIT = {-1: "primal_infeasible", -2: "cycling", -3: "unbounded",
@@ -130,6 +130,7 @@ class QPSolver:
         np.maximum(low, -1e30, out=low_c)
         np.minimum(upp, 1e30, out=upp_c)
         low, upp = low_c, upp_c
+        # filled at every call: DAQP writes its working set into the array it is given
         sense.fill(0)
         sense[n:n + ne] = 5                     # equality: active + immutable
         seed = self._active if self.warm_start and self._active_key == key else None
@@ -149,7 +150,7 @@ class QPSolver:
                 f"after {info['iterations']} iterations; check the contact set, torque and "
                 "joint limits", time_s=p.time_s, reason=reason)
         if self.warm_start:
-            lam = np.asarray(info["lam"])
+            lam = info["lam"]
             active = (lam != 0.0).astype(np.int32)          # 1: active
             active[lam < 0.0] |= 2                          # 2: at the lower bound
             active[n:n + ne] = 0                            # equalities: set above

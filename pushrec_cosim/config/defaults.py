@@ -72,6 +72,9 @@ JOINT_SPEED_HORIZON_S = 0.05  # the damper's time constant
 ARM_CLEARANCE_INFLUENCE_M = 0.05  # arm-body pairs closer than this get a QP row (0: off)
 ARM_CLEARANCE_SAFETY_M = 0.01  # the distance the damper keeps, m
 ARM_CLEARANCE_TIME_S = 0.05  # the damper's time constant, s
+#: s: a farther pair gets a clearance row when its distance at the current rate would be
+#: inside the influence distance this long from now (0: the distance alone)
+ARM_CLEARANCE_LOOKAHEAD_S = 0.05
 ARM_CLEARANCE_WEIGHT = 100.0  # J per (m/s^2)^2 of slack
 # relaxed QP (solved when the QP is infeasible)
 RELAX_JOINT_LIMIT_WEIGHT = 0.01

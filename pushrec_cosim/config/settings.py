@@ -105,6 +105,10 @@ class ControllerSettings(StrictSpec):
                                           description="m, the distance its damper keeps")
     arm_clearance_time_s: float = Field(default=D.ARM_CLEARANCE_TIME_S, gt=0.0,
                                         description="s, the damper's time constant")
+    arm_clearance_lookahead_s: float = Field(
+        default=D.ARM_CLEARANCE_LOOKAHEAD_S, ge=0.0,
+        description="s, a farther pair gets a row when its distance at the current rate "
+                    "would be inside arm_clearance_m this long from now (0: off)")
     arm_clearance_weight: float = Field(default=D.ARM_CLEARANCE_WEIGHT, ge=0.0,
                                         description="J per (m/s^2)^2 of its slack")
     relax_joint_limit_weight: float = Field(default=D.RELAX_JOINT_LIMIT_WEIGHT, ge=0.0)

@@ -66,10 +66,13 @@ class ClearanceParams:
     """The damper's distances and time constant.
 
     ``influence_m``: pairs closer than this get a row (0: off); ``safety_m``: ``d_s``;
-    ``time_s``: ``T``; ``weight``: the slack penalty, J per (m/s^2)^2.
+    ``time_s``: ``T``; ``weight``: the slack penalty, J per (m/s^2)^2; ``lookahead_s``:
+    a pair farther away gets a row too when its distance at the current rate would be
+    below ``influence_m`` this long from now, s (0: the distance alone).
     """
 
     influence_m: float = D.ARM_CLEARANCE_INFLUENCE_M
+    lookahead_s: float = D.ARM_CLEARANCE_LOOKAHEAD_S
     safety_m: float = D.ARM_CLEARANCE_SAFETY_M
     time_s: float = D.ARM_CLEARANCE_TIME_S
     weight: float = D.ARM_CLEARANCE_WEIGHT
@@ -121,22 +124,38 @@ class ArmClearance:
                             for a, b in zip(arm.tolist(), body.tolist(), strict=True)]
         # views of the objects' world positions (updateGeometryPlacements writes them)
         self._centres = [m.translation for m in self.geometry_data.oMg]
+        self._object_joints = [o.parentJoint for o in objects]
 
     def rows(self, q: np.ndarray, v: np.ndarray, dt: float) -> ClearanceRows | None:
-        """The rows of the pairs closer than ``influence_m`` at ``(q, v)``; None if none."""
+        """The rows of the pairs closer than ``influence_m`` at ``(q, v)``; None if none.
+
+        With ``lookahead_s``, also of the farther pairs that approach fast enough to be
+        closer than ``influence_m`` within it: a forearm swung at 8 m/s crosses the 5 cm
+        in less than a control period (docs/robustness.md, Session 8).
+        """
         p = self.params
         if p.influence_m <= 0.0:
             return None
         m, d, g, gd = self.model, self.data, self.geometry, self.geometry_data
-        pin.forwardKinematics(m, d, q)   # placements; velocities at the first row
+        ahead = p.lookahead_s > 0.0
+        if ahead:   # the velocities now: the approach rates decide which pairs get a row
+            pin.forwardKinematics(m, d, q, v, self._zero)
+        else:       # placements; velocities at the first row
+            pin.forwardKinematics(m, d, q)
         pin.updateGeometryPlacements(m, d, g, gd)
         J_rows, a_min, pairs = [], [], []
         kinematics = False
-        for k in self._sphere_candidates(p.influence_m):
+        candidates = (self._moving_candidates(p.influence_m, p.lookahead_s) if ahead
+                      else self._sphere_candidates(p.influence_m))
+        for k in candidates:
             res = pin.computeDistance(g, gd, k)
             dist = float(res.min_distance)
-            if dist >= p.influence_m:
+            if dist >= p.influence_m and not (
+                    ahead and dist + p.lookahead_s * self._rate(k, res) < p.influence_m):
                 continue
+            if not kinematics and ahead:
+                pin.computeJointJacobians(m, d)
+                kinematics = True
             if not kinematics:
                 pin.forwardKinematics(m, d, q, v, self._zero)
                 pin.computeJointJacobians(m, d)
@@ -154,6 +173,40 @@ class ArmClearance:
             return None
         return ClearanceRows(J=np.array(J_rows), a_min=np.array(a_min), weight=p.weight,
                              pairs=tuple(pairs))
+
+    def _rate(self, k: int, res) -> float:
+        """``d'`` (m/s) of pair ``k`` at its witness points (the kinematics with ``v``)."""
+        joint_a, joint_b, _, _ = self._pair_links[k]
+        n = np.asarray(res.normal, float)
+        va = self._point_velocity(joint_a, np.asarray(res.getNearestPoint2(), float))
+        vb = self._point_velocity(joint_b, np.asarray(res.getNearestPoint1(), float))
+        return float(n @ (va - vb))
+
+    def _point_velocity(self, joint: int, point: np.ndarray) -> np.ndarray:
+        """World velocity (m/s) of a world point moving with ``joint``."""
+        vel = pin.getVelocity(self.model, self.data, joint, _LWA)
+        return vel.linear + _cross(vel.angular, point - self.data.oMi[joint].translation)
+
+    def _moving_candidates(self, influence_m: float, lookahead_s: float) -> list[int]:
+        """The pairs whose bounding spheres may come closer than ``influence_m`` in time.
+
+        In pair order: the spheres approaching at the fastest rate their points can have
+        now, within ``lookahead_s``. A point of object ``i`` within ``r_i`` of its centre
+        moves at most ``|omega_i| r_i`` faster than the centre, so a pair's distance falls
+        no faster than ``|c'_b - c'_a| + |omega_a| r_a + |omega_b| r_b``.
+        """
+        m, d = self.model, self.data
+        centre = np.array(self._centres)
+        twists = [pin.getVelocity(m, d, j, _LWA) for j in self._object_joints]
+        origin = np.array([d.oMi[j].translation for j in self._object_joints])
+        omega = np.array([t.angular for t in twists])
+        vel = np.array([t.linear for t in twists]) + np.cross(omega, centre - origin)
+        spin = np.linalg.norm(omega, axis=1) * self._radius
+        diff = self._pair_difference @ centre
+        gap = np.linalg.norm(diff, axis=1) - self._radius_body - self._radius_arm
+        speed = (np.linalg.norm(self._pair_difference @ vel, axis=1)
+                 + spin[self._body] + spin[self._arm])
+        return np.flatnonzero(gap - lookahead_s * speed < influence_m + _TIE_M).tolist()
 
     def _sphere_candidates(self, influence_m: float) -> list[int]:
         """The pairs whose bounding spheres are closer than ``influence_m``, in pair order.

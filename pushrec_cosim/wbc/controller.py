@@ -129,6 +129,7 @@ class ControllerParams:
     arm_clearance_m: float = D.ARM_CLEARANCE_INFLUENCE_M
     arm_clearance_safety_m: float = D.ARM_CLEARANCE_SAFETY_M
     arm_clearance_time_s: float = D.ARM_CLEARANCE_TIME_S
+    arm_clearance_lookahead_s: float = D.ARM_CLEARANCE_LOOKAHEAD_S
     arm_clearance_weight: float = D.ARM_CLEARANCE_WEIGHT
     relaxation: QPRelaxation = QPRelaxation()
 
@@ -161,6 +162,7 @@ class ControllerParams:
             arm_clearance_m=c.arm_clearance_m,
             arm_clearance_safety_m=c.arm_clearance_safety_m,
             arm_clearance_time_s=c.arm_clearance_time_s,
+            arm_clearance_lookahead_s=c.arm_clearance_lookahead_s,
             arm_clearance_weight=c.arm_clearance_weight,
             relaxation=QPRelaxation(
                 joint_limit_weight=c.relax_joint_limit_weight, cop_weight=c.relax_cop_weight,
@@ -301,7 +303,8 @@ class WholeBodyController:
         p = self.params
         self.clearance = (ArmClearance(model, geometry, ClearanceParams(
             influence_m=p.arm_clearance_m, safety_m=p.arm_clearance_safety_m,
-            time_s=p.arm_clearance_time_s, weight=p.arm_clearance_weight))
+            time_s=p.arm_clearance_time_s, weight=p.arm_clearance_weight,
+            lookahead_s=p.arm_clearance_lookahead_s))
             if geometry is not None and self.params.arm_clearance_m > 0.0 else None)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
@@ -592,13 +595,14 @@ class WholeBodyController:
         com_task = None if swing is not None else self._com_centring(terms, contacts)
         posture_task = self._posture(terms, contacts, swing, q, v)
         limits = self._limits_now(contacts, swing)
+        clearance = (None if self.clearance is None else
+                     self.clearance.rows(q, v, self.params.period_s))
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
                            contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,
                            min_normal_force_N=self.params.min_normal_force_N,
                            com_task=com_task, posture_task=posture_task,
-                           clearance=(None if self.clearance is None else
-                                      self.clearance.rows(q, v, self.params.period_s)))
+                           clearance=clearance)
         t1 = time.perf_counter()
         self.stats["steps"] += 1
         relaxed_now = False

@@ -166,9 +166,9 @@ def _reference_rows(clear, q, v, dt):
 def test_the_rows_are_bitwise_those_of_the_pair_by_pair_loop(vh_model, influence_m):
     """On the same sequence of states the fast path gives the pairs, rows and bounds of
     the loop it replaced, to the bit (the broad phase computes the same pairs, so each
-    pair's GJK warm start has the same history)."""
+    pair's GJK warm start has the same history). The distance alone: no look-ahead."""
     vh, model, geom = vh_model
-    params = ClearanceParams(influence_m=influence_m)
+    params = ClearanceParams(influence_m=influence_m, lookahead_s=0.0)
     fast, ref = ArmClearance(model, geom, params), ArmClearance(model, geom, params)
     n_rows = steps_with_rows = 0
     for q, v in _random_states(vh, model, 400, seed=7):

@@ -618,7 +618,8 @@ class WholeBodyController:
                 limits=limits, weights=weights, swing=swing,
                 contact_velocity_gain=self.params.contact_velocity_gain,
                 min_normal_force_N=self.params.min_normal_force_N,
-                relaxation=self.params.relaxation, posture_task=posture_task)
+                relaxation=self.params.relaxation, posture_task=posture_task,
+                clearance=clearance)
             self.stats["relaxed_steps"] += 1
             relaxed_now = True
             try:

@@ -132,6 +132,8 @@ class RelaxedLayout:
             ``J_c vdot + e+ - e- = -(Jdot_c v + k_c J_c v)`` (6 per contact: m/s^2, rad/s^2).
         force_slack: shortfall of each contact's normal force below ``f_min``, N.
         penalised: every relaxation variable (indices), for the penalty's cost term.
+        clearance_slack: the arm-body clearance rows' slacks (m/s^2), after the
+            joint-limit ones, at the normal problem's quadratic weight.
     """
 
     outer_rays: slice
@@ -139,6 +141,7 @@ class RelaxedLayout:
     accel_neg: slice
     force_slack: slice
     penalised: np.ndarray
+    clearance_slack: slice = field(default_factory=lambda: slice(0, 0))
 
 
 @dataclass
@@ -322,10 +325,12 @@ def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:
     s0 = problem.lam_slice.stop
     hd = problem.H.diagonal()
     slack = (0.5 * float(hd[s0:s0 + s.size] @ (s * s)) if s.size else 0.0)
-    if problem.relaxed is None and x.size > s0 + s.size:
-        # the arm-body clearance's slacks, after the joint-limit ones
-        sk = x[s0 + s.size:]
-        slack += 0.5 * float(hd[s0 + s.size:] @ (sk * sk))
+    # the arm-body clearance's slacks, after the joint-limit ones
+    ks = (slice(s0 + s.size, None) if problem.relaxed is None
+          else problem.relaxed.clearance_slack)
+    sk = x[ks]
+    if sk.size:
+        slack += 0.5 * float(hd[ks] @ (sk * sk))
     relax = 0.0
     if problem.relaxed is not None:
         # the penalties of the relaxation variables (diagonal; the outer rays' quadratic

@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from pushrec_cosim.config import defaults as D
+from pushrec_cosim.wbc.clearance import ClearanceRows
 from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
 from pushrec_cosim.wbc.qp.formulate import build_qp
@@ -76,25 +77,30 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
                      weights: QPWeights, swing: SwingTask | None = None,
                      contact_velocity_gain: float = 0.0, min_normal_force_N: float = 0.0,
                      relaxation: QPRelaxation = QPRelaxation(),
-                     posture_task: PostureTask | None = None) -> QPProblem:
+                     posture_task: PostureTask | None = None,
+                     clearance: ClearanceRows | None = None) -> QPProblem:
     """Build the relaxed QP of one control step.
 
     Arguments as :func:`~pushrec_cosim.wbc.qp.formulate.build_qp`, plus the penalties.
 
-    Variables: ``(vdot, lambda, lambda_outer, s_joints, e+, e-, s_force)``; the rows are
-    those of the normal problem with every joint-limit bound soft.
+    Variables: ``(vdot, lambda, lambda_outer, s_joints, s_clearance, e+, e-, s_force)``;
+    the rows are those of the normal problem with every joint-limit bound soft (the
+    arm-body clearance rows as soft as there: a relaxed step must not drive an arm into
+    the body, docs/robustness.md, Session 8).
     """
     soft_limits = replace(limits, soft_accel_threshold=np.inf,
                           slack_weight=relaxation.joint_limit_weight)
     hard = build_qp(terms, v, q_joints, time_s=time_s, dt=dt, contacts=contacts,
                     limits=soft_limits, weights=weights, swing=swing,
                     contact_velocity_gain=contact_velocity_gain,
-                    min_normal_force_N=min_normal_force_N, posture_task=posture_task)
+                    min_normal_force_N=min_normal_force_N, posture_task=posture_task,
+                    clearance=clearance)
     rx = relaxation
     nv, nc = hard.nv, len(hard.contacts)
     na = nv - 6
     nl = N_RAYS * nc
     ns = hard.soft_joints.size
+    nk = hard.n - (nv + nl + ns)          # the clearance rows' slacks
     nf = nc if min_normal_force_N > 0.0 else 0
     outer = [s.cop_margin_m > 0.0 for s in hard.surfaces]
     nlo = nl if any(outer) else 0
@@ -106,7 +112,8 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
     # new columns: vdot | lambda | lambda_outer | s_joints | e+ | e- | s_force
     c_lo = nv + nl
     c_s = c_lo + nlo
-    c_ep = c_s + ns
+    c_k = c_s + ns
+    c_ep = c_k + nk
     c_em = c_ep + 6 * nc
     c_f = c_em + 6 * nc
     n = c_f + nf
@@ -138,7 +145,8 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
     upp = np.empty(n + rows)
     low[:c_lo], upp[:c_lo] = low0[:c_lo], upp0[:c_lo]
     low[c_lo:c_s], upp[c_lo:c_s] = 0.0, np.inf
-    low[c_s:c_ep], upp[c_s:c_ep] = -np.inf, np.inf       # joint-limit slacks: both sides
+    low[c_s:c_k], upp[c_s:c_k] = -np.inf, np.inf         # joint-limit slacks: both sides
+    low[c_k:c_ep], upp[c_k:c_ep] = 0.0, np.inf           # clearance slacks: one side
     low[c_ep:n], upp[c_ep:n] = 0.0, np.inf
     low[n:], upp[n:] = low0[n0:], upp0[n0:]
     # cost: the normal problem's, plus the penalties
@@ -158,7 +166,8 @@ def build_relaxed_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, 
     A, C = AC[:ne], AC[ne:]
     layout = RelaxedLayout(outer_rays=slice(c_lo, c_s), accel_pos=slice(c_ep, c_em),
                            accel_neg=slice(c_em, c_f), force_slack=slice(c_f, n),
-                           penalised=np.r_[np.arange(c_lo, c_s), np.arange(c_ep, n)])
+                           penalised=np.r_[np.arange(c_lo, c_s), np.arange(c_ep, n)],
+                           clearance_slack=slice(c_k, c_ep))
     return QPProblem(time_s=time_s, dt=dt, nv=nv, contacts=hard.contacts, frames=hard.frames,
                      surfaces=hard.surfaces, H=H, g=g, c=hard.c, A=A, b=low[n:n + ne],
                      C=C, l=low[n + ne:], u=upp[n + ne:], lb=low[:n], ub=upp[:n],

@@ -215,3 +215,84 @@ def test_the_cross_product_rounds_as_numpy():
     rng = np.random.default_rng(5)
     for a, b in rng.normal(scale=10.0, size=(1000, 2, 3)):
         assert np.array_equal(_cross(a, b), np.cross(a, b))
+
+
+def _all_distances(clear, model, q):
+    """Exact distance (m) of every pair of ``clear``, in pair order."""
+    g, gd = clear.geometry, clear.geometry_data
+    pin.forwardKinematics(model, clear.data, q)
+    pin.updateGeometryPlacements(model, clear.data, g, gd)
+    return np.array([pin.computeDistance(g, gd, k).min_distance
+                     for k in range(len(g.collisionPairs))])
+
+
+def test_the_look_ahead_rate_is_the_distance_rate_by_finite_differences(vh_model):
+    """The rate that decides a farther pair's row is ``d'``: the distance's derivative
+    along ``v`` (central differences), for the pairs apart by more than 1 cm where the
+    distance is smooth (forward and backward differences agree: not where a face turns
+    parallel to the other shape's, where the witness points jump)."""
+    vh, model, geom = vh_model
+    clear = ArmClearance(model, geom)
+    h, checked = 1e-6, 0
+    for q, v in _random_states(vh, model, 60, seed=5):
+        d0 = _all_distances(clear, model, q)
+        dp = _all_distances(clear, model, pin.integrate(model, q, h * v))
+        dm = _all_distances(clear, model, pin.integrate(model, q, -h * v))
+        pin.forwardKinematics(model, clear.data, q, v, np.zeros(model.nv))
+        pin.updateGeometryPlacements(model, clear.data, clear.geometry, clear.geometry_data)
+        fwd, bwd = (dp - d0) / h, (d0 - dm) / h
+        smooth = np.abs(fwd - bwd) <= 1e-4 + 1e-4 * np.abs(fwd)
+        for k in np.flatnonzero((d0 > 0.01) & smooth):
+            res = pin.computeDistance(clear.geometry, clear.geometry_data, int(k))
+            fd = (dp[k] - dm[k]) / (2 * h)
+            assert clear._rate(int(k), res) == pytest.approx(fd, rel=1e-3, abs=1e-4)
+            checked += 1
+    assert checked >= 500
+
+
+def test_the_moving_sphere_test_never_drops_a_pair_the_look_ahead_keeps(vh_model):
+    """Every pair whose exact distance, extrapolated at its finite-difference rate over
+    the look-ahead, falls below the influence distance passes the broad phase."""
+    vh, model, geom = vh_model
+    p = ClearanceParams()
+    clear = ArmClearance(model, geom, p)
+    h, kept_beyond = 1e-6, 0
+    for q, v in _random_states(vh, model, 200, seed=13):
+        v = 5.0 * v                                    # up to ~10 m/s at the hands
+        d0 = _all_distances(clear, model, q)
+        rate = (_all_distances(clear, model, pin.integrate(model, q, h * v)) - d0) / h
+        keep = d0 + p.lookahead_s * np.minimum(rate, 0.0) < p.influence_m - 1e-6
+        pin.forwardKinematics(model, clear.data, q, v, np.zeros(model.nv))
+        pin.updateGeometryPlacements(model, clear.data, clear.geometry, clear.geometry_data)
+        got = set(clear._moving_candidates(p.influence_m, p.lookahead_s))
+        assert set(np.flatnonzero(keep).tolist()) <= got
+        kept_beyond += int(np.sum(keep & (d0 >= p.influence_m)))
+    assert kept_beyond >= 20          # the look-ahead kept pairs the distance alone drops
+
+
+def test_a_fast_arm_beyond_the_influence_distance_gets_its_row(vh_model):
+    """The left arm abducted 40 deg, swung back at the trunk: at 2 rad/s its pairs stay
+    out of the rows (distance alone and look-ahead alike); at 20 rad/s (the hand at
+    about 12 m/s) the look-ahead gives the hand-pelvis pair its damper row, with the
+    damper's bound at the row's rate."""
+    vh, model, geom = vh_model
+    q = _standing(vh, left_shoulder_abduction=0.7)
+    p = ClearanceParams()
+    near = ArmClearance(model, geom, ClearanceParams(lookahead_s=0.0))
+    ahead = ArmClearance(model, geom, p)
+    d0 = _distances(ahead, model, q)
+    farther = {k for k, d in d0.items() if d >= p.influence_m and k[0] == "left_hand"}
+    assert ("left_hand", "pelvis") in farther or ("left_hand", "left_thigh") in farther
+    for speed, expect in ((-2.0, False), (-20.0, True)):
+        v = np.zeros(model.nv)
+        v[6 + vh.joint_names.index("left_shoulder_abduction")] = speed
+        got = ahead.rows(q, v, 0.01)
+        pairs = set() if got is None else {(a, b) for a, b, _ in got.pairs}
+        base = near.rows(q, v, 0.01)
+        assert not ({(a, b) for a, b, _ in base.pairs} & farther)
+        assert bool(pairs & farther) == expect
+        if expect:
+            for (a, b, d), row in zip(got.pairs, got.J, strict=True):
+                if (a, b) in farther:
+                    rate = float(row @ v)
+                    assert d + p.lookahead_s * rate < p.influence_m <= d

@@ -123,3 +123,32 @@ def test_controller_solves_the_relaxed_qp_when_the_qp_is_infeasible(test_model):
     assert "min_normal_force_N" in out.result.relaxation
     assert ctrl.stats["relaxed_steps"] == 1 and ctrl.stats["relaxed_min_normal_force_N"] == 1
     assert np.all(np.isfinite(out.tau))
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_the_relaxed_qp_keeps_the_clearance_rows_soft(test_model, solver):
+    """A relaxed step keeps the arm-body clearance rows at their weight: a row asking a
+    joint to accelerate 50 rad/s^2 more than the relaxed problem without it does holds (to
+    its small slack), and its slack is in the cost."""
+    from pushrec_cosim.wbc.clearance import ClearanceRows
+    from pushrec_cosim.wbc.qp.problem import cost_terms
+
+    q, v, terms, kw = _setup(test_model, seed=1)
+    kw["min_normal_force_N"] = 2e4                  # the normal QP is infeasible
+    j = 6 + 3
+    row = np.zeros(test_model.model.nv)
+    row[j] = 1.0
+    free = QPSolver(solver).solve(build_relaxed_qp(terms, v, q[7:], **kw))
+    a_min = free.vdot[j] + 50.0
+    rows = ClearanceRows(J=row[None], a_min=np.array([a_min]), weight=1e6)
+    p = build_relaxed_qp(terms, v, q[7:], clearance=rows, **kw)
+    res = QPSolver(solver).solve(p)
+    assert res.status == "relaxed" and res.vdot[j] >= a_min - 1e-3
+    _check_hard_rows(p, res, terms, kw["limits"].tau_max)
+    # the slack sits after the joint-limit slacks, >= 0, and the cost counts it
+    k = p.relaxed.clearance_slack
+    assert k.stop - k.start == 1 and p.lb[k.start] == 0.0
+    x = np.zeros(p.n)
+    x[k.start] = 2.0
+    assert cost_terms(p, x)["objective"] - cost_terms(p, 0.0 * x)["objective"] == (
+        pytest.approx(0.5 * 1e6 * 4.0))

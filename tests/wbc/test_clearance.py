@@ -50,6 +50,20 @@ def test_the_pairs_near_the_hanging_arms_and_none_adjacent(vh_model):
     assert np.allclose(rows.a_min, expected, atol=1e-6)
 
 
+@pytest.mark.parametrize("com_ahead_m", [0.055, 0.0575, 0.06, 0.0625, 0.065])
+def test_at_rest_the_damper_keeps_the_arms_where_they_hang(vh_model, com_ahead_m):
+    """The safety distance is below every arm-body gap of the quiet stances the benchmarks
+    start from (10.4 mm): standing still, every row lets its arm approach (a_min < 0)."""
+    vh, model, geom = vh_model
+    clear = ArmClearance(model, geom)
+    q = initial_configuration(vh, "standing", com_ahead_m)
+    rows = clear.rows(q, np.zeros(model.nv), 0.01)
+    assert rows is not None
+    gaps = [d for _, _, d in rows.pairs]
+    assert min(gaps) > ClearanceParams().safety_m
+    assert np.all(rows.a_min < 0.0)
+
+
 def test_the_row_is_the_distance_rate_by_finite_differences(vh_model):
     vh, model, geom = vh_model
     clear = ArmClearance(model, geom)

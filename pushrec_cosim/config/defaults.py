@@ -70,7 +70,7 @@ JOINT_BRAKING_ACCEL_RAD_S2 = 0.0  # 0: no velocity barrier near the limits
 JOINT_SPEED_MAX_RAD_S = 15.0  # the velocity damper's bound (also the URDF's velocity limit)
 JOINT_SPEED_HORIZON_S = 0.05  # the damper's time constant
 ARM_CLEARANCE_INFLUENCE_M = 0.05  # arm-body pairs closer than this get a QP row (0: off)
-ARM_CLEARANCE_SAFETY_M = 0.008  # the distance the damper keeps, m (the arms hang 10.4 mm off)
+ARM_CLEARANCE_SAFETY_M = 0.01  # the distance the damper keeps, m
 ARM_CLEARANCE_TIME_S = 0.05  # the damper's time constant, s
 #: s: a farther pair gets a clearance row when its distance at the current rate would be
 #: inside the influence distance this long from now (0: the distance alone)

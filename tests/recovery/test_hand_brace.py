@@ -59,10 +59,10 @@ def test_a_push_the_feet_do_not_survive_is_recovered_with_the_right_hand():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="session 6: at 50 N s the hand bounces off the wall "
-                   "at touch-down and the right upper arm meets the wall at 0.34 s (a fall); "
-                   "it recovered on the hands branch before the closed loop's re-planning "
-                   "and centring changes (docs/planner.md)")
+@pytest.mark.xfail(strict=True, reason="at 50 N s the VH recovers with the right hand since "
+                   "session 8 (full stop 0.59 s), but the hand touching at 0.18 s leaves the wall "
+                   "for one 10 ms sample at 0.21 s: a bounce, not a held contact "
+                   "(docs/planner.md)")
 def test_the_50_Ns_push_no_foot_plan_survives_is_recovered_with_the_right_hand():
     run = _run()       # env3, 50 N s to the right at the thorax
     res = run_recovery(run)

@@ -27,11 +27,7 @@ height, :class:`.support_change.LegBounds`). A box is ruled out when its braked 
 along ``d`` at t_F is still positive, its position at rest is beyond ``beta`` (a static
 final state has ``X_d <= beta``) or beyond a stance leg's reach at a period end. When
 every box is ruled out, no P of the region can stop the COM and the NLP would find none.
-The thresholds are three orders of magnitude above what the NLP's tolerances
-(``CHECK_TOL``) can move, so a candidate the NLP accepts is never rejected
-(``tests/simple_model/test_stop_bound.py``). Not applicable (no rejection): the
-``"torsion"`` model, a generator with ``f_z <= 0`` (a wall in contact), an unbounded
-normal force or no lowest COM height.
+Why it never rejects a feasible candidate, and where it does not apply: docs/planner.md.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ energy; a COM reference only on the stance after a step (the low-weight COM-cent
 Contact switch. An established contact is a sole reported in contact by the plant, on its
 surface (the ground, or the command's target surface after a touch-down), or a foot
 established at the previous step that has risen less than ``contact_release_gap_m``
-(:meth:`WholeBodyController._hold_feet`). For the limb of
+(:mod:`pushrec_cosim.wbc.contact_hold`). For the limb of
 a :class:`SupportChangeCommand`: at lift-off (``time >= lift_off_s``) its contact is
 released and the swing tracking task is on (``s = 1``) for ``step_time_s``, from the sole
 pose at that instant to the target; the first contact reported after
@@ -19,7 +19,8 @@ the touch-down: the new contact is added and tracking stops (``s = 0``). If the 
 ends first, the task keeps tracking the target until the plant reports the contact.
 
 Hands (``palm_frames``): a limb like a foot (palm corner pyramids), established only after
-its own command's touch-down; its wrist is tracked in the swing, bounded while it holds.
+its own command's touch-down; its wrist is tracked in the swing, bounded while it holds
+(:mod:`pushrec_cosim.wbc.wrist`).
 
 Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`: COP,
 friction and minimum-force margins, a contact velocity gain, an energy horizon of two
@@ -44,7 +45,9 @@ from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
 from pushrec_cosim.model import body_geometry as bg
+from pushrec_cosim.model.hand import HANDS
 from pushrec_cosim.wbc.clearance import ArmClearance, ClearanceParams
+from pushrec_cosim.wbc.contact_hold import ContactHold
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
@@ -70,6 +73,7 @@ from pushrec_cosim.wbc.swing import (
     stance_keep_out,
     target_rotation,
 )
+from pushrec_cosim.wbc.wrist import HandWrists
 
 __all__ = ["ControllerInputError", "ControllerParams", "ControlOutput", "SupportChangeCommand",
            "WholeBodyController"]
@@ -203,9 +207,6 @@ def _subtree_joints(model: pin.Model, joint: str) -> np.ndarray:
     return np.array([model.joints[j].idx_v - 6 for j in sub], dtype=int)
 
 
-#: The sole rectangle's corners in the sole frame (4, 3), m.
-_SOLE_CORNERS_LOCAL = np.c_[bg.sole_rectangle_local(), np.zeros(4)]
-
 #: The sole rectangle's centre in the sole frame (m): halfway from heel to toe.
 _SOLE_CENTRE_LOCAL = np.array([0.0, 0.5 * (bg.SOLE_TOE_M - bg.SOLE_HEEL_M), 0.0])
 
@@ -284,18 +285,14 @@ class WholeBodyController:
                                               model.upperPositionLimit[7:],
                                               model.effortLimit[6:])
         self.limits = limits
-        #: hand -> its wrist flexion (actuated joint index) and the joint limits with it
-        #: kept bent (module docstring)
-        self._wrist = {h: self._wrist_index(h) for h in (palm_frames or {})}
-        self._hand_limits = {h: self._wrist_bent(limits, h) for h in (palm_frames or {})}
-        self._swing_limits = {h: self._wrist_fast(limits, h) for h in (palm_frames or {})}
+        self.wrists = HandWrists(model, limits, sorted(palm_frames or {}))
+        self.hold = ContactHold(self.params.contact_release_gap_m,
+                                {k: self.sole_frames[k] for k in self.feet})
         #: actuated joints of the rest-posture task (all but the legs) and each hand's arm
         legs = np.zeros(model.nv - 6, dtype=bool)
         for side in ("left", "right"):
             legs[_subtree_joints(model, f"{side}_hip_flexion")] = True
         self._upper_body = ~legs
-        from pushrec_cosim.model.hand import HANDS
-
         self._arm_joints = {h: _subtree_joints(model, f"{side}_clavicle_elevation")
                             for h, side in HANDS.items()}
         self.solver = QPSolver(self.params.solver)
@@ -316,13 +313,11 @@ class WholeBodyController:
         self.surfaces: dict[str, SupportSurface] = dict.fromkeys(self.feet, surf)
         self.command: SupportChangeCommand | None = None
         self.trajectory: SwingTrajectory | None = None
-        self._wrist_start: float | None = None   # a swinging hand's wrist at lift-off, rad
         self._airborne_seen = False
         self._landed = False
         self._q_rest: np.ndarray | None = None  # the rest posture: the first step's joints
-        #: foot -> sole corners (4, 3) world, m, when the plant last reported its contact
-        self._anchor: dict[str, np.ndarray] = {}
-        self._held: set[str] = set()  # the contacts established at the previous step
+        self.hold.reset()
+        self.wrists.reset()
         self.solver.reset()
         #: steps solved, steps whose joint-limit bounds used slack, largest slack
         #: (rad/s^2), steps solved in the relaxed form (the normal QP infeasible), and of
@@ -340,7 +335,7 @@ class WholeBodyController:
                 f"{sorted(self.sole_frames)}")
         self.command = command
         self.trajectory = None
-        self._wrist_start = None
+        self.wrists.reset()
         self._airborne_seen = False
         self._landed = False
 
@@ -355,7 +350,7 @@ class WholeBodyController:
         # a limb counts once its surface is known: the feet from the start, a hand from
         # the touch-down of its command
         established = {k for k, c in in_contact.items() if bool(c) and k in self.surfaces}
-        self._hold_feet(established, terms)
+        self.hold.hold(established, terms, self.surfaces)
         swing = None
         cmd = self.command
         if cmd is not None and time_s >= cmd.lift_off_s - 1e-9 and not self._landed:
@@ -410,34 +405,13 @@ class WholeBodyController:
                 a_des = desired_acceleration(sample, p_pred, R_pred, fs.twist_world,
                                              self.params.gains)
                 swing = SwingTask(frame=frame, a_des=a_des)
-                if limb in self._wrist:
-                    swing = self._wrist_task(swing, limb, time_s + h, q, v)
-        self._held = set(established)
+                if limb in self.wrists.index:
+                    swing = self.wrists.task(swing, limb, self.trajectory, self.params.gains,
+                                             time_s + h, q, v)
+        self.hold.remember(established)
         contacts = {k: (self.sole_frames[k], self.surfaces[k])
                     for k in self.sole_frames if k in established}
         return contacts, swing
-
-    def _hold_feet(self, established: set[str], terms: DynamicsTerms) -> None:
-        """Keep a foot established while it has risen less than ``contact_release_gap_m``.
-
-        A sole held at the minimum normal force flickers in and out of the plant's contact
-        (a millimetre's gap as the body rolls); dropped, it becomes a free limb that the
-        energy minimiser keeps in the air. Held, the QP goes on pressing it on its surface
-        and it touches again. Rise: the largest displacement along the surface normal of a
-        sole corner since the plant last reported the contact. Adds to ``established``.
-        """
-        gap = self.params.contact_release_gap_m
-        for k in self.feet:
-            fs = terms.frames.get(self.sole_frames[k])
-            if fs is None:
-                continue
-            corners = fs.position_world + _SOLE_CORNERS_LOCAL @ fs.rotation_world.T
-            if k in established:
-                self._anchor[k] = corners
-            elif gap > 0.0 and k in self._held and k in self._anchor:
-                n = np.asarray(self.surfaces[k].normal_world, dtype=float)
-                if float(np.max((corners - self._anchor[k]) @ n)) <= gap:
-                    established.add(k)
 
     def _frames_now(self, in_contact: Mapping[str, bool]) -> list[str]:
         """The contact frames this step reads.
@@ -502,57 +476,6 @@ class WholeBodyController:
         a_des = (p.posture_rate * (self._q_rest - q[7:]) - v[6:]) / he
         return PostureTask(a_des=a_des, weight=w)
 
-    def _wrist_index(self, hand: str) -> int:
-        from pushrec_cosim.model.hand import wrist_flexion_joint
-
-        return self.model.joints[self.model.getJointId(wrist_flexion_joint(hand))].idx_v - 6
-
-    def _wrist_bent(self, limits: JointLimits, hand: str) -> JointLimits:
-        from pushrec_cosim.model.hand import WRIST_FLEXION_MIN_DEG
-
-        k = self._wrist_index(hand)
-        q_min = limits.q_min.copy()
-        q_min[k] = min(max(q_min[k], np.radians(WRIST_FLEXION_MIN_DEG)), limits.q_max[k])
-        return replace(limits, q_min=q_min)
-
-    def _wrist_fast(self, limits: JointLimits, hand: str) -> JointLimits:
-        from pushrec_cosim.model.hand import WRIST_SWING_SPEED_MAX_RAD_S
-
-        vmax = np.broadcast_to(np.asarray(limits.velocity_max, float),
-                               limits.q_min.shape).copy()
-        k = self._wrist_index(hand)
-        vmax[k] = max(vmax[k], WRIST_SWING_SPEED_MAX_RAD_S)
-        return replace(limits, velocity_max=vmax)
-
-    def _limits_now(self, contacts: Mapping[str, object], swing: SwingTask | None
-                    ) -> JointLimits:
-        """This step's joint limits: a swinging hand's wrist faster, a held one's bent."""
-        if swing is not None and swing.joint is not None and self.command is not None:
-            return self._swing_limits[self.command.limb]
-        for hand, limits in self._hand_limits.items():
-            if hand in contacts:
-                return limits
-        return self.limits
-
-    def _wrist_task(self, swing: SwingTask, hand: str, t: float, q: np.ndarray,
-                    v: np.ndarray) -> SwingTask:
-        """``swing`` with the hand's wrist flexion tracked to its target (module doc)."""
-        from pushrec_cosim.model.hand import WRIST_BEND_PHASE, WRIST_FLEXION_TARGET_DEG
-        from pushrec_cosim.wbc.swing import staggered
-
-        k, g, tr = self._wrist[hand], self.params.gains, self.trajectory
-        assert tr is not None
-        if self._wrist_start is None:
-            self._wrist_start = float(q[7 + k])
-        # minimum jerk from the lift-off angle to the target over the first part of the step
-        d = np.radians(WRIST_FLEXION_TARGET_DEG) - self._wrist_start
-        T = tr.duration_s
-        sig, dsig, ddsig = staggered(min(max((t - tr.lift_off_s) / T, 0.0), 1.0),
-                                     WRIST_BEND_PHASE, lead=True)
-        a = (ddsig * d / T**2 + g.kp_rot * (self._wrist_start + sig * d - q[7 + k])
-             + g.kd_rot * (dsig * d / T - v[6 + k]))
-        return replace(swing, joint=k, joint_a_des=float(a))
-
     def _keep_out(self, limb: str, established: set[str], terms: DynamicsTerms
                   ) -> StanceKeepOut | None:
         """The keep-out box of the stance sole nearest the swing sole (None: no rule)."""
@@ -594,7 +517,8 @@ class WholeBodyController:
         weights = self._weights()
         com_task = None if swing is not None else self._com_centring(terms, contacts)
         posture_task = self._posture(terms, contacts, swing, q, v)
-        limits = self._limits_now(contacts, swing)
+        limits = self.wrists.limits_now(self.limits, contacts, swing,
+                                        None if self.command is None else self.command.limb)
         clearance = (None if self.clearance is None else
                      self.clearance.rows(q, v, self.params.period_s))
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,

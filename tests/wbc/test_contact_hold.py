@@ -27,7 +27,7 @@ def test_a_risen_foot_is_held_within_the_gap(test_model, rise_m, held):
     both = dict.fromkeys(feet, True)
     assert _established(ctrl, test_model, both) == set(feet)
     # the same pose now counts as risen by rise_m: its anchor was that much lower
-    ctrl._anchor[feet[1]] = ctrl._anchor[feet[1]] - np.array([0.0, 0.0, rise_m])
+    ctrl.hold.anchor[feet[1]] = ctrl.hold.anchor[feet[1]] - np.array([0.0, 0.0, rise_m])
     now = _established(ctrl, test_model, {**both, feet[1]: False})
     assert (feet[1] in now) is held
     assert feet[0] in now
@@ -38,10 +38,10 @@ def test_a_released_foot_is_not_held_again_until_it_touches(test_model):
     feet = sorted(test_model.sole_frames)
     both = dict.fromkeys(feet, True)
     _established(ctrl, test_model, both)
-    ctrl._anchor[feet[1]] = ctrl._anchor[feet[1]] - np.array([0.0, 0.0, 0.01])
+    ctrl.hold.anchor[feet[1]] = ctrl.hold.anchor[feet[1]] - np.array([0.0, 0.0, 0.01])
     lifted = {**both, feet[1]: False}
     assert feet[1] not in _established(ctrl, test_model, lifted)
-    ctrl._anchor[feet[1]] = ctrl._anchor[feet[1]] + np.array([0.0, 0.0, 0.01])
+    ctrl.hold.anchor[feet[1]] = ctrl.hold.anchor[feet[1]] + np.array([0.0, 0.0, 0.01])
     assert feet[1] not in _established(ctrl, test_model, lifted)  # released stays released
     assert feet[1] in _established(ctrl, test_model, both)
 

@@ -145,7 +145,7 @@ def test_a_hand_touches_down_at_its_first_touch_and_its_wrist_is_tracked(vh_mode
     feet = {"left_foot": True, "right_foot": True}
     out = ctrl.step(0.0, q, v, {**feet, "right_hand": False})
     assert out.tracking
-    k = ctrl._wrist["right_hand"]
+    k = ctrl.wrists.index["right_hand"]
     js, r, wd = _last_track(ctrl, q, v, feet)
     assert js.shape[0] == 7 and js[6, 6 + k] == 1.0 and np.count_nonzero(js[6]) == 1
     # the wall pose's wrist (60 deg) is below the target (70 deg): accelerate it up

@@ -44,7 +44,11 @@ from pushrec_cosim.errors import StudySpecError
 from pushrec_cosim.geometry.plane import PlanarPolygon
 from pushrec_cosim.geometry.polygon import halfplanes_of_polygon, signed_area
 from pushrec_cosim.model.environment import ContactPatch
-from pushrec_cosim.simple_model.wrench_cone import corner_cone_faces_local, torsion_length
+from pushrec_cosim.simple_model.wrench_cone import (
+    corner_cone_faces_local,
+    corner_generators_local,
+    torsion_length,
+)
 
 #: Default torsion length of the ``"torsion"`` model: ``None``, derived from the polygon
 #: (:func:`.wrench_cone.torsion_length`), m.
@@ -138,6 +142,22 @@ class ContactSurface(PlanarPolygon):
                 self.vertices_local, self.mu, self.f_max, self.n_facets, self.model,
                 self.alpha_used)
         return self._cache["local"]
+
+    def corner_forces_world(self) -> tuple[np.ndarray, np.ndarray]:
+        """The exact cone's generators as unit-intensity corner forces, world axes.
+
+        Returns ``(offsets, forces)``, each (N k, 3), vertex-major: the corner's offset from
+        the origin (m) and the pyramid edge's force (N per unit intensity), one row per
+        generator of :func:`.wrench_cone.corner_generators_local`. Cached.
+        """
+        if "corner_forces" not in self._cache:
+            g = corner_generators_local(self.vertices_local, self.mu, int(self.n_facets))
+            n = len(self.vertices_local)
+            corners = np.repeat(np.column_stack([self.vertices_local, np.zeros(n)]),
+                                len(g) // n, axis=0)
+            r = self.rotation_world
+            self._cache["corner_forces"] = (corners @ r.T, g[:, :3] @ r.T)
+        return self._cache["corner_forces"]
 
     def to_json(self, digits: int = 6) -> dict:
         """What the planner used, JSON-compatible, lengths rounded to ``10^-digits`` m.

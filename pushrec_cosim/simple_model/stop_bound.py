@@ -32,7 +32,6 @@ Why it never rejects a feasible candidate, and where it does not apply: docs/pla
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
@@ -41,7 +40,6 @@ import numpy as np
 
 from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.simple_model.contact import ContactSurface
-from pushrec_cosim.simple_model.wrench_cone import corner_generators_local
 
 if TYPE_CHECKING:
     from pushrec_cosim.simple_model.support_change import LegBounds
@@ -59,27 +57,6 @@ _BUDGET_TOL = 1e-3
 _MAX_BOXES = 500
 #: A box narrower than this (m g) in every force is not split further: no rejection.
 _MIN_WIDTH = 0.02
-
-
-@functools.lru_cache(maxsize=64)
-def _generators(vertices: tuple, mu: float, n_facets: int) -> np.ndarray:
-    """Corner generators in the contact frame, (N k, 6), cached (read-only)."""
-    g = corner_generators_local(np.array(vertices), mu, n_facets)
-    g.setflags(write=False)
-    return g
-
-
-def _offsets_forces(c: ContactSurface) -> tuple[np.ndarray, np.ndarray]:
-    """Corner offsets from the origin (M, 3) and generator forces (M, 3), world, cached."""
-    if "stop_bound" not in c._cache:
-        g = _generators(tuple(map(tuple, np.asarray(c.vertices_local, float))), float(c.mu),
-                        int(c.n_facets))
-        R = np.asarray(c.rotation_world, float)
-        n = len(c.vertices_local)
-        corners = np.repeat(np.column_stack([c.vertices_local, np.zeros(n)]), len(g) // n,
-                            axis=0)
-        c._cache["stop_bound"] = (corners @ R.T, g[:, :3] @ R.T)
-    return c._cache["stop_bound"]
 
 
 def _applicable(c: ContactSurface) -> bool:
@@ -105,8 +82,8 @@ def cannot_stop(stance: Sequence[ContactSurface], contact: ContactSurface, mass_
             or not all(_applicable(c) for c in [*stance, contact]) or len(region_local) < 3):
         return False
     d = np.array([V[0] / speed, V[1] / speed, 0.0])
-    stance_of = [_offsets_forces(c) for c in stance]
-    q, fn = _offsets_forces(contact)
+    stance_of = [c.corner_forces_world() for c in stance]
+    q, fn = contact.corner_forces_world()
     if min(float(np.min(f[:, 2])) for _, f in [*stance_of, (q, fn)]) <= _MIN_FZ:
         return False
     pts = np.vstack([np.asarray(c.origin_world, float) + o for c, (o, _) in

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import overload
 
 import numpy as np
 
@@ -239,6 +240,25 @@ class QPProblem:
         return 0.5 * float(x @ self.H @ x) + float(self.g @ x) + self.c
 
 
+class _CostTerm:
+    """A cost term of :class:`QPResult`, read-only, J.
+
+    Its term of the same name in :func:`cost_terms`, all terms computed when one is first read.
+    """
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    @overload
+    def __get__(self, obj: None, objtype: type | None = None) -> _CostTerm: ...
+    @overload
+    def __get__(self, obj: QPResult, objtype: type | None = None) -> float: ...
+
+    def __get__(self, obj: QPResult | None, objtype: type | None = None
+                ) -> float | _CostTerm:
+        return self if obj is None else obj._terms[self.name]
+
+
 @dataclass(frozen=True)
 class QPResult:
     """Solution of one control step.
@@ -299,45 +319,15 @@ class QPResult:
         assert self.problem is not None and self.x is not None
         return cost_terms(self.problem, self.x)
 
-    @property
-    def e_kcom(self) -> float:
-        """E_KCOM at ``T+``, J."""
-        return self._terms["e_kcom"]
-
-    @property
-    def e_kint(self) -> float:
-        """E_KINT at ``T+``, J."""
-        return self._terms["e_kint"]
-
-    @property
-    def tracking(self) -> float:
-        """The swing tracking term, J."""
-        return self._terms["tracking"]
-
-    @property
-    def regularisation(self) -> float:
-        """The regularisation, J."""
-        return self._terms["regularisation"]
-
-    @property
-    def objective(self) -> float:
-        """The total cost, J."""
-        return self._terms["objective"]
-
-    @property
-    def relaxation_cost(self) -> float:
-        """The relaxation's penalty, J."""
-        return self._terms["relaxation_cost"]
-
-    @property
-    def com_centring(self) -> float:
-        """The COM-centring term, J."""
-        return self._terms["com_centring"]
-
-    @property
-    def posture(self) -> float:
-        """The rest-posture term, J."""
-        return self._terms["posture"]
+    # the cost terms, each read from _terms (the class docstring says what each is)
+    e_kcom = _CostTerm()
+    e_kint = _CostTerm()
+    tracking = _CostTerm()
+    regularisation = _CostTerm()
+    objective = _CostTerm()
+    relaxation_cost = _CostTerm()
+    com_centring = _CostTerm()
+    posture = _CostTerm()
 
 
 def cost_terms(problem: QPProblem, x: np.ndarray) -> dict[str, float]:

@@ -33,6 +33,7 @@ unbounded); it is kept to compare with the paper's formulation. The derivation:
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -151,7 +152,8 @@ class ContactSurface(PlanarPolygon):
         generator of :func:`.wrench_cone.corner_generators_local`. Cached.
         """
         if "corner_forces" not in self._cache:
-            g = corner_generators_local(self.vertices_local, self.mu, int(self.n_facets))
+            g = _generators(tuple(map(tuple, self.vertices_local)), float(self.mu),
+                            int(self.n_facets))
             n = len(self.vertices_local)
             corners = np.repeat(np.column_stack([self.vertices_local, np.zeros(n)]),
                                 len(g) // n, axis=0)
@@ -195,6 +197,17 @@ class ContactSurface(PlanarPolygon):
             blk[3:, 3:] = rt
             self._cache["world"] = (a @ blk, b)
         return self._cache["world"]
+
+
+@functools.lru_cache(maxsize=64)
+def _generators(vertices: tuple, mu: float, n_facets: int) -> np.ndarray:
+    """:func:`.wrench_cone.corner_generators_local`, cached by the polygon (read-only).
+
+    The planner makes a new surface for every candidate P of the same foot or hand.
+    """
+    g = corner_generators_local(np.array(vertices), mu, n_facets)
+    g.setflags(write=False)
+    return g
 
 
 def stacked_constraints(contacts: Sequence[ContactSurface], scale: float = 1.0

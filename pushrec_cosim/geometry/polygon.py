@@ -158,17 +158,23 @@ def clip_by_halfplane(poly: np.ndarray, a: np.ndarray, b: float) -> np.ndarray:
     """Sutherland-Hodgman clip of a convex polygon by the half-plane ``a . x <= b``.
 
     ``a`` need not be a unit vector. The result keeps the orientation of ``poly``; it is a
-    ``(0, 2)`` array when nothing is left.
+    ``(0, 2)`` array when nothing is left. In Python floats: the planner's polygons have 4-12
+    vertices, for which numpy's per-element overhead costs 4x the arithmetic.
     """
+    pts = np.asarray(poly, dtype=float).tolist()
+    a0, a1 = float(a[0]), float(a[1])
+    b = float(b)
+    f = [a0 * x + a1 * y - b for x, y in pts]
     out = []
-    n = len(poly)
+    n = len(pts)
     for i in range(n):
-        p, q = poly[i], poly[(i + 1) % n]
-        fp, fq = a @ p - b, a @ q - b
+        j = i + 1 if i + 1 < n else 0
+        fp, fq = f[i], f[j]
         if fp <= 0:
-            out.append(p)
+            out.append(pts[i])
         if fp * fq < 0:
-            out.append(p + (q - p) * fp / (fp - fq))
+            (px, py), (qx, qy) = pts[i], pts[j]
+            out.append([px + (qx - px) * fp / (fp - fq), py + (qy - py) * fp / (fp - fq)])
     return np.array(out) if out else _EMPTY.copy()
 
 

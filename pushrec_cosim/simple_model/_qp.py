@@ -71,15 +71,33 @@ def solve_qp(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray | None,
         blocks.append(A_k)
         rhs.append(b_k)
         cones.append(cone(len(A_k)))
-    A = sp.csc_matrix(np.vstack(blocks))
+    A = _dense_to_csc(np.vstack(blocks))
     b = np.concatenate(rhs).astype(float)
-    Pm = sp.csc_matrix((n, n)) if P is None else sp.triu(sp.csc_matrix(P), format="csc")
+    Pm = sp.csc_matrix((n, n)) if P is None else _dense_to_csc(P, upper=True)
     solver = clarabel.DefaultSolver(Pm, np.asarray(q, float), A, b, cones, _settings())
     sol = solver.solve()
     status = str(sol.status)
     ok = status in ("Solved", "AlmostSolved")
     x = np.array(sol.x) if ok else None
     return DenseQPSolution(ok, status, x, float(sol.obj_val) if ok else float("nan"))
+
+
+def _dense_to_csc(M: np.ndarray, upper: bool = False):
+    """``scipy.sparse.csc_matrix(M)`` (of its upper triangle when ``upper``), the same arrays.
+
+    Built from the dense array's nonzeros directly: a third of the time of scipy's
+    conversion through COO with its checks, which was most of a kinetic-step QP's cost.
+    """
+    import scipy.sparse as sp
+
+    M = np.asarray(M, dtype=float)
+    mask = M != 0
+    if upper:
+        mask &= ~np.tri(M.shape[0], M.shape[1], -1, dtype=bool)
+    cols, rows = np.nonzero(mask.T)
+    indptr = np.zeros(M.shape[1] + 1, dtype=np.int32)
+    np.cumsum(np.count_nonzero(mask, axis=0), out=indptr[1:])
+    return sp.csc_matrix((M[rows, cols], rows.astype(np.int32), indptr), shape=M.shape)
 
 
 #: DAQP: proximal weight of the LP iterations, and primal feasibility tolerance.

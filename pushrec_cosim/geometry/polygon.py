@@ -33,11 +33,16 @@ _EMPTY = np.zeros((0, 2))
 _COLLINEAR_SINE = 1e-12
 
 
+def _next(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, -1, axis=0)``: each vertex's successor (without roll's generality)."""
+    return np.concatenate((a[1:], a[:1]))
+
+
 def signed_area(vertices: np.ndarray) -> float:
     """Shoelace area of a simple polygon (N, 2): positive when CCW, negative when CW, m^2."""
     v = np.asarray(vertices, dtype=float)
     x, y = v[:, 0], v[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    return 0.5 * float(np.sum(x * _next(y) - _next(x) * y))
 
 
 def counterclockwise(vertices: np.ndarray) -> np.ndarray:
@@ -53,12 +58,12 @@ def polygon_centroid(vertices: np.ndarray, min_area: float = 1e-12) -> np.ndarra
     """
     v = np.asarray(vertices, dtype=float)
     x, y = v[:, 0], v[:, 1]
-    cr = x * np.roll(y, -1) - np.roll(x, -1) * y
+    cr = x * _next(y) - _next(x) * y
     a = 0.5 * cr.sum()
     if abs(a) < min_area:
         raise ValueError(f"the polygon has no area ({a:.3g} m^2): no centroid")
-    cx = ((x + np.roll(x, -1)) * cr).sum() / (6 * a)
-    cy = ((y + np.roll(y, -1)) * cr).sum() / (6 * a)
+    cx = ((x + _next(x)) * cr).sum() / (6 * a)
+    cy = ((y + _next(y)) * cr).sum() / (6 * a)
     return np.array([cx, cy])
 
 
@@ -142,7 +147,7 @@ def halfplanes_of_polygon(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     distance from the origin along it (m).
     """
     v = np.asarray(vertices, dtype=float)
-    e = np.roll(v, -1, axis=0) - v
+    e = _next(v) - v
     a = np.column_stack([e[:, 1], -e[:, 0]])
     a /= np.linalg.norm(a, axis=1, keepdims=True)
     return a, np.einsum("ij,ij->i", a, v)
@@ -236,7 +241,7 @@ def point_polygon_distance(p: np.ndarray, poly: np.ndarray) -> float:
     if len(poly) < 3:
         return math.inf
     q0 = poly
-    e = np.roll(poly, -1, axis=0) - q0
+    e = _next(poly) - q0
     r = p - q0
     if np.all(e[:, 0] * r[:, 1] - e[:, 1] * r[:, 0] >= -1e-12 * np.hypot(e[:, 0], e[:, 1])):
         return 0.0

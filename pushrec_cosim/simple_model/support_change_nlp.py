@@ -131,6 +131,14 @@ _SQP_OPTS: dict[str, Any] = {"print_time": False, "print_header": False, "print_
 #: a linear constraint by ~5e-4: DAQP's default primal tolerance, hence ``primal_tol``
 #: 1e-10); a restart converges in 1-3 iterations, faster than a warm IPOPT.
 _SQP_RESTARTS = 3
+#: The SQP again with its QPs' Hessian made positive definite (a multiple of the identity
+#: added where DAQP's Cholesky needs it), tried when the SQP and its restarts fail and
+#: before IPOPT. A hand's cost is flat along a wall's height (the cost is the horizontal
+#: distance to the nominal point), so the exact Hessian is singular there and the plain
+#: SQP stops at its first iteration; regularised, it converges in about 10. Where it
+#: diverges (an infeasible candidate) its evaluation warnings are not printed.
+_SQP_CONVEX_OPTS: dict[str, Any] = {**_SQP_OPTS, "convexify_strategy": "regularize",
+                                    "convexify_margin": 1e-6, "show_eval_warnings": False}
 #: An SQP end point closer than this to feasibility (scaled units) warm-starts IPOPT.
 _WARM_VIOL = 0.1
 _WARM_OPTS: dict[str, Any] = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
@@ -155,22 +163,34 @@ class _Solvers:
     @cached_property
     def digest(self) -> str:
         """Digest of the SQP's structure, code and options (the on-disk cache's key)."""
+        return self._digest(_SQP_OPTS)
+
+    def _digest(self, opts: dict) -> str:
         return nlp_cache.digest((self.key, tuple(GRAVITY_WORLD)), (Path(__file__),),
-                                "sqpmethod", _SQP_OPTS)
+                                "sqpmethod", opts)
+
+    def _cached_sqp(self, name: str, opts: dict) -> tuple[ca.Function, str]:
+        """An SQP solver and where it came from: compiled from the cache, else built in
+        memory and its compilation scheduled for the next process."""
+        shape = (self.nlp["x"].shape[0], self.nlp["p"].shape[0], len(self.lbg))
+        dig = self._digest(opts)
+        solver = nlp_cache.load(name, "sqpmethod", opts, dig, *shape)
+        if solver is not None:
+            return solver, "compiled"
+        solver = ca.nlpsol(name, "sqpmethod", self.nlp, opts)
+        nlp_cache.schedule_compile(solver, dig)
+        return solver, "memory"
 
     @cached_property
     def sqp(self) -> ca.Function:
         """SQP solver (DAQP QPs): compiled from the cache, else built and scheduled."""
-        shape = (self.nlp["x"].shape[0], self.nlp["p"].shape[0], len(self.lbg))
-        solver = nlp_cache.load("support_change_sqp", "sqpmethod", _SQP_OPTS, self.digest,
-                                *shape)
-        if solver is not None:
-            self.sqp_source = "compiled"
-            return solver
-        solver = ca.nlpsol("support_change_sqp", "sqpmethod", self.nlp, _SQP_OPTS)
-        self.sqp_source = "memory"
-        nlp_cache.schedule_compile(solver, self.digest)
+        solver, self.sqp_source = self._cached_sqp("support_change_sqp", _SQP_OPTS)
         return solver
+
+    @cached_property
+    def sqp_convex(self) -> ca.Function:
+        """The SQP with regularised QP Hessians (``_SQP_CONVEX_OPTS``), built on first need."""
+        return self._cached_sqp("support_change_sqp_convex", _SQP_CONVEX_OPTS)[0]
 
     @cached_property
     def ipopt(self) -> ca.Function:
@@ -253,8 +273,9 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
         gv = np.array(sol["g"]).ravel()
         return max(float(np.max(np.abs(gv[:n_eq]))), float(np.max(gv[n_eq:], initial=0.0)))
 
-    # SQP first; IPOPT (warm from the SQP end point when it is nearly feasible, else from
-    # the same start) when the SQP stops early or its point fails the re-check.
+    # SQP first, then the SQP with regularised Hessians from the same start; IPOPT (warm
+    # from the SQP end point when it is nearly feasible, else from the same start) when
+    # both stop early or their points fail the re-check.
     sol = solvers.sqp(x0=x0, p=p, lbg=lbg, ubg=ubg)
     ok = solvers.sqp.stats()["success"] and violation(sol) <= CHECK_TOL
     for _ in range(_SQP_RESTARTS):
@@ -262,6 +283,10 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
             break
         sol = solvers.sqp(x0=sol["x"], p=p, lbg=lbg, ubg=ubg)
         ok = solvers.sqp.stats()["success"] and violation(sol) <= CHECK_TOL
+    if not ok:
+        convex = solvers.sqp_convex(x0=x0, p=p, lbg=lbg, ubg=ubg)
+        if solvers.sqp_convex.stats()["success"] and violation(convex) <= CHECK_TOL:
+            sol, ok = convex, True
     if not ok:
         if violation(sol) <= _WARM_VIOL and np.all(np.isfinite(np.array(sol["x"]))):
             ipopt = solvers.ipopt_warm

@@ -170,8 +170,10 @@ class _Solvers:
                                 "sqpmethod", opts)
 
     def _cached_sqp(self, name: str, opts: dict) -> tuple[ca.Function, str]:
-        """An SQP solver and where it came from: compiled from the cache, else built in
-        memory and its compilation scheduled for the next process."""
+        """An SQP solver and its source, ``"compiled"`` or ``"memory"``.
+
+        Compiled from the cache, else built in memory and compiled for the next process.
+        """
         shape = (self.nlp["x"].shape[0], self.nlp["p"].shape[0], len(self.lbg))
         dig = self._digest(opts)
         solver = nlp_cache.load(name, "sqpmethod", opts, dig, *shape)

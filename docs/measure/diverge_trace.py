@@ -19,7 +19,7 @@ from pushrec_cosim.study import load_study
 from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.plant.factory import plant_for_run
 from pushrec_cosim.plant.pybullet_plant import pb
-from pushrec_cosim.recovery.loop import run_recovery
+from _trace import environment_contacts, fastest_and_jump, self_contacts, traced_run
 from pushrec_cosim.wbc import clearance as C
 from pushrec_cosim.wbc import controller as W
 
@@ -31,7 +31,6 @@ run = next(iter(load_study(toml).runs()))
 vh = build_vh()
 names = vh.joint_names
 plant = plant_for_run(run, vh)
-step = plant.step
 orig_rows = C.ArmClearance.rows
 orig_step = W.WholeBodyController.step
 state = {}
@@ -101,48 +100,25 @@ def cstep(self, time_s, q, v, *a, **k):
     return out
 
 
-def traced(tau, n):
-    if not t0 - 1e-9 <= plant.observe().time_s <= t1:
-        return step(tau, n)
-    for _ in range(n):
-        v0 = plant.observe().v
-        step(tau, 1)
-        try:
-            o = plant.observe()
-        except Exception:
-            for cp in pb.getContactPoints(bodyA=plant.body, physicsClientId=plant._cid):
-                print("LAST contact", plant.link_names[cp[3]], cp[2] == plant.body and
-                      plant.link_names[cp[4]], round(cp[9]), "depth", round(cp[8] * 1000, 1))
-            js = pb.getJointStates(plant.body, plant.joint_ids, physicsClientId=plant._cid)
-            vv = np.array([x[1] for x in js])
-            top = np.argsort(-np.abs(vv))[:5]
-            print("LAST v", [(names[i], round(vv[i], 1), round(vv[i] - v0[6 + i], 1)) for i in top])
-            raise
-        j = int(np.argmax(np.abs(o.v[6:])))
-        dv = o.v[6:] - v0[6:]
-        k = int(np.argmax(np.abs(dv)))
-        pairs = {}
-        for cp in pb.getContactPoints(bodyA=plant.body, bodyB=plant.body,
-                                      physicsClientId=plant._cid):
-            a, b = sorted((plant.link_names[cp[3]], plant.link_names[cp[4]]))
-            pairs[f"{a}/{b}"] = pairs.get(f"{a}/{b}", 0.0) + cp[9] / 2
-        env = {}
-        for cp in pb.getContactPoints(bodyA=plant.body, physicsClientId=plant._cid):
-            if cp[2] == plant.body:
-                continue
-            nm = plant.link_names[cp[3]]
-            env[nm] = env.get(nm, 0.0) + cp[9]
-        big = {p: round(f) for p, f in pairs.items() if f > 1.0}
-        if abs(o.v[6 + j]) > thr or big or abs(dv[k]) > 5:
-            print(f"{o.time_s:.3f} fastest {names[j]} {o.v[6 + j]:+.1f} jump {names[k]} "
-                  f"{dv[k]:+.1f} self {big} env { {p: round(f) for p, f in env.items()} }")
+def each(plant, v0, o):
+    j, k, dv = fastest_and_jump(v0, o.v)
+    big = {p: round(f) for p, f in self_contacts(plant).items() if f > 1.0}
+    env = environment_contacts(plant)
+    if abs(o.v[6 + j]) > thr or big or abs(dv[k]) > 5:
+        print(f"{o.time_s:.3f} fastest {names[j]} {o.v[6 + j]:+.1f} jump {names[k]} "
+              f"{dv[k]:+.1f} self {big} env { {p: round(f) for p, f in env.items()} }")
 
 
-plant.step = traced
+def on_error(plant, v0):
+    for cp in pb.getContactPoints(bodyA=plant.body, physicsClientId=plant._cid):
+        print("LAST contact", plant.link_names[cp[3]], cp[2] == plant.body and
+              plant.link_names[cp[4]], round(cp[9]), "depth", round(cp[8] * 1000, 1))
+    js = pb.getJointStates(plant.body, plant.joint_ids, physicsClientId=plant._cid)
+    vv = np.array([x[1] for x in js])
+    top = np.argsort(-np.abs(vv))[:5]
+    print("LAST v", [(names[i], round(vv[i], 1), round(vv[i] - v0[6 + i], 1)) for i in top])
+
+
 C.ArmClearance.rows = rows
 W.WholeBodyController.step = cstep
-try:
-    s = run_recovery(run, stop_early=True, plant=plant).summary
-    print(s["outcome"], s["fall_reason"] or "")
-finally:
-    plant.close()
+traced_run(run, plant, t0, t1, each, on_error)

@@ -15,8 +15,7 @@ import pushrec_cosim.study  # noqa: F401  (import order)
 from pushrec_cosim.study import load_study
 from pushrec_cosim.model.vh import build_vh
 from pushrec_cosim.plant.factory import plant_for_run
-from pushrec_cosim.plant.pybullet_plant import pb
-from pushrec_cosim.recovery.loop import run_recovery
+from _trace import fastest_and_jump, self_contacts, traced_run
 
 root, key, t0, t1 = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
 row = pd.read_parquet(f"{root}/results.parquet").set_index("key").loc[key]
@@ -27,32 +26,14 @@ run = next(r for r in load_study(f"{root}/study.toml").runs()
 vh = build_vh()
 names = vh.joint_names
 plant = plant_for_run(run, vh)
-step = plant.step
 
 
-def traced(tau, n):
-    if not t0 - 1e-9 <= plant.observe().time_s <= t1:
-        return step(tau, n)
-    for _ in range(n):
-        v0 = plant.observe().v
-        step(tau, 1)
-        o = plant.observe()
-        j = int(np.argmax(np.abs(o.v[6:])))
-        dv = o.v[6:] - v0[6:]
-        k = int(np.argmax(np.abs(dv)))
-        pairs = {}
-        for cp in pb.getContactPoints(bodyA=plant.body, bodyB=plant.body,
-                                      physicsClientId=plant._cid):
-            pair = f"{plant.link_names[cp[3]]}/{plant.link_names[cp[4]]}"
-            pairs[pair] = pairs.get(pair, 0.0) + cp[9]
-        print(f"{o.time_s:.3f} s  fastest {names[j]} {o.v[6 + j]:+.1f} rad/s  "
-              f"jump {names[k]} {dv[k]:+.1f} rad/s  self-contacts "
-              f"{ {p: round(f) for p, f in pairs.items() if f > 1.0} }")
+def each(plant, v0, o):
+    j, k, dv = fastest_and_jump(v0, o.v)
+    pairs = self_contacts(plant)
+    print(f"{o.time_s:.3f} s  fastest {names[j]} {o.v[6 + j]:+.1f} rad/s  "
+          f"jump {names[k]} {dv[k]:+.1f} rad/s  self-contacts "
+          f"{ {p: round(f) for p, f in pairs.items() if f > 1.0} }")
 
 
-plant.step = traced
-try:
-    s = run_recovery(run, stop_early=True, plant=plant).summary
-    print(s["outcome"], s["fall_reason"] or "")
-finally:
-    plant.close()
+traced_run(run, plant, t0, t1, each)

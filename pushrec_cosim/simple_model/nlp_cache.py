@@ -10,7 +10,11 @@ to a shared library costs ~2 ms. So:
 - :func:`schedule_compile` (on a miss) writes the C code of the solver's derivatives to
   ``<digest>.c`` and starts the C compiler in the background at the lowest priority
   (``nice -n 19``), so that the *next* process finds the library; the calling process
-  builds its solver in memory as before.
+  builds its solver in memory as before;
+- :func:`save_meta` / :func:`load_meta` keep ``<digest>.json``, what a solve needs of the
+  structure besides the solver (the parameters' names, the constraints' counts, the
+  serialised COM trajectory function), so that a process with the library and the record
+  builds no CasADi graph (~20 ms per structure).
 
 The digest covers what the generated code depends on: the caller's structure key, the
 source of the module that builds the graph, the solver plugin and options, CasADi's
@@ -94,6 +98,48 @@ def load(name: str, plugin: str, opts: dict, dig: str, n_x: int, n_p: int, n_g: 
         pass
     lib.unlink(missing_ok=True)
     return None
+
+
+def save_meta(dig: str, meta: dict) -> None:
+    """Write ``<dig>.json``: what a solve needs of the structure besides its solvers.
+
+    (The parameters' names, the constraints' counts, the serialised trajectory function:
+    with it and the library a process builds no CasADi graph.) A no-op when the cache is
+    off, the record exists or the folder is not writable.
+    """
+    if not enabled():
+        return
+    path = folder() / f"{dig}.json"
+    if path.is_file():
+        return
+    tmp = path.with_name(f"tmp_{dig}_{os.getpid()}.json")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(json.dumps(meta))
+        os.replace(tmp, path)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+
+
+def load_meta(dig: str) -> dict | None:
+    """The record of :func:`save_meta`, or None (missing or unreadable: then removed)."""
+    if not enabled():
+        return None
+    path = folder() / f"{dig}.json"
+    try:
+        meta = json.loads(path.read_text())
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError):
+        remove_meta(dig)
+        return None
+    return meta if isinstance(meta, dict) else None
+
+
+def remove_meta(dig: str) -> None:
+    """Remove ``<dig>.json`` (an unusable record)."""
+    if enabled():
+        (folder() / f"{dig}.json").unlink(missing_ok=True)
 
 
 def schedule_compile(solver, dig: str, wait: bool = False) -> Path | None:

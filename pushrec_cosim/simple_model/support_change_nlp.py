@@ -11,6 +11,7 @@ module holds one concept; :mod:`.landing_region` reuses :func:`solve_candidate`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -35,11 +36,17 @@ _SOLVERS: dict[tuple, _Solvers] = {}
 
 
 def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
-               final: str):
-    """CasADi NLP of one candidate; every number is a parameter (see module docstring)."""
+              final: str) -> _Solvers:
+    """The solvers of one candidate structure, made once per process (see _Solvers)."""
     key = (rows_stance, rows_new, h, n_edges, final)
-    if key in _SOLVERS:
-        return _SOLVERS[key]
+    if key not in _SOLVERS:
+        _SOLVERS[key] = _Solvers(key)
+    return _SOLVERS[key]
+
+
+def _graph(key: tuple) -> _Graph:
+    """CasADi NLP of one candidate; every number is a parameter (see module docstring)."""
+    rows_stance, rows_new, h, n_edges, final = key
     ns = len(rows_stance)
     nc = ns + 1
     h_w = h + (1 if final == "static_after" else 0)
@@ -111,8 +118,37 @@ def build_nlp(rows_stance: tuple[int, ...], rows_new: int, h: int, n_edges: int,
     lbg = np.concatenate([np.zeros(ge.shape[0]), np.full(gi.shape[0], -np.inf)])
     ubg = np.zeros(ge.shape[0] + gi.shape[0])
     traj = ca.Function("traj", [x, pvec], [ca.horzcat(*_traj(w, X0, V0, T, m, nc, h, g))])
-    _SOLVERS[key] = _Solvers(key, nlp, names, lbg, ubg, traj)
-    return _SOLVERS[key]
+    return _Graph(nlp, names, lbg, ubg, traj)
+
+
+@dataclass(frozen=True)
+class _Graph:
+    """An NLP structure's CasADi graph and what a solve needs of it.
+
+    ``nlp`` (the SX expressions, for building solvers in memory), the parameters' names in
+    the order of the parameter vector, the bounds of the constraints (equalities first)
+    and the COM trajectory function ``traj(x, p)``.
+    """
+
+    nlp: dict | None
+    names: list
+    lbg: np.ndarray
+    ubg: np.ndarray
+    traj: ca.Function
+
+    def to_json(self) -> dict:
+        """The graph without ``nlp``, for :func:`.nlp_cache.save_meta`."""
+        n_eq = int(np.sum(np.isfinite(self.lbg)))
+        return {"names": self.names, "n_eq": n_eq, "n_g": len(self.lbg),
+                "traj": self.traj.serialize()}
+
+    @classmethod
+    def from_json(cls, d: dict) -> _Graph:
+        """The graph of :meth:`to_json` (no ``nlp``: solvers then come from the cache)."""
+        n_eq, n_g = int(d["n_eq"]), int(d["n_g"])
+        lbg = np.concatenate([np.zeros(n_eq), np.full(n_g - n_eq, -np.inf)])
+        return cls(None, list(d["names"]), lbg, np.zeros(n_g),
+                   ca.Function.deserialize(d["traj"]))
 
 
 _IPOPT_OPTS: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
@@ -151,14 +187,60 @@ class _Solvers:
     The SQP (used by every plan) comes from the compiled library of the on-disk cache when
     there is one (:mod:`.nlp_cache`; ``sqp_source`` says ``"compiled"``), else it is built
     in memory (``"memory"``) and its compilation is scheduled for the next process. The
-    IPOPT fallbacks, rarely needed, are built in memory when first needed.
+    IPOPT fallbacks, rarely needed, are built in memory when first needed. The CasADi graph
+    (~20 ms) is built only for a solver built in memory: the parameters' names, the
+    bounds and the trajectory function come from the cache's record of the structure when
+    it has one (:func:`.nlp_cache.load_meta`).
     """
 
-    def __init__(self, key: tuple, nlp: dict, names: list, lbg: np.ndarray, ubg: np.ndarray,
-                 traj: ca.Function) -> None:
-        self.key, self.nlp, self.names, self.lbg, self.ubg, self.traj = (
-            key, nlp, names, lbg, ubg, traj)
+    def __init__(self, key: tuple) -> None:
+        self.key = key
         self.sqp_source = ""
+
+    @cached_property
+    def graph(self) -> _Graph:
+        """The structure's CasADi graph, built now."""
+        g = _graph(self.key)
+        nlp_cache.save_meta(self.digest, g.to_json())
+        return g
+
+    @cached_property
+    def _meta(self) -> _Graph:
+        """What a solve needs: the cache's record of the structure, else :attr:`graph`."""
+        d = nlp_cache.load_meta(self.digest)
+        if d is not None:
+            try:
+                return _Graph.from_json(d)
+            except (KeyError, TypeError, ValueError, RuntimeError):
+                nlp_cache.remove_meta(self.digest)   # unusable: rebuilt and written again
+        return self.graph
+
+    @property
+    def nlp(self) -> dict:
+        """The NLP's SX expressions (builds the graph)."""
+        nlp = self.graph.nlp
+        assert nlp is not None
+        return nlp
+
+    @property
+    def names(self) -> list:
+        """The parameters' names, in the order of the parameter vector."""
+        return self._meta.names
+
+    @property
+    def lbg(self) -> np.ndarray:
+        """Lower bounds of the constraints (0: the equalities, first; -inf)."""
+        return self._meta.lbg
+
+    @property
+    def ubg(self) -> np.ndarray:
+        """Upper bounds of the constraints (0)."""
+        return self._meta.ubg
+
+    @property
+    def traj(self) -> ca.Function:
+        """``traj(x, p)``: the COM position and velocity at each period's start."""
+        return self._meta.traj
 
     @cached_property
     def digest(self) -> str:
@@ -174,14 +256,22 @@ class _Solvers:
 
         Compiled from the cache, else built in memory and compiled for the next process.
         """
-        shape = (self.nlp["x"].shape[0], self.nlp["p"].shape[0], len(self.lbg))
         dig = self._digest(opts)
-        solver = nlp_cache.load(name, "sqpmethod", opts, dig, *shape)
+        solver = nlp_cache.load(name, "sqpmethod", opts, dig, self._n_x, self._n_p,
+                                len(self.lbg))
         if solver is not None:
             return solver, "compiled"
         solver = ca.nlpsol(name, "sqpmethod", self.nlp, opts)
         nlp_cache.schedule_compile(solver, dig)
         return solver, "memory"
+
+    @property
+    def _n_x(self) -> int:
+        return int(self.traj.size1_in(0))
+
+    @property
+    def _n_p(self) -> int:
+        return int(self.traj.size1_in(1))
 
     @cached_property
     def sqp(self) -> ca.Function:

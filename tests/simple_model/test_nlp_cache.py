@@ -53,6 +53,8 @@ def test_compiled_sqp_plans_as_the_solver_built_in_memory(fresh, monkeypatch):
     compiled = _plans()
     assert {s.sqp_source for s in support_change_nlp._SOLVERS.values()} == {"compiled"}
     assert all("ipopt" not in vars(s) for s in support_change_nlp._SOLVERS.values())
+    # ... and no CasADi graph: the structure's record (names, bounds, trajectory) is read
+    assert all("graph" not in vars(s) for s in support_change_nlp._SOLVERS.values())
     _same_plans(built, compiled, 1e-9)
 
 
@@ -85,3 +87,17 @@ def test_cone_faces_from_disk_are_the_computed_ones(fresh, monkeypatch):
     np.testing.assert_array_equal(
         wrench_cone._faces_on_disk(v, 0.8, 4),
         wrench_cone.cone_faces(wrench_cone.corner_generators_local(np.array(v), 0.8, 4)))
+
+
+def test_a_corrupt_structure_record_is_rebuilt(fresh, monkeypatch):
+    monkeypatch.setattr(nlp_cache, "schedule_compile", lambda solver, dig: None)
+    s = support_change_nlp.build_nlp((16,), 16, 4, 4, "last_period")
+    names, traj = s.names, s.traj   # no record yet: the graph is built and its record written
+    record = nlp_cache.folder() / f"{s.digest}.json"
+    assert "graph" in vars(s) and record.is_file()
+    fine = support_change_nlp._Solvers(s.key)
+    assert fine.names == names and fine.traj.size1_in(0) == traj.size1_in(0)
+    assert "graph" not in vars(fine)     # read back from the record
+    record.write_text('{"names": ["X0"], "n_eq": 3, "n_g": 2, "traj": "garbage"}')
+    again = support_change_nlp._Solvers(s.key)
+    assert again.names == names and "graph" in vars(again) and record.is_file()

@@ -9,7 +9,9 @@ its smallest self-distance (PyBulletPlant.min_self_distance), and prints: the ou
 limb, the hand's touch-down and whether it stays in contact to the end, its normal force
 (along the wall normal) and friction use |f_t| / f_n (mean, max over the contact; the
 wall's mu and the controller's pyramid, mu times the friction fraction), the peak
-normal force against the hand's f_max, the smallest self-distance.
+normal force against the hand's f_max, the smallest self-distance, and the palm's
+approach speed along the wall normal at the last control period before the touch-down
+(the palm frame's origin, from the controller's dynamics: the impact speed to 10 ms).
 """
 import json, sys
 
@@ -35,6 +37,22 @@ class Measuring(pp.PyBulletPlant):
 
 pp.PyBulletPlant = Measuring   # the plant factory imports it from there at each run
 
+import pushrec_cosim.wbc.controller as wc
+
+palm_velocity: dict[float, np.ndarray] = {}
+_step = wc.WholeBodyController.step
+
+
+def step(self, t, q, v, in_contact):
+    out = _step(self, t, q, v, in_contact)
+    fs = out.terms.frames.get("right_palm")
+    if fs is not None:
+        palm_velocity[round(float(t), 3)] = fs.twist_world[:3].copy()
+    return out
+
+
+wc.WholeBodyController.step = step
+
 path = sys.argv[1] if len(sys.argv) > 1 else "studies/hands/wall_push.toml"
 run = load_study(path).base_run()
 res = run_recovery(run)
@@ -56,8 +74,11 @@ if limb and limb.endswith("hand"):
     loaded = fn > 1.0
     use = ft[loaded] / fn[loaded]
     mg = 79.0 * 9.81
+    before = palm_velocity.get(round(float(t[first - 1]), 3))
     out.update({
         "touch_down_s": round(float(t[first]), 3),
+        "palm_approach_speed_before_touch_m_s": (
+            None if before is None else round(float(-(before @ n)), 3)),
         "in_contact_to_the_end": bool(held.all()),
         "periods_out_of_contact_after_touch_down": int((~held).sum()),
         "normal_force_N_mean_max": [round(float(fn.mean()), 1), round(float(fn.max()), 1)],

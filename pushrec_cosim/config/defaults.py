@@ -76,6 +76,11 @@ ARM_CLEARANCE_TIME_S = 0.05  # the damper's time constant, s
 #: inside the influence distance this long from now (0: the distance alone)
 ARM_CLEARANCE_LOOKAHEAD_S = 0.05
 ARM_CLEARANCE_WEIGHT = 100.0  # J per (m/s^2)^2 of slack
+# hand approach (wbc/approach.py): a swinging palm's corners approach the target plane no
+# faster than d / T + v_touch (m/s; 0: off), a soft row at this weight
+HAND_TOUCH_SPEED_M_S = 0.3
+HAND_APPROACH_TIME_S = 0.05
+HAND_APPROACH_WEIGHT = 1.0e4  # J per (m/s^2)^2 of slack
 # relaxed QP (solved when the QP is infeasible)
 RELAX_JOINT_LIMIT_WEIGHT = 0.01
 RELAX_COP_WEIGHT = 1.0

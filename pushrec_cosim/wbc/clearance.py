@@ -57,8 +57,18 @@ class ClearanceRows:
 
     J: np.ndarray        # (k, nv)
     a_min: np.ndarray    # (k,)
-    weight: float
+    weight: float | np.ndarray   # one for all rows, or (k,)
     pairs: tuple[tuple[str, str, float], ...] = ()   # (arm link, body link, d m) per row
+
+    def joined(self, other: ClearanceRows | None) -> ClearanceRows:
+        """These rows, then ``other``'s, each with its own weight."""
+        if other is None:
+            return self
+        k, m = self.a_min.size, other.a_min.size
+        weight = np.r_[np.broadcast_to(self.weight, (k,)), np.broadcast_to(other.weight, (m,))]
+        return ClearanceRows(J=np.vstack([self.J, other.J]),
+                             a_min=np.r_[self.a_min, other.a_min], weight=weight,
+                             pairs=self.pairs + other.pairs)
 
 
 @dataclass(frozen=True)

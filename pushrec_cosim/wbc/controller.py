@@ -44,7 +44,8 @@ from pushrec_cosim.config.run import ResolvedRun
 from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
 from pushrec_cosim.model import body_geometry as bg
-from pushrec_cosim.wbc.clearance import ArmClearance, ClearanceParams
+from pushrec_cosim.wbc.approach import ApproachParams, approach_rows
+from pushrec_cosim.wbc.clearance import ArmClearance, ClearanceParams, ClearanceRows
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
@@ -91,6 +92,7 @@ class ControllerParams:
         swing_leg_clearance_m: None: straight swing paths only.
         energy_horizon_s: None: the control period.
         relaxation: penalties of the relaxed QP solved when the QP is infeasible.
+        hand_approach: the swinging palm's approach damper (:mod:`.approach`).
     """
 
     period_s: float = D.CONTROLLER_PERIOD_S
@@ -132,6 +134,7 @@ class ControllerParams:
     arm_clearance_lookahead_s: float = D.ARM_CLEARANCE_LOOKAHEAD_S
     arm_clearance_weight: float = D.ARM_CLEARANCE_WEIGHT
     relaxation: QPRelaxation = QPRelaxation()
+    hand_approach: ApproachParams = ApproachParams()
 
     @classmethod
     def from_run(cls, run: ResolvedRun) -> ControllerParams:
@@ -553,6 +556,18 @@ class WholeBodyController:
              + g.kd_rot * (dsig * d / T - v[6 + k]))
         return replace(swing, joint=k, joint_a_des=float(a))
 
+    def _hand_approach(self, rows: ClearanceRows | None, swing: SwingTask | None,
+                       terms: DynamicsTerms) -> ClearanceRows | None:
+        """``rows`` and, while a hand swings, its palm's approach damper (:mod:`.approach`)."""
+        cmd = self.command
+        if swing is None or cmd is None or cmd.limb in self.feet:
+            return rows
+        extra = approach_rows(terms.frames[self.sole_frames[cmd.limb]],
+                              np.asarray(cmd.target_position_world, dtype=float),
+                              np.asarray(cmd.target_normal_world, dtype=float),
+                              self.params.period_s, self.params.hand_approach)
+        return extra if rows is None else rows.joined(extra)
+
     def _keep_out(self, limb: str, established: set[str], terms: DynamicsTerms
                   ) -> StanceKeepOut | None:
         """The keep-out box of the stance sole nearest the swing sole (None: no rule)."""
@@ -597,6 +612,7 @@ class WholeBodyController:
         limits = self._limits_now(contacts, swing)
         clearance = (None if self.clearance is None else
                      self.clearance.rows(q, v, self.params.period_s))
+        clearance = self._hand_approach(clearance, swing, terms)
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
                            contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,

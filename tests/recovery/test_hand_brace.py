@@ -59,11 +59,9 @@ def test_a_push_the_feet_do_not_survive_is_recovered_with_the_right_hand():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="at 50 N s the VH recovers with the right hand since "
-                   "session 8 (full stop 0.59 s), but the hand touching at 0.18 s leaves the wall "
-                   "for one 10 ms sample at 0.21 s: a bounce, not a held contact "
-                   "(docs/planner.md)")
 def test_the_50_Ns_push_no_foot_plan_survives_is_recovered_with_the_right_hand():
+    # the palm touches at 0.24 s at about 0.5 m/s (5 m/s before the approach damper,
+    # wbc/approach.py, which bounced it off the wall for a sample; docs/planner.md)
     run = _run()       # env3, 50 N s to the right at the thorax
     res = run_recovery(run)
     feet = [c for c in res.plans[0]["limb_choice"]["candidates"]

@@ -10,8 +10,9 @@ limb, the hand's touch-down and whether it stays in contact to the end, its norm
 (along the wall normal) and friction use |f_t| / f_n (mean, max over the contact; the
 wall's mu and the controller's pyramid, mu times the friction fraction), the peak
 normal force against the hand's f_max, the smallest self-distance, and the palm's
-approach speed along the wall normal at the last control period before the touch-down
-(the palm frame's origin, from the controller's dynamics: the impact speed to 10 ms).
+largest approach speed along the wall normal over the three control periods before the
+reported touch-down (the palm frame's origin, from the controller's dynamics; the plant
+reports a touch up to a period after the impact).
 """
 import json, sys
 
@@ -74,11 +75,12 @@ if limb and limb.endswith("hand"):
     loaded = fn > 1.0
     use = ft[loaded] / fn[loaded]
     mg = 79.0 * 9.81
-    before = palm_velocity.get(round(float(t[first - 1]), 3))
+    before = [palm_velocity[k] for k in (round(float(t[first - i]), 3) for i in (1, 2, 3))
+              if k in palm_velocity]
     out.update({
         "touch_down_s": round(float(t[first]), 3),
-        "palm_approach_speed_before_touch_m_s": (
-            None if before is None else round(float(-(before @ n)), 3)),
+        "palm_approach_speed_m_s": (
+            round(max(float(-(b @ n)) for b in before), 3) if before else None),
         "in_contact_to_the_end": bool(held.all()),
         "periods_out_of_contact_after_touch_down": int((~held).sum()),
         "normal_force_N_mean_max": [round(float(fn.mean()), 1), round(float(fn.max()), 1)],

@@ -80,7 +80,7 @@ ARM_CLEARANCE_WEIGHT = 100.0  # J per (m/s^2)^2 of slack
 # faster than d / T + v_touch (m/s; 0: off), a soft row at this weight
 HAND_TOUCH_SPEED_M_S = 0.3
 HAND_APPROACH_TIME_S = 0.05
-HAND_APPROACH_WEIGHT = 1.0e4  # J per (m/s^2)^2 of slack
+HAND_APPROACH_WEIGHT = 1.0e3  # J per (m/s^2)^2 of slack (1e4: DAQP hits its iteration limit)
 # relaxed QP (solved when the QP is infeasible)
 RELAX_JOINT_LIMIT_WEIGHT = 0.01
 RELAX_COP_WEIGHT = 1.0

@@ -17,7 +17,7 @@ from pushrec_cosim.wbc.dynamics import DynamicsComputer
 
 DT = 0.01
 NORMAL = np.array([-1.0, 0.0, 0.0])       # a wall to the right, facing the VH
-PARAMS = ApproachParams(touch_speed_m_s=0.3, time_s=0.05, weight=1.0e4)
+PARAMS = ApproachParams()          # the defaults: 0.3 m/s, 0.05 s, 1e3 J/(m/s^2)^2
 
 
 @pytest.fixture(scope="module")

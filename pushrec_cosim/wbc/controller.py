@@ -25,7 +25,8 @@ Departures from the paper's QP (Section III-A), all in :class:`ControllerParams`
 friction and minimum-force margins, a contact velocity gain, an energy horizon of two
 periods, soft joint limits with a joint-speed damper, a relaxed QP when the QP is
 infeasible, the post-step COM centring, the contact hold, the arm-body clearance
-(:mod:`pushrec_cosim.wbc.clearance`); why each, and what the closed loop does without it:
+(:mod:`pushrec_cosim.wbc.clearance`), a swinging hand's approach damper
+(:mod:`pushrec_cosim.wbc.approach`); why each, and what the closed loop does without it:
 ``docs/deviations.md`` and ``docs/controller.md``.
 """
 

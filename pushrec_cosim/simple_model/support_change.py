@@ -402,6 +402,21 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
     return cands
 
 
+def _height_target(limb: LimbSpec, hip: np.ndarray, ank: np.ndarray
+                   ) -> tuple[float, float]:
+    """The NLP's height term ``(weight, z)``: a hand towards its shoulder's height, else none.
+
+    (The palm's axis point at the shoulder's height: the arm horizontal. The height cap is
+    below it, so where the cap is reachable it binds: a strongly active constraint, which
+    every solver meets to its tolerance.)
+    """
+    if limb.kind != "hand":
+        return (0.0, 0.0)
+    from pushrec_cosim.simple_model.support_change_nlp import HAND_HEIGHT_WEIGHT
+
+    return (HAND_HEIGHT_WEIGHT, float(hip[2]) - float(ank[2]))
+
+
 def hand_height_cap(patch: ContactPatch, limb: LimbSpec, hip: np.ndarray
                     ) -> tuple[np.ndarray, float, np.ndarray]:
     """A hand's one half-plane ``gu . u >= hu`` on P (patch coordinates u, m).
@@ -487,7 +502,7 @@ def _search(cands: list[dict], nom: np.ndarray, args: tuple, log: list[dict]):
         out = solve_candidate(stance, contact, mass, X, V, T, h, config.final, patch,
                                c["pa"], c["pb"], c["gu"], c["hu"], c["ank"], hip,
                                limb.reach_m, nom, c["reg"], c["disk"], legs,
-                               c["reach_reg"])
+                               c["reach_reg"], _height_target(limb, hip, c["ank"]))
         log.append({"surface": patch.name, "edge_normal": c["edge"].tolist(),
                     "nominal": nom.tolist(), "bound_m": lb, "ok": out is not None,
                     "distance_m": None if out is None else math.sqrt(out[0])})

@@ -29,6 +29,12 @@ if TYPE_CHECKING:
     from pushrec_cosim.simple_model.support_change import LegBounds
 
 _REG = 1e-6
+#: A hand's cost term on P's height, towards the shoulder's (the cap,
+#: ``LimbSpec.max_rise_m``, then binds), relative to the horizontal distance's
+#: (dimensionless). The horizontal distance to the nominal point leaves the height on a
+#: wall free: without a term the solver's path chose it (IPOPT: 0.81 m on a 0.40 m wall
+#: where the SQP gave 0.94 m).
+HAND_HEIGHT_WEIGHT = 0.1
 CHECK_TOL = 1e-5  # on scaled wrenches (units of m g) and m/s
 
 
@@ -68,6 +74,7 @@ def _graph(key: tuple) -> _Graph:
     pa, pb = par("pa", n_edges, 2), par("pb", n_edges)
     gu, hu = par("gu", 2), par("hu", 1)
     ank, hip, reach, nom = par("ank", 3), par("hip", 3), par("reach", 1), par("nom", 2)
+    hz = par("hz", 2)   # the height term's weight and target height (0, 0: none)
     # the legs over the post-step (:class:`LegBounds`): each stance leg's ankle point,
     # hip offset from the COM and reach, and the COM's lowest height
     SA = [par(f"SA{i}", 3) for i in range(ns)]
@@ -111,7 +118,7 @@ def _graph(key: tuple) -> _Graph:
     dh = P + ank - hip
     ineqs.append(ca.dot(dh, dh) - reach**2)
     ge, gi = ca.vertcat(*eqs), ca.vertcat(*ineqs)
-    cost = ca.sumsqr(P[:2] - nom) + _REG * ca.sumsqr(x[:nw])
+    cost = ca.sumsqr(P[:2] - nom) + hz[0] * (P[2] - hz[1])**2 + _REG * ca.sumsqr(x[:nw])
     names = list(ps)
     pvec = ca.vertcat(*[ca.vec(ps[n]) for n in names])
     nlp = {"x": x, "p": pvec, "f": cost, "g": ca.vertcat(ge, gi)}
@@ -310,14 +317,16 @@ def _traj(w, X0, V0, T, m, nc, h, g):
 _UNBOUNDED = 1e3  # m: an inf bound as the NLP's finite parameter
 def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, gu, hu, ank,
                      hip, reach, nom, reg, disk, legs: LegBounds | None = None,
-                     reach_reg: np.ndarray | None = None):
+                     reach_reg: np.ndarray | None = None,
+                     height: tuple[float, float] = (0.0, 0.0)):
     """Solve the NLP on one candidate patch region (SQP, then IPOPT).
 
     ``legs``: the stance legs' reach and the COM's lowest height over the post-step (None:
     only the new leg's reach is bounded, at every period). ``reach_reg``: ``reg`` clipped
     to a polygon around the reach disk (a superset of P, patch coordinates), for the
     proof of :mod:`.stop_bound` that no P of the region can stop the COM, which skips
-    the NLP (None: ``reg``).
+    the NLP (None: ``reg``). ``height``: ``(w, z)`` adds ``w (P_z - z)^2`` to the cost
+    (m^2; a hand's tie-break along a wall, :data:`HAND_HEIGHT_WEIGHT`; (0, 0): none).
 
     Returns ``(cost, P, wrenches, trajectory, u)`` (cost: squared distance to the nominal
     P, m^2; P world, m; u in the patch frame), or None when no solver reaches a point that
@@ -333,7 +342,7 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     names, lbg, ubg, traj = solvers.names, solvers.lbg, solvers.ubg, solvers.traj
     vals = {"X0": X, "V0": V, "T": T, "m": mass, "po": patch.origin_world,
             "pr": patch.rotation_world[:, :2], "pa": pa, "pb": pb_s, "gu": gu, "hu": hu,
-            "ank": ank, "hip": hip, "reach": reach, "nom": nom[:2]}
+            "ank": ank, "hip": hip, "reach": reach, "nom": nom[:2], "hz": height}
     for i, c in enumerate(stance):
         vals[f"O{i}"] = c.origin_world
         vals[f"A{i}"], vals[f"b{i}"] = cons[i]

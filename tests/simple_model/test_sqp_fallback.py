@@ -1,15 +1,19 @@
-"""The regularised SQP (support_change_nlp._SQP_CONVEX_OPTS) solves the wall hand's NLP.
+"""The support change NLP's solvers on the wall hand's candidate.
 
-A hand's cost is flat along the wall's height but for the 1e-6 regularisation of the
-wrenches, so the plain SQP stops at its first iteration and IPOPT used to solve it. The
-regularised SQP must now solve it without IPOPT, at IPOPT's point: the same P within
-0.1 mm and the same cost within 1e-5 m^2 (the regularisation's scale: both are optimal
-within their tolerances on a nearly flat cost).
+Without its height term a hand's cost is flat along the wall's height but for the 1e-6
+regularisation of the wrenches: the plain SQP stops at its first iteration, and the
+regularised SQP (``_SQP_CONVEX_OPTS``) must solve it without IPOPT, at IPOPT's point: the
+same P within 0.1 mm and the same cost within 1e-5 m^2 (the regularisation's scale; both
+are optimal within their tolerances on a nearly flat cost). With the height term
+(``HAND_HEIGHT_WEIGHT``, towards the shoulder's height: the planner's default for a hand)
+the optimum is unique: the SQP and IPOPT give the same P within 1e-6 m, at the height cap
+(its axis point ``limb.max_rise_m`` above the shoulder).
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from pushrec_cosim.bench.planner import HAND_CASE
 from pushrec_cosim.model.environment import load_environment
@@ -28,7 +32,7 @@ class _Failed:
 
 
 def _hand_candidate(monkeypatch):
-    """The arguments of the wall case's first right-hand candidate NLP."""
+    """The arguments of the wall case's first right-hand candidate NLP (its height term last)."""
     calls = []
     real = nlp.solve_candidate
 
@@ -49,8 +53,14 @@ def _solvers(args):
     return nlp.build_nlp(rows[:-1], rows[-1], args[6], len(args[9]), args[7])
 
 
-def test_the_regularised_sqp_solves_the_hand_at_ipopts_point(monkeypatch):
+def _only_ipopt(monkeypatch, solvers):
+    for name in ("sqp", "sqp_convex"):
+        monkeypatch.setitem(solvers.__dict__, name, _Failed())
+
+
+def test_the_regularised_sqp_solves_the_flat_hand_at_ipopts_point(monkeypatch):
     args, kwargs = _hand_candidate(monkeypatch)
+    args = (*args[:-1], (0.0, 0.0))   # no height term: the cost is flat along the height
     solvers = _solvers(args)
     ipopt_calls = []
     for name in ("ipopt", "ipopt_warm"):
@@ -60,8 +70,24 @@ def test_the_regularised_sqp_solves_the_hand_at_ipopts_point(monkeypatch):
     sqp = nlp.solve_candidate(*args, **kwargs)
     assert sqp is not None and not ipopt_calls
     monkeypatch.undo()
-    monkeypatch.setitem(solvers.__dict__, "sqp_convex", _Failed())
+    _only_ipopt(monkeypatch, solvers)
     ref = nlp.solve_candidate(*args, **kwargs)   # IPOPT, as before the regularised SQP
     assert ref is not None
     assert np.max(np.abs(sqp[1] - ref[1])) <= 1e-4
     assert abs(sqp[0] - ref[0]) <= 1e-5
+
+
+def test_with_the_height_term_every_solver_gives_the_cap(monkeypatch):
+    args, kwargs = _hand_candidate(monkeypatch)
+    weight, z_shoulder = args[-1]
+    assert weight == nlp.HAND_HEIGHT_WEIGHT > 0.0
+    from pushrec_cosim.model.hand import max_rise_m
+
+    z_cap = z_shoulder + max_rise_m()   # on a wall the axis point is at P's height
+    solvers = _solvers(args)
+    sqp = nlp.solve_candidate(*args, **kwargs)
+    _only_ipopt(monkeypatch, solvers)
+    ref = nlp.solve_candidate(*args, **kwargs)
+    assert sqp is not None and ref is not None
+    assert np.max(np.abs(sqp[1] - ref[1])) <= 1e-6
+    assert sqp[1][2] == pytest.approx(z_cap, abs=1e-6)

@@ -105,6 +105,9 @@ class ResolvedPlant(_Resolved):
     tissue_stiffness: float = Field(default=D.PLANT_TISSUE_STIFFNESS_N_M,
                                     description="N/m, soft-tissue contact (0: rigid)")
     tissue_damping: float = Field(default=D.PLANT_TISSUE_DAMPING_N_S_M, description="N s/m")
+    muscle_max_speed: float = Field(default=D.PLANT_MUSCLE_MAX_SPEED_RAD_S,
+                                    description="rad/s, Hill's force-velocity relation (0: off)")
+    muscle_curvature: float = Field(default=D.PLANT_MUSCLE_CURVATURE, description="Hill's a/F0")
     steps_per_period: int = Field(description="plant steps per controller period")
 
 

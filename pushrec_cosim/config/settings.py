@@ -133,3 +133,10 @@ class PlantSettings(StrictSpec):
                                                 "soles, hands and forearms (0: rigid)")
     tissue_damping: float = Field(default=D.PLANT_TISSUE_DAMPING_N_S_M, ge=0.0,
                                   description="N s/m, with tissue_stiffness > 0")
+    muscle_max_speed: float = Field(default=D.PLANT_MUSCLE_MAX_SPEED_RAD_S, ge=0.0,
+                                    description="rad/s, Hill's force-velocity relation: a "
+                                                "joint's concentric torque is 0 from this "
+                                                "rate on (0: off)")
+    muscle_curvature: float = Field(default=D.PLANT_MUSCLE_CURVATURE, gt=0.0,
+                                    description="Hill's a/F0 (dimensionless; larger: "
+                                                "a straighter curve)")

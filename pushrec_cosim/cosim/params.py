@@ -58,8 +58,10 @@ def with_overrides(run: ResolvedRun, overrides: dict[str, Any]) -> ResolvedRun:
                      "duration": sc["duration"],
                      "push": {k: sc["push"][k] for k in ("link", "force", "onset", "duration")}},
         "method": {k: m[k] for k in MethodFile.model_fields},
-        "plant": {"time_step": d["plant"]["time_step"],
-                  "solver_iterations": d["plant"]["solver_iterations"]},
+        "plant": {k: d["plant"][k] for k in ("time_step", "solver_iterations",
+                                             "self_collision", "tissue_stiffness",
+                                             "tissue_damping", "muscle_max_speed",
+                                             "muscle_curvature")},
     }
     for key, value in overrides.items():
         *path, last = key.split(".")

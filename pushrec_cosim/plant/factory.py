@@ -55,6 +55,8 @@ def plant_for_run(run: ResolvedRun, vh=None, engine: str = "pybullet") -> Plant:
                               self_collision=run.plant.self_collision,
                               tissue_stiffness_N_m=run.plant.tissue_stiffness,
                               tissue_damping_N_s_m=run.plant.tissue_damping,
+                              muscle_max_speed_rad_s=run.plant.muscle_max_speed,
+                              muscle_curvature=run.plant.muscle_curvature,
                               initial_posture=sc.initial_posture,
                               initial_com_ahead_m=sc.initial_com_ahead_m, visual_shapes=False)
     else:

@@ -41,6 +41,7 @@ from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec, RailSpec, WallSpec
 from pushrec_cosim.model.hand import HANDS, hand_link, palm_frame_in_hand_link
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
+from pushrec_cosim.plant.muscle import deliverable_torque
 from pushrec_cosim.plant.quiet import import_pybullet_quietly
 
 pb = import_pybullet_quietly()
@@ -83,7 +84,9 @@ class PyBulletPlant:
                  self_collision: bool = D.PLANT_SELF_COLLISION,
                  visual_shapes: bool = True,
                  tissue_stiffness_N_m: float = D.PLANT_TISSUE_STIFFNESS_N_M,
-                 tissue_damping_N_s_m: float = D.PLANT_TISSUE_DAMPING_N_S_M) -> None:
+                 tissue_damping_N_s_m: float = D.PLANT_TISSUE_DAMPING_N_S_M,
+                 muscle_max_speed_rad_s: float = D.PLANT_MUSCLE_MAX_SPEED_RAD_S,
+                 muscle_curvature: float = D.PLANT_MUSCLE_CURVATURE) -> None:
         from pushrec_cosim.model.posture import initial_configuration
         from pushrec_cosim.model.vh import build_vh, urdf_path
 
@@ -115,6 +118,12 @@ class PyBulletPlant:
         self._index_links_and_joints()
         self._index_self_collision_pairs()
         self._set_tissue_contact(tissue_stiffness_N_m, tissue_damping_N_s_m)
+        if muscle_max_speed_rad_s < 0.0 or not muscle_curvature > 0.0:
+            raise StudySpecError(f"must be >= 0 rad/s and > 0, got {muscle_max_speed_rad_s!r}, "
+                                 f"{muscle_curvature!r}", key="plant.muscle_max_speed")
+        #: Hill's force-velocity relation of the joints' muscles (plant/muscle.py; 0: off)
+        self.muscle_max_speed_rad_s = float(muscle_max_speed_rad_s)
+        self.muscle_curvature = float(muscle_curvature)
         self._push = PushSpec()
         self._step_count = 0
         self.reset()
@@ -343,7 +352,13 @@ class PyBulletPlant:
         c, b = self._cid, self.body
         forces = tau.tolist()
         push_link = self.link_index[self._push.link]
+        hill = self.muscle_max_speed_rad_s > 0.0
         for _ in range(n_steps):
+            if hill:   # what the muscles deliver at the joints' rates now
+                rates = [s[1] for s in pb.getJointStates(b, self.joint_ids, physicsClientId=c)]
+                forces = deliverable_torque(tau, np.array(rates), self.vh.effort_Nm,
+                                            self.muscle_max_speed_rad_s,
+                                            self.muscle_curvature).tolist()
             pb.setJointMotorControlArray(b, self.joint_ids, pb.TORQUE_CONTROL, forces=forces,
                                          physicsClientId=c)
             if self._push.active(self._time_s):

@@ -150,6 +150,8 @@ def resolve_run(spec: RunFile, envs: EnvironmentSource, *, file: str | None) -> 
                             self_collision=pl.self_collision,
                             tissue_stiffness=pl.tissue_stiffness,
                             tissue_damping=pl.tissue_damping,
+                            muscle_max_speed=pl.muscle_max_speed,
+                            muscle_curvature=pl.muscle_curvature,
                             steps_per_period=n_steps))
 
 

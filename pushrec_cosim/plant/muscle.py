@@ -1,0 +1,44 @@
+"""The torque a joint's muscles can deliver at its speed: Hill's force-velocity relation.
+
+A muscle shortening faster pulls less (Hill 1938): ``T(w) = T0 (1 - w/w0) / (1 + w/(k w0))``
+for a joint turning at ``w >= 0`` in the direction of its torque (concentric), zero from
+``w0`` (the joint's shortening speed limit) on; braking (eccentric) torques keep ``T0``. The
+plant applies the commanded torque clipped to what the muscles deliver, at every physics
+step: a held stance torque on a foot that leaves the ground, or an arm driven at its torque
+bound towards its range end, stops accelerating instead of whipping into the joint stop
+(docs/robustness.md, Session 9).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def hill_fraction(speed_rad_s: np.ndarray, max_speed_rad_s: float,
+                  curvature: float) -> np.ndarray:
+    """``T(w) / T0`` of a concentric joint turning at ``speed_rad_s`` (>= 0).
+
+    1 at rest, 0 from ``max_speed_rad_s`` on; ``curvature`` is Hill's ``a / F0`` (inf: a
+    straight line).
+    """
+    x = np.minimum(np.asarray(speed_rad_s, dtype=float) / max_speed_rad_s, 1.0)
+    if np.isinf(curvature):
+        return 1.0 - x
+    return (1.0 - x) / (1.0 + x / curvature)
+
+
+def deliverable_torque(tau_Nm: np.ndarray, v_rad_s: np.ndarray, effort_Nm: np.ndarray,
+                       max_speed_rad_s: float, curvature: float) -> np.ndarray:
+    """``tau_Nm`` clipped, joint by joint, to what the muscles deliver at the rates ``v_rad_s``.
+
+    ``|tau| <= effort * hill_fraction(|v|)`` where ``tau`` and ``v`` have the same sign;
+    unchanged where they do not (braking) or ``max_speed_rad_s`` is 0 (off).
+    """
+    tau = np.asarray(tau_Nm, dtype=float)
+    if max_speed_rad_s <= 0.0:
+        return tau
+    v = np.asarray(v_rad_s, dtype=float)
+    cap = np.asarray(effort_Nm, dtype=float) * hill_fraction(np.abs(v), max_speed_rad_s,
+                                                             curvature)
+    concentric = tau * v > 0.0
+    return np.where(concentric, np.clip(tau, -cap, cap), tau)

@@ -98,7 +98,7 @@ PLANT_SELF_COLLISION = True  # collisions between the VH's non-adjacent links
 #: docs/robustness.md).
 PLANT_TISSUE_STIFFNESS_N_M = 0.0
 PLANT_TISSUE_DAMPING_N_S_M = 500.0
-#: Hill's force-velocity relation of the joints' muscles (plant/muscle.py): the concentric
+#: Hill's force-velocity relation of the joints' muscles (model/muscle.py): the concentric
 #: torque falls from the joint's effort at rest to 0 at this rate, rad/s (0: off), with
 #: Hill's curvature a/F0 (dimensionless).
 PLANT_MUSCLE_MAX_SPEED_RAD_S = 50.0

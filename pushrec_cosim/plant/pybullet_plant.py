@@ -8,6 +8,9 @@ and checks: docs/model.md and docs/performance.md):
   torque driven; no link damping, each joint's passive damping from the URDF;
 * torques and the push re-applied before every internal step (PyBullet clears them after
   each ``stepSimulation``);
+* the muscles' force-velocity relation (``plant.muscle_max_speed``, ``model/muscle.py``): at
+  every step a joint's torque in the direction it turns is clipped to what Hill's relation
+  gives;
 * friction: PyBullet multiplies the two bodies' coefficients, so robot links get 1.0 and
   each environment body the surface's mu;
 * the base pose and velocity converted from the base link's centre of mass to the pelvis
@@ -40,8 +43,8 @@ from pushrec_cosim.config.constants import FALL_PELVIS_HEIGHT_M, GRAVITY_WORLD_M
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec, RailSpec, WallSpec
 from pushrec_cosim.model.hand import HANDS, hand_link, palm_frame_in_hand_link
+from pushrec_cosim.model.muscle import deliverable_torque
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
-from pushrec_cosim.plant.muscle import deliverable_torque
 from pushrec_cosim.plant.quiet import import_pybullet_quietly
 
 pb = import_pybullet_quietly()
@@ -121,7 +124,7 @@ class PyBulletPlant:
         if muscle_max_speed_rad_s < 0.0 or not muscle_curvature > 0.0:
             raise StudySpecError(f"must be >= 0 rad/s and > 0, got {muscle_max_speed_rad_s!r}, "
                                  f"{muscle_curvature!r}", key="plant.muscle_max_speed")
-        #: Hill's force-velocity relation of the joints' muscles (plant/muscle.py; 0: off)
+        #: Hill's force-velocity relation of the joints' muscles (model/muscle.py; 0: off)
         self.muscle_max_speed_rad_s = float(muscle_max_speed_rad_s)
         self.muscle_curvature = float(muscle_curvature)
         self._push = PushSpec()

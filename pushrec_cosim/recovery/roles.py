@@ -17,7 +17,7 @@ imports pybullet or FMI code.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -88,7 +88,9 @@ class ControllerUnit:
         params = ControllerParams.from_run(run)
         self.controller = WholeBodyController(
             model, vh.sole_frames, params,
-            params.joint_limits(vh.lower_rad, vh.upper_rad, vh.effort_Nm),
+            replace(params.joint_limits(vh.lower_rad, vh.upper_rad, vh.effort_Nm),
+                    muscle_max_speed=run.plant.muscle_max_speed,   # the plant's muscles
+                    muscle_curvature=run.plant.muscle_curvature),
             palm_frames={h: palm_frame_name(h) for h in HANDS},
             geometry=collision_geometry(model, vh))
         self._command_id = 0

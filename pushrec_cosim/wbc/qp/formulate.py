@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
+from pushrec_cosim.model.muscle import torque_bounds
 from pushrec_cosim.wbc.clearance import ClearanceRows
 from pushrec_cosim.wbc.contacts import N_RAYS, SupportSurface, contact_wrench_matrix
 from pushrec_cosim.wbc.dynamics import DynamicsTerms
@@ -161,8 +162,14 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
     M_a, h_a = M[6:], h[6:]
     JG_a = -Ct[:, nv:nv + nl]
     Ct[:, :nv] = M_a
-    np.subtract(-limits.tau_max, h_a, out=l[:na])
-    np.subtract(limits.tau_max, h_a, out=u[:na])
+    if limits.muscle_max_speed > 0.0:   # what the muscles deliver at these rates
+        tau_lo, tau_hi = torque_bounds(limits.tau_max, v[6:], limits.muscle_max_speed,
+                                       limits.muscle_curvature)
+        np.subtract(tau_lo, h_a, out=l[:na])
+        np.subtract(tau_hi, h_a, out=u[:na])
+    else:
+        np.subtract(-limits.tau_max, h_a, out=l[:na])
+        np.subtract(limits.tau_max, h_a, out=u[:na])
     # cost
     Q = weights.w_v * terms.M_v
     if weights.w_omega != 0.0:

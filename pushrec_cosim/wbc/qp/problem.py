@@ -70,6 +70,9 @@ class JointLimits:
             ``T_v = velocity_horizon_s``, so a joint approaches ``v_max`` smoothly and one
             above it is brought back within ``T_v``. It is soft like the position bounds.
         velocity_horizon_s: ``T_v``, s.
+        muscle_max_speed: Hill's force-velocity relation of the torque bounds
+            (:func:`pushrec_cosim.model.muscle.torque_bounds`, the plant's), rad/s; 0: off.
+        muscle_curvature: its Hill curvature ``a / F0``.
     """
 
     q_min: np.ndarray
@@ -82,6 +85,8 @@ class JointLimits:
     braking_accel: float | None = D.JOINT_BRAKING_ACCEL_RAD_S2
     velocity_max: float | np.ndarray = np.inf
     velocity_horizon_s: float = D.JOINT_SPEED_HORIZON_S
+    muscle_max_speed: float = 0.0
+    muscle_curvature: float = D.PLANT_MUSCLE_CURVATURE
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,8 @@ for a joint turning at ``w >= 0`` in the direction of its torque (concentric), z
 plant applies the commanded torque clipped to what the muscles deliver, at every physics
 step: a held stance torque on a foot that leaves the ground, or an arm driven at its torque
 bound towards its range end, stops accelerating instead of whipping into the joint stop
-(docs/robustness.md, Session 9).
+(docs/robustness.md, Session 9). The controller's QP bounds its torques the same way
+(:func:`torque_bounds`), so that it does not count on torque the muscles do not have.
 """
 
 from __future__ import annotations
@@ -42,3 +43,18 @@ def deliverable_torque(tau_Nm: np.ndarray, v_rad_s: np.ndarray, effort_Nm: np.nd
                                                              curvature)
     concentric = tau * v > 0.0
     return np.where(concentric, np.clip(tau, -cap, cap), tau)
+
+
+def torque_bounds(effort_Nm: np.ndarray, v_rad_s: np.ndarray, max_speed_rad_s: float,
+                  curvature: float) -> tuple[np.ndarray, np.ndarray]:
+    """The bounds ``(lo, hi)`` (N m) of the torques the muscles deliver at the rates ``v_rad_s``.
+
+    ``hi = effort * hill_fraction(v)`` where the joint turns positively (else ``effort``),
+    ``lo`` the same for the negative side; ``(-effort, effort)`` if ``max_speed_rad_s`` is 0.
+    """
+    effort = np.asarray(effort_Nm, dtype=float)
+    if max_speed_rad_s <= 0.0:
+        return -effort, effort
+    v = np.asarray(v_rad_s, dtype=float)
+    cap = effort * hill_fraction(np.abs(v), max_speed_rad_s, curvature)
+    return np.where(v < 0.0, -cap, -effort), np.where(v > 0.0, cap, effort)

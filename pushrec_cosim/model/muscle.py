@@ -12,6 +12,8 @@ bound towards its range end, stops accelerating instead of whipping into the joi
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -58,3 +60,25 @@ def torque_bounds(effort_Nm: np.ndarray, v_rad_s: np.ndarray, max_speed_rad_s: f
     v = np.asarray(v_rad_s, dtype=float)
     cap = effort * hill_fraction(np.abs(v), max_speed_rad_s, curvature)
     return np.where(v < 0.0, -cap, -effort), np.where(v > 0.0, cap, effort)
+
+
+def onset_speed(fraction: float, max_speed_rad_s: float, curvature: float) -> float:
+    """The rate (rad/s) from which a concentric torque of ``fraction`` of the effort is clipped.
+
+    The inverse of :func:`hill_fraction`: ``w0 (1 - f) / (1 + f / k)``.
+    """
+    f = min(max(fraction, 0.0), 1.0)
+    if math.isinf(curvature):
+        return max_speed_rad_s * (1.0 - f)
+    return max_speed_rad_s * (1.0 - f) / (1.0 + f / curvature)
+
+
+def clip_one(tau_Nm: float, v_rad_s: float, effort_Nm: float, max_speed_rad_s: float,
+             curvature: float) -> float:
+    """:func:`deliverable_torque` of one joint, in plain floats (the same operations)."""
+    if not tau_Nm * v_rad_s > 0.0:
+        return tau_Nm
+    x = min(abs(v_rad_s) / max_speed_rad_s, 1.0)
+    f = 1.0 - x if math.isinf(curvature) else (1.0 - x) / (1.0 + x / curvature)
+    cap = effort_Nm * f
+    return min(max(tau_Nm, -cap), cap)

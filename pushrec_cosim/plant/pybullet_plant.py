@@ -43,7 +43,7 @@ from pushrec_cosim.config.constants import FALL_PELVIS_HEIGHT_M, GRAVITY_WORLD_M
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec, RailSpec, WallSpec
 from pushrec_cosim.model.hand import HANDS, hand_link, palm_frame_in_hand_link
-from pushrec_cosim.model.muscle import deliverable_torque
+from pushrec_cosim.model.muscle import clip_one, onset_speed
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
 from pushrec_cosim.plant.quiet import import_pybullet_quietly
 
@@ -127,6 +127,7 @@ class PyBulletPlant:
         #: Hill's force-velocity relation of the joints' muscles (model/muscle.py; 0: off)
         self.muscle_max_speed_rad_s = float(muscle_max_speed_rad_s)
         self.muscle_curvature = float(muscle_curvature)
+        self._effort = [float(e) for e in self.vh.effort_Nm]
         self._push = PushSpec()
         self._step_count = 0
         self.reset()
@@ -355,13 +356,11 @@ class PyBulletPlant:
         c, b = self._cid, self.body
         forces = tau.tolist()
         push_link = self.link_index[self._push.link]
-        hill = self.muscle_max_speed_rad_s > 0.0
+        held = forces
+        watch = self._muscle_watch(held)
         for _ in range(n_steps):
-            if hill:   # what the muscles deliver at the joints' rates now
-                rates = [s[1] for s in pb.getJointStates(b, self.joint_ids, physicsClientId=c)]
-                forces = deliverable_torque(tau, np.array(rates), self.vh.effort_Nm,
-                                            self.muscle_max_speed_rad_s,
-                                            self.muscle_curvature).tolist()
+            if watch:   # what the muscles deliver at the joints' rates now
+                forces = self._deliverable(held, watch)
             pb.setJointMotorControlArray(b, self.joint_ids, pb.TORQUE_CONTROL, forces=forces,
                                          physicsClientId=c)
             if self._push.active(self._time_s):
@@ -372,6 +371,31 @@ class PyBulletPlant:
             pb.stepSimulation(physicsClientId=c)
             self._step_count += 1
             self._time_s = self._step_count * self.time_step_s
+
+    def _muscle_watch(self, tau: list[float]) -> list[tuple[int, float]]:
+        """The joints (index, rate from which Hill's relation clips) a held ``tau`` may exceed."""
+        w0, k = self.muscle_max_speed_rad_s, self.muscle_curvature
+        if w0 <= 0.0:
+            return []
+        effort = self._effort
+        # below 0.999999 of its onset rate a joint's torque is not clipped (a margin for the
+        # rounding of the inversion; the clip itself is exact)
+        return [(i, 0.999999 * onset_speed(abs(t) / effort[i], w0, k))
+                for i, t in enumerate(tau) if t != 0.0]
+
+    def _deliverable(self, tau: list[float], watch: list[tuple[int, float]]) -> list[float]:
+        """``tau`` with the watched joints clipped to what the muscles deliver now."""
+        states = pb.getJointStates(self.body, [self.joint_ids[i] for i, _ in watch],
+                                   physicsClientId=self._cid)
+        out = tau
+        for (i, onset), st in zip(watch, states, strict=True):
+            w = st[1]
+            if abs(w) > onset and w * tau[i] > 0.0:
+                if out is tau:
+                    out = list(tau)
+                out[i] = clip_one(tau[i], w, self._effort[i], self.muscle_max_speed_rad_s,
+                                  self.muscle_curvature)
+        return out
 
     def observe(self) -> PlantObservation:
         """The state now: q, v, COM, sole wrenches and contacts, and whether it fell."""

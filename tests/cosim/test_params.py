@@ -35,3 +35,12 @@ def test_environment_override_loads_the_shipped_one(table3):
 def test_bad_override_names_the_fmu_parameters(table3):
     with pytest.raises(StudySpecError, match="FMU parameters"):
         with_overrides(table3, {"method.controller_period": 0.0015})
+
+
+def test_an_override_keeps_the_plant_settings(table3):
+    plant = table3.plant.model_copy(update={"self_collision": False, "muscle_max_speed": 30.0,
+                                            "muscle_curvature": 0.5})
+    run = with_overrides(table3.model_copy(update={"plant": plant}), {"method.h_pst": 2})
+    assert (run.plant.self_collision, run.plant.muscle_max_speed,
+            run.plant.muscle_curvature) == (False, 30.0, 0.5)
+    assert run.method.h_pst == 2

@@ -8,6 +8,9 @@ and checks: docs/model.md and docs/performance.md):
   torque driven; no link damping, each joint's passive damping from the URDF;
 * torques and the push re-applied before every internal step (PyBullet clears them after
   each ``stepSimulation``);
+* the muscles' force-velocity relation (``plant.muscle_max_speed``, ``model/muscle.py``): at
+  every step a joint's torque in the direction it turns is clipped to what Hill's relation
+  gives;
 * friction: PyBullet multiplies the two bodies' coefficients, so robot links get 1.0 and
   each environment body the surface's mu;
 * the base pose and velocity converted from the base link's centre of mass to the pelvis
@@ -40,6 +43,7 @@ from pushrec_cosim.config.constants import FALL_PELVIS_HEIGHT_M, GRAVITY_WORLD_M
 from pushrec_cosim.errors import PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec, RailSpec, WallSpec
 from pushrec_cosim.model.hand import HANDS, hand_link, palm_frame_in_hand_link
+from pushrec_cosim.model.muscle import clip_one, onset_speed
 from pushrec_cosim.plant.base import PlantObservation, PushSpec
 from pushrec_cosim.plant.quiet import import_pybullet_quietly
 
@@ -83,7 +87,9 @@ class PyBulletPlant:
                  self_collision: bool = D.PLANT_SELF_COLLISION,
                  visual_shapes: bool = True,
                  tissue_stiffness_N_m: float = D.PLANT_TISSUE_STIFFNESS_N_M,
-                 tissue_damping_N_s_m: float = D.PLANT_TISSUE_DAMPING_N_S_M) -> None:
+                 tissue_damping_N_s_m: float = D.PLANT_TISSUE_DAMPING_N_S_M,
+                 muscle_max_speed_rad_s: float = D.PLANT_MUSCLE_MAX_SPEED_RAD_S,
+                 muscle_curvature: float = D.PLANT_MUSCLE_CURVATURE) -> None:
         from pushrec_cosim.model.posture import initial_configuration
         from pushrec_cosim.model.vh import build_vh, urdf_path
 
@@ -115,6 +121,13 @@ class PyBulletPlant:
         self._index_links_and_joints()
         self._index_self_collision_pairs()
         self._set_tissue_contact(tissue_stiffness_N_m, tissue_damping_N_s_m)
+        if muscle_max_speed_rad_s < 0.0 or not muscle_curvature > 0.0:
+            raise StudySpecError(f"must be >= 0 rad/s and > 0, got {muscle_max_speed_rad_s!r}, "
+                                 f"{muscle_curvature!r}", key="plant.muscle_max_speed")
+        #: Hill's force-velocity relation of the joints' muscles (model/muscle.py; 0: off)
+        self.muscle_max_speed_rad_s = float(muscle_max_speed_rad_s)
+        self.muscle_curvature = float(muscle_curvature)
+        self._effort = [float(e) for e in self.vh.effort_Nm]
         self._push = PushSpec()
         self._step_count = 0
         self.reset()
@@ -343,7 +356,11 @@ class PyBulletPlant:
         c, b = self._cid, self.body
         forces = tau.tolist()
         push_link = self.link_index[self._push.link]
+        held = forces
+        watch = self._muscle_watch(held)
         for _ in range(n_steps):
+            if watch:   # what the muscles deliver at the joints' rates now
+                forces = self._deliverable(held, watch)
             pb.setJointMotorControlArray(b, self.joint_ids, pb.TORQUE_CONTROL, forces=forces,
                                          physicsClientId=c)
             if self._push.active(self._time_s):
@@ -354,6 +371,31 @@ class PyBulletPlant:
             pb.stepSimulation(physicsClientId=c)
             self._step_count += 1
             self._time_s = self._step_count * self.time_step_s
+
+    def _muscle_watch(self, tau: list[float]) -> list[tuple[int, float]]:
+        """The joints (index, rate from which Hill's relation clips) a held ``tau`` may exceed."""
+        w0, k = self.muscle_max_speed_rad_s, self.muscle_curvature
+        if w0 <= 0.0:
+            return []
+        effort = self._effort
+        # below 0.999999 of its onset rate a joint's torque is not clipped (a margin for the
+        # rounding of the inversion; the clip itself is exact)
+        return [(i, 0.999999 * onset_speed(abs(t) / effort[i], w0, k))
+                for i, t in enumerate(tau) if t != 0.0]
+
+    def _deliverable(self, tau: list[float], watch: list[tuple[int, float]]) -> list[float]:
+        """``tau`` with the watched joints clipped to what the muscles deliver now."""
+        states = pb.getJointStates(self.body, [self.joint_ids[i] for i, _ in watch],
+                                   physicsClientId=self._cid)
+        out = tau
+        for (i, onset), st in zip(watch, states, strict=True):
+            w = st[1]
+            if abs(w) > onset and w * tau[i] > 0.0:
+                if out is tau:
+                    out = list(tau)
+                out[i] = clip_one(tau[i], w, self._effort[i], self.muscle_max_speed_rad_s,
+                                  self.muscle_curvature)
+        return out
 
     def observe(self) -> PlantObservation:
         """The state now: q, v, COM, sole wrenches and contacts, and whether it fell."""

@@ -176,10 +176,10 @@ _SQP_OPTS: dict[str, Any] = {"print_time": False, "print_header": False, "print_
 _SQP_RESTARTS = 3
 #: The SQP again with its QPs' Hessian made positive definite (a multiple of the identity
 #: added where DAQP's Cholesky needs it), tried when the SQP and its restarts fail and
-#: before IPOPT. A hand's cost is flat along a wall's height (the cost is the horizontal
-#: distance to the nominal point), so the exact Hessian is singular there and the plain
-#: SQP stops at its first iteration; regularised, it converges in about 10. Where it
-#: diverges (an infeasible candidate) its evaluation warnings are not printed.
+#: before IPOPT. Where the cost is flat along a direction (a hand's on a wall without its
+#: height term) the exact Hessian is singular, DAQP gives no step and the plain SQP stops
+#: at its first iteration; regularised, it converges in about 10. Where it diverges (an
+#: infeasible candidate) its evaluation warnings are not printed.
 _SQP_CONVEX_OPTS: dict[str, Any] = {**_SQP_OPTS, "convexify_strategy": "regularize",
                                     "convexify_margin": 1e-6, "show_eval_warnings": False}
 #: An SQP end point closer than this to feasibility (scaled units) warm-starts IPOPT.
@@ -319,7 +319,7 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
                      hip, reach, nom, reg, disk, legs: LegBounds | None = None,
                      reach_reg: np.ndarray | None = None,
                      height: tuple[float, float] = (0.0, 0.0)):
-    """Solve the NLP on one candidate patch region (SQP, then IPOPT).
+    """Solve the NLP on one candidate patch region (SQP, regularised SQP, then IPOPT).
 
     ``legs``: the stance legs' reach and the COM's lowest height over the post-step (None:
     only the new leg's reach is bounded, at every period). ``reach_reg``: ``reg`` clipped

@@ -11,7 +11,11 @@ def _grid_run(link, direction_deg, magnitude_N, arm_clearance_m):
                if r.scenario.push.link == link and r.scenario.push.direction_deg == direction_deg
                and r.scenario.push.magnitude == pytest.approx(magnitude_N))
     c = run.method.controller.model_copy(update={"arm_clearance_m": arm_clearance_m})
-    return run.model_copy(update={"method": run.method.model_copy(update={"controller": c})})
+    # session 6's plant: without the muscles' force-velocity relation (session 9), which
+    # alone turns this divergence into a fall; the test is about the clearance
+    plant = run.plant.model_copy(update={"muscle_max_speed": 0.0})
+    return run.model_copy(update={"method": run.method.model_copy(update={"controller": c}),
+                                  "plant": plant})
 
 
 @pytest.mark.slow

@@ -30,23 +30,6 @@ def hill_fraction(speed_rad_s: np.ndarray, max_speed_rad_s: float,
     return (1.0 - x) / (1.0 + x / curvature)
 
 
-def deliverable_torque(tau_Nm: np.ndarray, v_rad_s: np.ndarray, effort_Nm: np.ndarray,
-                       max_speed_rad_s: float, curvature: float) -> np.ndarray:
-    """``tau_Nm`` clipped, joint by joint, to what the muscles deliver at the rates ``v_rad_s``.
-
-    ``|tau| <= effort * hill_fraction(|v|)`` where ``tau`` and ``v`` have the same sign;
-    unchanged where they do not (braking) or ``max_speed_rad_s`` is 0 (off).
-    """
-    tau = np.asarray(tau_Nm, dtype=float)
-    if max_speed_rad_s <= 0.0:
-        return tau
-    v = np.asarray(v_rad_s, dtype=float)
-    cap = np.asarray(effort_Nm, dtype=float) * hill_fraction(np.abs(v), max_speed_rad_s,
-                                                             curvature)
-    concentric = tau * v > 0.0
-    return np.where(concentric, np.clip(tau, -cap, cap), tau)
-
-
 def torque_bounds(effort_Nm: np.ndarray, v_rad_s: np.ndarray, max_speed_rad_s: float,
                   curvature: float) -> tuple[np.ndarray, np.ndarray]:
     """The bounds ``(lo, hi)`` (N m) of the torques the muscles deliver at the rates ``v_rad_s``.
@@ -75,7 +58,12 @@ def onset_speed(fraction: float, max_speed_rad_s: float, curvature: float) -> fl
 
 def clip_one(tau_Nm: float, v_rad_s: float, effort_Nm: float, max_speed_rad_s: float,
              curvature: float) -> float:
-    """:func:`deliverable_torque` of one joint, in plain floats (the same operations)."""
+    """``tau_Nm`` clipped to what the joint's muscles deliver at the rate ``v_rad_s``.
+
+    ``|tau| <= effort * hill_fraction(|v|)`` where ``tau`` and ``v`` have the same sign;
+    unchanged where they do not (braking). In plain floats: the plant calls it per joint at
+    every physics step (with ``max_speed_rad_s > 0``).
+    """
     if not tau_Nm * v_rad_s > 0.0:
         return tau_Nm
     x = min(abs(v_rad_s) / max_speed_rad_s, 1.0)

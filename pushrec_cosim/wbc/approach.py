@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.wbc.clearance import ClearanceRows
@@ -64,7 +65,7 @@ def approach_rows(palm: FrameState, target_world: np.ndarray, normal_world: np.n
         r = palm.rotation_world @ r_local
         c = palm.position_world + r
         # point c on the body: v = v_o + w x r, a0 = a0_o + alpha0 x r + w x (w x r)
-        Jc = J[:3] - _skew(r) @ J[3:]
+        Jc = J[:3] - pin.skew(r) @ J[3:]
         a0 = drift[:3] + np.cross(drift[3:], r) + np.cross(w, np.cross(w, r))
         d = float(n @ (c - target_world))
         rate = float(n @ (palm.twist_world[:3] + np.cross(w, r)))
@@ -72,7 +73,3 @@ def approach_rows(palm: FrameState, target_world: np.ndarray, normal_world: np.n
         a_min.append((-(max(d, 0.0) / params.time_s + params.touch_speed_m_s) - rate) / dt
                      - float(n @ a0))
     return ClearanceRows(J=np.array(rows), a_min=np.array(a_min), weight=params.weight)
-
-
-def _skew(r: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])

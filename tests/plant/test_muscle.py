@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pushrec_cosim.model.environment import load_environment
-from pushrec_cosim.model.muscle import deliverable_torque, hill_fraction, torque_bounds
+from pushrec_cosim.model.muscle import clip_one, hill_fraction, torque_bounds
 from pushrec_cosim.plant import PyBulletPlant
 
 
@@ -19,10 +19,9 @@ def test_only_concentric_torques_are_clipped():
     tau = np.array([80.0, -80.0, 80.0, 10.0, 250.0])
     v = np.array([21.0, 21.0, 0.0, 21.0, -5.0])
     effort = np.array([80.0, 80.0, 80.0, 80.0, 250.0])
-    out = deliverable_torque(tau, v, effort, 50.0, 0.25)
+    out = [clip_one(*x, 50.0, 0.25) for x in zip(tau, v, effort, strict=True)]
     cap = 80.0 * 0.58 / (1.0 + 0.42 / 0.25)          # 17.3 N m at 21 rad/s
     assert out == pytest.approx([cap, -80.0, 80.0, 10.0, 250.0])
-    assert deliverable_torque(tau, v, effort, 0.0, 0.25) == pytest.approx(tau)   # off
 
 
 def _wrist_rate_change(tau_wrist, **kw):

@@ -402,6 +402,14 @@ def candidate_regions(stance, patches, limb: LimbSpec, hip: np.ndarray) -> list[
     return cands
 
 
+#: A hand's cost term on P's height, towards the shoulder's (the cap,
+#: ``LimbSpec.max_rise_m``, then binds), relative to the horizontal distance's
+#: (dimensionless). The horizontal distance to the nominal point leaves the height on a
+#: wall free: without a term the solver's path chose it (IPOPT: 0.81 m on a 0.40 m wall
+#: where the SQP gave 0.94 m).
+HAND_HEIGHT_WEIGHT = 0.1
+
+
 def _height_target(limb: LimbSpec, hip: np.ndarray, ank: np.ndarray
                    ) -> tuple[float, float]:
     """The NLP's height term ``(weight, z)``: a hand towards its shoulder's height, else none.
@@ -412,8 +420,6 @@ def _height_target(limb: LimbSpec, hip: np.ndarray, ank: np.ndarray
     """
     if limb.kind != "hand":
         return (0.0, 0.0)
-    from pushrec_cosim.simple_model.support_change_nlp import HAND_HEIGHT_WEIGHT
-
     return (HAND_HEIGHT_WEIGHT, float(hip[2]) - float(ank[2]))
 
 

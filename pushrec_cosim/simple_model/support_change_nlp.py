@@ -29,12 +29,6 @@ if TYPE_CHECKING:
     from pushrec_cosim.simple_model.support_change import LegBounds
 
 _REG = 1e-6
-#: A hand's cost term on P's height, towards the shoulder's (the cap,
-#: ``LimbSpec.max_rise_m``, then binds), relative to the horizontal distance's
-#: (dimensionless). The horizontal distance to the nominal point leaves the height on a
-#: wall free: without a term the solver's path chose it (IPOPT: 0.81 m on a 0.40 m wall
-#: where the SQP gave 0.94 m).
-HAND_HEIGHT_WEIGHT = 0.1
 CHECK_TOL = 1e-5  # on scaled wrenches (units of m g) and m/s
 
 
@@ -326,7 +320,7 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     to a polygon around the reach disk (a superset of P, patch coordinates), for the
     proof of :mod:`.stop_bound` that no P of the region can stop the COM, which skips
     the NLP (None: ``reg``). ``height``: ``(w, z)`` adds ``w (P_z - z)^2`` to the cost
-    (m^2; a hand's tie-break along a wall, :data:`HAND_HEIGHT_WEIGHT`; (0, 0): none).
+    (m^2; a hand's tie-break along a wall, :data:`.support_change.HAND_HEIGHT_WEIGHT`; (0, 0): none).
 
     Returns ``(cost, P, wrenches, trajectory, u)`` (cost: squared distance to the nominal
     P, m^2; P world, m; u in the patch frame), or None when no solver reaches a point that

@@ -19,6 +19,7 @@ from pushrec_cosim.bench.planner import HAND_CASE
 from pushrec_cosim.model.environment import load_environment
 from pushrec_cosim.simple_model import support_change_nlp as nlp
 from pushrec_cosim.simple_model.api import plan
+from pushrec_cosim.simple_model.support_change import HAND_HEIGHT_WEIGHT
 
 
 class _Failed:
@@ -80,7 +81,7 @@ def test_the_regularised_sqp_solves_the_flat_hand_at_ipopts_point(monkeypatch):
 def test_with_the_height_term_every_solver_gives_the_cap(monkeypatch):
     args, kwargs = _hand_candidate(monkeypatch)
     weight, z_shoulder = args[-1]
-    assert weight == nlp.HAND_HEIGHT_WEIGHT > 0.0
+    assert weight == HAND_HEIGHT_WEIGHT > 0.0
     from pushrec_cosim.model.hand import max_rise_m
 
     z_cap = z_shoulder + max_rise_m()   # on a wall the axis point is at P's height

@@ -320,7 +320,8 @@ def solve_candidate(stance, contact, mass, X, V, T, h, final, patch, pa, pb_s, g
     to a polygon around the reach disk (a superset of P, patch coordinates), for the
     proof of :mod:`.stop_bound` that no P of the region can stop the COM, which skips
     the NLP (None: ``reg``). ``height``: ``(w, z)`` adds ``w (P_z - z)^2`` to the cost
-    (m^2; a hand's tie-break along a wall, :data:`.support_change.HAND_HEIGHT_WEIGHT`; (0, 0): none).
+    (m^2; a hand's tie-break along a wall, :data:`.support_change.HAND_HEIGHT_WEIGHT`;
+    (0, 0): none).
 
     Returns ``(cost, P, wrenches, trajectory, u)`` (cost: squared distance to the nominal
     P, m^2; P world, m; u in the patch frame), or None when no solver reaches a point that

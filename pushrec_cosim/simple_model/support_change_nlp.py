@@ -152,9 +152,12 @@ class _Graph:
                    ca.Function.deserialize(d["traj"]))
 
 
+#: IPOPT, the last resort after the SQPs. It mostly meets candidates that have no feasible
+#: point (the SQPs fail on those too), so its infeasibility heuristics are on: they enter
+#: the restoration phase sooner and declare the problem infeasible in fewer iterations.
 _IPOPT_OPTS: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 200,
-               "ipopt.mu_strategy": "adaptive"}
+               "ipopt.mu_strategy": "adaptive", "ipopt.expect_infeasible_problem": "yes"}
 
 
 #: SQP (exact Hessian, dense active-set QPs by DAQP): much faster per candidate than

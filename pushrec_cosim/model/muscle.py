@@ -24,10 +24,13 @@ def hill_fraction(speed_rad_s: np.ndarray, max_speed_rad_s: float,
     1 at rest, 0 from ``max_speed_rad_s`` on; ``curvature`` is Hill's ``a / F0`` (inf: a
     straight line).
     """
-    x = np.minimum(np.asarray(speed_rad_s, dtype=float) / max_speed_rad_s, 1.0)
-    if np.isinf(curvature):
-        return 1.0 - x
-    return (1.0 - x) / (1.0 + x / curvature)
+    return _hill(np.minimum(np.asarray(speed_rad_s, dtype=float) / max_speed_rad_s, 1.0),
+                 curvature)
+
+
+def _hill(x, curvature: float):
+    """Hill's ``T / T0`` at ``x = w / w0`` in [0, 1] (a float or an array, elementwise)."""
+    return 1.0 - x if math.isinf(curvature) else (1.0 - x) / (1.0 + x / curvature)
 
 
 def torque_bounds(effort_Nm: np.ndarray, v_rad_s: np.ndarray, max_speed_rad_s: float,
@@ -66,7 +69,5 @@ def clip_one(tau_Nm: float, v_rad_s: float, effort_Nm: float, max_speed_rad_s: f
     """
     if not tau_Nm * v_rad_s > 0.0:
         return tau_Nm
-    x = min(abs(v_rad_s) / max_speed_rad_s, 1.0)
-    f = 1.0 - x if math.isinf(curvature) else (1.0 - x) / (1.0 + x / curvature)
-    cap = effort_Nm * f
+    cap = effort_Nm * _hill(min(abs(v_rad_s) / max_speed_rad_s, 1.0), curvature)
     return min(max(tau_Nm, -cap), cap)

@@ -18,6 +18,7 @@ arm-body clearance's, :mod:`pushrec_cosim.wbc.clearance`). Soft rows (a slack at
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import pinocchio as pin
@@ -40,10 +41,14 @@ class ApproachParams:
     weight: float = D.HAND_APPROACH_WEIGHT
 
 
+@cache
 def _palm_corners_local() -> np.ndarray:
+    """The palm rectangle's corners in the palm frame (m, read-only; built once)."""
     from pushrec_cosim.model.hand import palm_rectangle_local
 
-    return np.c_[palm_rectangle_local(), np.zeros(4)]
+    corners = np.c_[palm_rectangle_local(), np.zeros(4)]
+    corners.flags.writeable = False
+    return corners
 
 
 def approach_rows(palm: FrameState, target_world: np.ndarray, normal_world: np.ndarray,

@@ -6,7 +6,8 @@
 ``solve_lp`` solves the small dense LPs of the simple model (fall indicator, ~40 x 12) with
 DAQP (dense dual active set, proximal point for the LP: ~10 us against ~240 us for
 building and solving with Clarabel) and falls back to :func:`solve_qp` (Clarabel) when DAQP
-does not report an optimum, so that infeasibility is still told by the interior point.
+does not report an optimum, so that infeasibility is still told by the interior point;
+``solve_dense_qp`` does the same for a positive definite QP (the kinetic-energy steps).
 """
 
 from __future__ import annotations
@@ -108,22 +109,47 @@ _DAQP_PRIMAL_TOL = 1e-10
 def solve_lp(q: np.ndarray, A_eq: np.ndarray, b_eq: np.ndarray, A_ub: np.ndarray,
              b_ub: np.ndarray) -> DenseQPSolution:
     """``min q'x`` s.t. ``A_eq x = b_eq``, ``A_ub x <= b_ub`` (dense, DAQP, Clarabel fallback)."""
+    q = np.asarray(q, float)
+    return _daqp_first(None, q, A_eq, b_eq, A_ub, b_ub, _DAQP_EPS_PROX)
+
+
+def solve_dense_qp(P: np.ndarray, q: np.ndarray, A_eq: np.ndarray, b_eq: np.ndarray,
+                   A_ub: np.ndarray, b_ub: np.ndarray) -> DenseQPSolution:
+    """:func:`solve_qp` for a positive definite ``P``: DAQP first, Clarabel as the fallback.
+
+    The kinetic-energy steps' QPs (6-12 variables): DAQP's dense active set ends on the
+    active constraints where Clarabel's interior point stops within its tolerance, at a
+    fraction of the set-up, and a process that plans only these needs no ``scipy.sparse``
+    (docs/performance.md).
+    """
+    return _daqp_first(np.asarray(P, float), np.asarray(q, float), A_eq, b_eq, A_ub, b_ub,
+                       0.0)
+
+
+def _daqp_first(P: np.ndarray | None, q: np.ndarray, A_eq: np.ndarray, b_eq: np.ndarray,
+                A_ub: np.ndarray, b_ub: np.ndarray, eps_prox: float) -> DenseQPSolution:
+    """DAQP's optimum if it reports one that passes the feasibility re-check, else Clarabel's.
+
+    ``P`` None: an LP (DAQP's proximal point iterations, ``eps_prox`` > 0). Clarabel tells
+    the infeasible problems.
+    """
     import daqp
 
-    q = np.asarray(q, float)
     n, m_eq, m_ub = len(q), len(A_eq), len(A_ub)
     A = np.ascontiguousarray(np.vstack([A_eq, A_ub]), dtype=float)
     bu = np.concatenate([b_eq, b_ub]).astype(float)
     bl = np.concatenate([b_eq, np.full(m_ub, -1e30)]).astype(float)
     sense = np.concatenate([np.full(m_eq, 5, dtype=np.int32), np.zeros(m_ub, dtype=np.int32)])
-    x, fval, exitflag, _ = daqp.solve(np.zeros((n, n)), q.copy(), A, bu, bl, sense,
-                                      eps_prox=_DAQP_EPS_PROX, primal_tol=_DAQP_PRIMAL_TOL)
+    H = np.zeros((n, n)) if P is None else np.ascontiguousarray(P)
+    x, _, exitflag, _ = daqp.solve(H, q.copy(), A, bu, bl, sense, eps_prox=eps_prox,
+                                   primal_tol=_DAQP_PRIMAL_TOL)
     if exitflag == 1:
         x = np.asarray(x, float)
         if (np.max(np.abs(A_eq @ x - b_eq), initial=0.0) <= 1e-8
                 and np.max(A_ub @ x - b_ub, initial=0.0) <= 1e-8):
-            return DenseQPSolution(True, "Solved", x, float(q @ x))
-    return solve_qp(None, q, A_eq, b_eq, A_ub, b_ub)
+            obj = float(q @ x) if P is None else float(0.5 * x @ P @ x + q @ x)
+            return DenseQPSolution(True, "Solved", x, obj)
+    return solve_qp(P, q, A_eq, b_eq, A_ub, b_ub)
 
 
 class PreparedLP:

@@ -20,7 +20,7 @@ import numpy as np
 
 from pushrec_cosim.config.constants import GRAVITY_MPS2
 from pushrec_cosim.errors import PlannerInfeasible
-from pushrec_cosim.simple_model._qp import solve_qp
+from pushrec_cosim.simple_model._qp import solve_dense_qp
 from pushrec_cosim.simple_model.contact import ContactSurface, stacked_constraints
 from pushrec_cosim.simple_model.dynamics import GRAVITY_WORLD, period_maps, step
 
@@ -64,7 +64,7 @@ def solve_kinetic_steps(contacts: Sequence[ContactSurface], mass_kg: float,
         r0 = v + T * GRAVITY_WORLD
         P = T**2 * F.T @ F + _REG * np.eye(6 * n)
         q = T * F.T @ r0
-        res = solve_qp(P, q, maps.moment * mg, np.zeros(3), a_ub, b_ub)
+        res = solve_dense_qp(P, q, maps.moment * mg, np.zeros(3), a_ub, b_ub)
         if not res.ok or res.x is None:
             raise PlannerInfeasible(
                 f"kinetic-energy QP infeasible at period {k} ({res.status}): the remaining "

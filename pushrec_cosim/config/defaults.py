@@ -54,6 +54,10 @@ TOUCHDOWN_DEPTH_M = 0.005  # the swing target is this far below P along the norm
 COM_CENTRING_WEIGHT = 1.0  # J/(m/s^2)^2: the post-step COM-centring task (0: off, the paper's cost)
 COM_CENTRING_KP_1_S2 = 9.0  # 1/s^2: its stiffness towards the centre of the soles
 COM_CENTRING_KD_1_S = 6.0  # 1/s: its damping (critical with KP 9)
+#: J/(m/s^2)^2: the COM's vertical damper on the feet, |a_com,z + kd v_com,z|^2 (0: off, the
+#: paper's cost): the planner's point mass keeps its height, the energies alone let it drop
+COM_VERTICAL_WEIGHT = 0.0
+COM_VERTICAL_KD_1_S = 10.0  # 1/s: its damping rate
 POSTURE_WEIGHT = 0.0  # x E_KINT: the upper body's rest-posture task (0: off)
 POSTURE_RATE_1_S = 2.0  # 1/s: its reference speed per rad away from the initial posture
 MIDPOINT_TRACKING = True  # PD law evaluated at the middle of the control period

@@ -78,6 +78,11 @@ class ControllerSettings(StrictSpec):
                                    description="1/s^2, its stiffness")
     com_centring_kd: float = Field(default=D.COM_CENTRING_KD_1_S, ge=0.0,
                                    description="1/s, its damping")
+    com_vertical_weight: float = Field(default=D.COM_VERTICAL_WEIGHT, ge=0.0,
+                                       description="J/(m/s^2)^2, the COM's vertical damper "
+                                                   "on the feet (0: off)")
+    com_vertical_kd: float = Field(default=D.COM_VERTICAL_KD_1_S, ge=0.0,
+                                   description="1/s, its damping rate")
     posture_weight: float = Field(default=D.POSTURE_WEIGHT, ge=0.0,
                                   description="the upper body's rest-posture task, "
                                               "relative to E_KINT (0: off)")

@@ -125,6 +125,8 @@ class ControllerParams:
     com_centring_weight: float = D.COM_CENTRING_WEIGHT
     com_centring_kp: float = D.COM_CENTRING_KP_1_S2
     com_centring_kd: float = D.COM_CENTRING_KD_1_S
+    com_vertical_weight: float = D.COM_VERTICAL_WEIGHT
+    com_vertical_kd: float = D.COM_VERTICAL_KD_1_S
     posture_weight: float = D.POSTURE_WEIGHT
     posture_rate: float = D.POSTURE_RATE_1_S
     touchdown_depth_m: float = D.TOUCHDOWN_DEPTH_M
@@ -162,7 +164,8 @@ class ControllerParams:
             touchdown_min_phase=c.touchdown_min_phase,
             midpoint_tracking=c.midpoint_tracking, touchdown_depth_m=c.touchdown_depth_m,
             com_centring_weight=c.com_centring_weight, com_centring_kp=c.com_centring_kp,
-            com_centring_kd=c.com_centring_kd, posture_weight=c.posture_weight,
+            com_centring_kd=c.com_centring_kd, com_vertical_weight=c.com_vertical_weight,
+            com_vertical_kd=c.com_vertical_kd, posture_weight=c.posture_weight,
             posture_rate=c.posture_rate,
             cop_margin_m=c.cop_margin_m, contact_velocity_gain=c.contact_velocity_gain,
             energy_horizon_s=c.energy_horizon_s, min_normal_force_N=c.min_normal_force_N,
@@ -453,6 +456,27 @@ class WholeBodyController:
         a_des[2] = 0.0
         return ComTask(a_des_world=a_des, weight=p.com_centring_weight)
 
+    def _com_vertical(self, terms: DynamicsTerms, contacts: dict,
+                      centring: ComTask | None) -> ComTask | None:
+        """``centring`` with the COM's vertical damper added (``centring`` alone: off).
+
+        ``com_vertical_weight (a_com,z + com_vertical_kd v_com,z)^2`` while a foot is in
+        contact, in the push response and the swing too: the planner's point mass keeps its
+        height, while the energies, first order in the COM's vertical speed, let it drop at
+        no cost from rest (a lateral stance foot's weight would spin the body).
+        """
+        p = self.params
+        if p.com_vertical_weight <= 0.0 or not any(limb in FEET for limb in contacts):
+            return centring
+        a_z = -p.com_vertical_kd * float(terms.com_velocity_world[2])
+        if centring is None:
+            return ComTask(a_des_world=np.array([0.0, 0.0, a_z]), weight=0.0,
+                           weight_z=p.com_vertical_weight)
+        a_des = np.asarray(centring.a_des_world, dtype=float).copy()
+        a_des[2] = a_z
+        return ComTask(a_des_world=a_des, weight=centring.weight,
+                       weight_z=p.com_vertical_weight)
+
     def _posture(self, terms: DynamicsTerms, contacts: Mapping[str, object],
                  swing: SwingTask | None, q: np.ndarray, v: np.ndarray) -> PostureTask | None:
         """The upper body's rest-posture task (None: off).
@@ -531,7 +555,8 @@ class WholeBodyController:
         contacts, swing = self._contact_set(time_s, in_contact, terms, q, v)
 
         weights = self._weights()
-        com_task = None if swing is not None else self._com_centring(terms, contacts)
+        com_task = self._com_vertical(
+            terms, contacts, None if swing is not None else self._com_centring(terms, contacts))
         posture_task = self._posture(terms, contacts, swing, q, v)
         limits = self.wrists.limits_now(self.limits, contacts, swing,
                                         None if self.command is None else self.command.limb)

@@ -104,7 +104,7 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
             ``J_c vdot + Jdot_c v = -k_c J_c v`` (0: the paper's zero acceleration).
         min_normal_force_N: each established contact presses with at least this normal
             force (N) (one inequality row per contact, after the torque rows).
-        com_task: a horizontal COM acceleration task on the contact forces (None: none).
+        com_task: a COM acceleration task on the contact forces (None: none).
         posture_task: a joint-space rest-posture task (None: none).
         clearance: soft rows ``J vdot + s >= a_min`` (the arm-body clearance,
             :mod:`pushrec_cosim.wbc.clearance`), their slacks after the joint-limit ones.
@@ -202,12 +202,21 @@ def build_qp(terms: DynamicsTerms, v: np.ndarray, q_joints: np.ndarray, *, time_
         c += float(r @ (Wd * r))
         track = (Js, r, Wd)
     com = None
-    if com_task is not None and nc and com_task.weight > 0.0:
-        # a_com,xy = S lambda / m + g_xy: S holds the rays' world x, y force components
-        S = np.hstack([Gi[:2] for Gi in Gs]) / terms.mass_kg
-        r = np.asarray(GRAVITY_WORLD_MPS2, float)[:2] - np.asarray(com_task.a_des_world,
-                                                                    float)[:2]
+    if com_task is not None and nc and (com_task.weight > 0.0 or com_task.weight_z > 0.0):
+        # a_com = S lambda / m + g: S holds the rays' world force components (x, y; z with
+        # a vertical part, its rows scaled by sqrt(weight_z / weight) so that one weight
+        # multiplies the whole residual)
+        S = np.hstack([Gi[:3] for Gi in Gs]) / terms.mass_kg
+        r = np.asarray(GRAVITY_WORLD_MPS2, float) - np.asarray(com_task.a_des_world, float)
         w = com_task.weight
+        if com_task.weight_z <= 0.0:
+            S, r = S[:2], r[:2]
+        elif w <= 0.0:
+            S, r, w = S[2:], r[2:], com_task.weight_z
+        else:
+            k = math.sqrt(com_task.weight_z / w)
+            S[2] *= k
+            r[2] *= k
         H[nv:nv + nl, nv:nv + nl] += 2.0 * w * (S.T @ S)
         g[nv:nv + nl] += 2.0 * w * (S.T @ r)
         c += w * float(r @ r)

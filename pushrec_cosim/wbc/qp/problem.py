@@ -107,14 +107,15 @@ class SwingTask:
 
 @dataclass(frozen=True)
 class ComTask:
-    """A horizontal COM acceleration task: ``weight |a_com,xy - a_des_xy|^2`` (J).
+    """A COM acceleration task: ``weight |a_xy - a_des_xy|^2 + weight_z (a_z - a_des_z)^2`` (J).
 
     ``a_com = sum of the contact forces / m + g`` (the floating-base rows of the dynamics);
-    ``a_des_world`` (3,) m/s^2, its z ignored; ``weight`` J/(m/s^2)^2.
+    ``a_des_world`` (3,) m/s^2; ``weight``, ``weight_z`` J/(m/s^2)^2 (0: that part off).
     """
 
     a_des_world: np.ndarray
     weight: float
+    weight_z: float = 0.0
 
 
 @dataclass(frozen=True)

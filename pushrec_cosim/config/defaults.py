@@ -81,6 +81,13 @@ ARM_CLEARANCE_WEIGHT = 100.0  # J per (m/s^2)^2 of slack
 HAND_TOUCH_SPEED_M_S = 0.3
 HAND_APPROACH_TIME_S = 0.05
 HAND_APPROACH_WEIGHT = 1.0e3  # J per (m/s^2)^2 of slack (1e4: DAQP hits its iteration limit)
+# brace clearance (wbc/brace_clearance.py): while a hand's command targets a surface, these
+# links' collision shapes keep clear of its plane (a velocity damper, soft rows; () : off)
+BRACE_CLEARANCE_LINKS: Final = ("head",)
+BRACE_CLEARANCE_INFLUENCE_M = 0.15  # a link nearer the plane than this gets a row, m
+BRACE_CLEARANCE_SAFETY_M = 0.02  # the distance the damper keeps, m
+BRACE_CLEARANCE_TIME_S = 0.05  # the damper's time constant, s
+BRACE_CLEARANCE_WEIGHT = 1.0e3  # J per (m/s^2)^2 of slack
 # relaxed QP (solved when the QP is infeasible)
 RELAX_JOINT_LIMIT_WEIGHT = 0.01
 RELAX_COP_WEIGHT = 1.0

@@ -48,6 +48,7 @@ from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
 from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.hand import HANDS
 from pushrec_cosim.wbc.approach import ApproachParams, approach_rows
+from pushrec_cosim.wbc.brace_clearance import BraceClearance, BraceClearanceParams
 from pushrec_cosim.wbc.clearance import ArmClearance, ClearanceParams, ClearanceRows
 from pushrec_cosim.wbc.contact_hold import ContactHold
 from pushrec_cosim.wbc.contacts import SupportSurface
@@ -98,6 +99,7 @@ class ControllerParams:
         energy_horizon_s: None: the control period.
         relaxation: penalties of the relaxed QP solved when the QP is infeasible.
         hand_approach: the swinging palm's approach damper (:mod:`.approach`).
+        brace_clearance: the body's damper against a braced surface (:mod:`.brace_clearance`).
     """
 
     period_s: float = D.CONTROLLER_PERIOD_S
@@ -140,6 +142,7 @@ class ControllerParams:
     arm_clearance_weight: float = D.ARM_CLEARANCE_WEIGHT
     relaxation: QPRelaxation = QPRelaxation()
     hand_approach: ApproachParams = ApproachParams()
+    brace_clearance: BraceClearanceParams = BraceClearanceParams()
 
     @classmethod
     def from_run(cls, run: ResolvedRun) -> ControllerParams:
@@ -307,6 +310,10 @@ class WholeBodyController:
             time_s=p.arm_clearance_time_s, weight=p.arm_clearance_weight,
             lookahead_s=p.arm_clearance_lookahead_s))
             if geometry is not None and self.params.arm_clearance_m > 0.0 else None)
+        #: the brace clearance (None without a collision geometry, palms or links)
+        self.brace = (BraceClearance(model, geometry, p.brace_clearance)
+                      if geometry is not None and palm_frames and p.brace_clearance.links
+                      else None)
         self._weights_of: tuple[ControllerParams, QPWeights] | None = None
         self.reset()
 
@@ -492,6 +499,21 @@ class WholeBodyController:
                               self.params.period_s, self.params.hand_approach)
         return extra if rows is None else rows.joined(extra)
 
+    def _brace_clearance(self, rows: ClearanceRows | None, q: np.ndarray, v: np.ndarray
+                         ) -> ClearanceRows | None:
+        """``rows`` and, while a hand's command holds, the brace clearance's rows.
+
+        The body's damper against the plane of the hand's target (:mod:`.brace_clearance`).
+        """
+        cmd = self.command
+        if self.brace is None or cmd is None or cmd.limb in self.feet:
+            return rows
+        extra = self.brace.rows(q, v, self.params.period_s, cmd.target_position_world,
+                                cmd.target_normal_world)
+        if extra is None:
+            return rows
+        return extra if rows is None else rows.joined(extra)
+
     def _keep_out(self, limb: str, established: set[str], terms: DynamicsTerms
                   ) -> StanceKeepOut | None:
         """The keep-out box of the stance sole nearest the swing sole (None: no rule)."""
@@ -538,6 +560,7 @@ class WholeBodyController:
         clearance = (None if self.clearance is None else
                      self.clearance.rows(q, v, self.params.period_s))
         clearance = self._hand_approach(clearance, swing, terms)
+        clearance = self._brace_clearance(clearance, q, v)
         problem = build_qp(terms, v, q[7:], time_s=time_s, dt=self.params.period_s,
                            contacts=contacts, limits=limits, weights=weights,
                            swing=swing, contact_velocity_gain=self.params.contact_velocity_gain,

@@ -59,13 +59,11 @@ def test_a_push_the_feet_do_not_survive_is_recovered_with_the_right_hand():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "with the muscles' force-velocity relation (session 9, deviations row 50) the VH falls: "
-    "the head meets the wall at 0.36 s; it recovered with the hand on the wall (stop 0.51 s) "
-    "on the tree before that merge (docs/planner.md)"))
 def test_the_50_Ns_push_no_foot_plan_survives_is_recovered_with_the_right_hand():
-    # the palm touches at 0.24 s at about 0.5 m/s (5 m/s before the approach damper,
-    # wbc/approach.py, which bounced it off the wall for a sample; docs/planner.md)
+    # the palm touches at 0.24 s at 0.75 m/s (5 m/s before the approach damper,
+    # wbc/approach.py, which bounced it off the wall for a sample); with the muscles'
+    # force-velocity relation the head met the wall at 0.36 s before the brace clearance
+    # (wbc/brace_clearance.py) kept it off (docs/controller.md, Session 10)
     run = _run()       # env3, 50 N s to the right at the thorax
     res = run_recovery(run)
     feet = [c for c in res.plans[0]["limb_choice"]["candidates"]

@@ -12,7 +12,9 @@ its distance, ``n`` the plane's normal out of the surface)
     n.J_c vdot + n.a0_c >= (-(d - d_s) / T - d') / dt
 
 that after the step it approaches no faster than ``(d - d_s) / T`` (the arm-body
-clearance's damper, :mod:`pushrec_cosim.wbc.clearance`), soft at ``weight / 2 s^2``.
+clearance's damper, :mod:`pushrec_cosim.wbc.clearance`), soft at ``weight / 2 s^2``. A
+sphere's rate and drift are its centre's (exact); a box's or cylinder's those of the
+nearest point as a point of the body (the arm-body clearance's witness points are too).
 """
 
 from __future__ import annotations
@@ -99,7 +101,9 @@ class BraceClearance:
                 shape, oMg.rotation.T @ -n)
             dist = float(n @ (c - P))
             if dist < p.influence_m:
-                near.append((link, joint, c, dist))
+                # a sphere's nearest point slides over it: its centre moves as the distance
+                point = oMg.translation if type(shape).__name__ == "Sphere" else c
+                near.append((link, joint, point, dist))
         if not near:
             return None
         pin.computeJointJacobians(m, d)

@@ -8,8 +8,11 @@ import pytest
 from pushrec_cosim.model.pinocchio_model import collision_geometry, load_pinocchio
 from pushrec_cosim.model.posture import initial_configuration
 from pushrec_cosim.model.vh import build_vh
-from pushrec_cosim.wbc.brace_clearance import (BraceClearance, BraceClearanceParams,
-                                               support_point_local)
+from pushrec_cosim.wbc.brace_clearance import (
+    BraceClearance,
+    BraceClearanceParams,
+    support_point_local,
+)
 
 
 @pytest.fixture(scope="module")

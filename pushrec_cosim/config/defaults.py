@@ -83,7 +83,7 @@ HAND_APPROACH_TIME_S = 0.05
 HAND_APPROACH_WEIGHT = 1.0e3  # J per (m/s^2)^2 of slack (1e4: DAQP hits its iteration limit)
 # brace clearance (wbc/brace_clearance.py): while a hand's command targets a surface, these
 # links' collision shapes keep clear of its plane (a velocity damper, soft rows; () : off)
-BRACE_CLEARANCE_LINKS: Final = ("head", "thorax", "left_upper_arm", "right_upper_arm")
+BRACE_CLEARANCE_LINKS: Final = ("head",)
 BRACE_CLEARANCE_INFLUENCE_M = 0.15  # a link nearer the plane than this gets a row, m
 BRACE_CLEARANCE_SAFETY_M = 0.02  # the distance the damper keeps, m
 BRACE_CLEARANCE_TIME_S = 0.05  # the damper's time constant, s

@@ -40,7 +40,7 @@ import numpy as np
 
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import FALL_PELVIS_HEIGHT_M, GRAVITY_WORLD_MPS2
-from pushrec_cosim.errors import PlantDiverged, StudySpecError
+from pushrec_cosim.errors import ModelError, PlantDiverged, StudySpecError
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec, RailSpec, WallSpec
 from pushrec_cosim.model.hand import HANDS, hand_link, palm_frame_in_hand_link
 from pushrec_cosim.model.muscle import clip_one, onset_speed
@@ -55,6 +55,9 @@ pb = import_pybullet_quietly()
 #: PyBullet silently clamps joint rates to 100 rad/s; lift the clamp far above human rates
 #: so that it never shapes the motion (a divergence is reported instead, see observe()).
 MAX_JOINT_VELOCITY_RAD_S = 1e4
+#: Every VH link's friction coefficient: PyBullet multiplies the two bodies' coefficients,
+#: so a sole (a hand, a self-contact) on a surface has the surface's mu.
+LINK_FRICTION = 1.0
 #: Speeds beyond any human body's are a diverged plant, not a motion (joint rates and the
 #: pelvis's angular rate, rad/s; the pelvis's linear speed, m/s): the fastest human joint
 #: rates (a pitcher's shoulder) stay below 100 rad/s, a sprinter below 12 m/s.
@@ -165,10 +168,20 @@ class PyBulletPlant:
         self.joint_ids = [joint_index[n] for n in self.vh.joint_names]
         damping = dict(zip(self.joint_ids, self.vh.damping_Nms_rad, strict=True))
         for link in self.link_names:
-            pb.changeDynamics(b, link, linearDamping=0.0, angularDamping=0.0,
-                              jointDamping=float(damping.get(link, 0.0)),
-                              lateralFriction=1.0, restitution=0.0,
-                              maxJointVelocity=MAX_JOINT_VELOCITY_RAD_S, physicsClientId=c)
+            # The link's settings alone in one call: with a body-wide setting in the same
+            # call (linearDamping, angularDamping, maxJointVelocity) PyBullet applies the
+            # link's friction, restitution and joint damping to the base instead, and the
+            # links kept the default friction 0.5 (0.4 on a 0.8 surface; Session 10).
+            pb.changeDynamics(b, link, jointDamping=float(damping.get(link, 0.0)),
+                              lateralFriction=LINK_FRICTION, restitution=0.0,
+                              physicsClientId=c)
+        pb.changeDynamics(b, -1, linearDamping=0.0, angularDamping=0.0,
+                          maxJointVelocity=MAX_JOINT_VELOCITY_RAD_S, physicsClientId=c)
+        wrong = [self.link_names[i] for i in self.link_names
+                 if pb.getDynamicsInfo(b, i, physicsClientId=c)[1] != LINK_FRICTION]
+        if wrong:
+            raise ModelError(f"PyBullet did not take the links' friction {LINK_FRICTION} "
+                             f"for {wrong[:3]} ({len(wrong)} links)")
         pb.setJointMotorControlArray(b, self.joint_ids, pb.VELOCITY_CONTROL,
                                      forces=[0.0] * len(self.joint_ids), physicsClientId=c)
         self.link_mass = np.array([pb.getDynamicsInfo(b, i, physicsClientId=c)[0]

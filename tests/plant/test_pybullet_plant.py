@@ -13,6 +13,7 @@ from pushrec_cosim.model.environment import parse_environment
 from pushrec_cosim.model.pinocchio_model import load_pinocchio
 from pushrec_cosim.model.posture import initial_configuration
 from pushrec_cosim.plant import PushSpec, PyBulletPlant, steps_per_period
+from pushrec_cosim.plant.pybullet_plant import LINK_FRICTION, pb
 
 
 @pytest.fixture(scope="module")
@@ -216,3 +217,56 @@ def test_a_plant_without_visual_shapes_moves_the_same(env1):
             runs.append(np.array(rows))
     assert np.abs(runs[0][-1, 7:46] - runs[0][0, 7:46]).max() > 0.01   # it moved
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_a_sliding_sole_has_the_surfaces_friction(env1):
+    """Soles sliding on env1 (mu 0.8): every contact point's friction is at 0.8 of its normal.
+
+    The VH's links have friction 1.0 and PyBullet multiplies the two coefficients. Main
+    561cf63 gave 0.4: the links' friction was set in the same ``changeDynamics`` call as a
+    body-wide setting and PyBullet dropped it (left the default 0.5), so the soles slid on
+    the 30° slope at 0.4 of the normal force (docs/robustness.md, Session 10).
+    """
+    with PyBulletPlant(env1) as plant:
+        plant.reset(initial_configuration(plant.vh, "standing"))
+        zero = np.zeros(len(plant.joint_ids))
+        plant.step(zero, 20)                     # on the ground
+        obs = plant.observe()
+        v = obs.v.copy()
+        v[0] = 0.5                               # the whole body sliding forward, 0.5 m/s
+        plant.reset(obs.q, v)
+        plant.step(zero, 1)
+        ratios = [np.hypot(cp[10], cp[12]) / cp[9]
+                  for cp in pb.getContactPoints(plant.body, plant._env_bodies[0],
+                                                physicsClientId=plant._cid) if cp[9] > 1.0]
+        links = {pb.getDynamicsInfo(plant.body, i, physicsClientId=plant._cid)[1]
+                 for i in plant.link_names}
+    assert links == {LINK_FRICTION}
+    assert len(ratios) >= 4
+    np.testing.assert_allclose(ratios, 0.8 * LINK_FRICTION, rtol=1e-3)
+
+
+def test_pybullet_drops_link_friction_set_with_a_body_wide_setting():
+    """Why the plant sets a link's friction in a call of its own (a PyBullet 3.2 pitfall).
+
+    With ``maxJointVelocity`` in the same call, a link's ``lateralFriction`` goes to the base:
+    the link keeps PyBullet's default 0.5. If this fails, PyBullet changed, and the comment in
+    ``PyBulletPlant._index_links_and_joints`` is stale.
+    """
+    c = pb.connect(pb.DIRECT)
+    try:
+        base = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[0.1] * 3, physicsClientId=c)
+        body = pb.createMultiBody(1.0, base, linkMasses=[1.0], linkCollisionShapeIndices=[base],
+                                  linkVisualShapeIndices=[-1], linkPositions=[[0, 0, 0.5]],
+                                  linkOrientations=[[0, 0, 0, 1]],
+                                  linkInertialFramePositions=[[0, 0, 0]],
+                                  linkInertialFrameOrientations=[[0, 0, 0, 1]],
+                                  linkParentIndices=[0], linkJointTypes=[pb.JOINT_REVOLUTE],
+                                  linkJointAxis=[[1, 0, 0]], physicsClientId=c)
+        pb.changeDynamics(body, 0, lateralFriction=1.0, maxJointVelocity=1e4, physicsClientId=c)
+        together = pb.getDynamicsInfo(body, 0, physicsClientId=c)[1]
+        pb.changeDynamics(body, 0, lateralFriction=1.0, physicsClientId=c)
+        alone = pb.getDynamicsInfo(body, 0, physicsClientId=c)[1]
+    finally:
+        pb.disconnect(c)
+    assert (together, alone) == (0.5, 1.0)

@@ -22,9 +22,13 @@ def _grid_run(link, direction_deg, magnitude_N, arm_clearance_m):
 def test_the_arm_hit_by_the_trunk_no_longer_diverges():
     """Pelvis push of 100 N s at 225°: without the clearance the abdomen hits the right upper
     arm with 3.5-4.7 kN and the right wrist passes 100 rad/s at 0.52 s (docs/robustness.md);
-    with it the VH recovers and no joint passes 60 rad/s."""
+    with it the VH recovered and no joint passes 60 rad/s. Since session 10's plant fix (the
+    links' friction 1.0 instead of 0.5) neither diverges: both fall (pelvis below 0.6 m),
+    without the clearance at a 55 rad/s peak joint speed, with it at 33 rad/s."""
     off = run_recovery(_grid_run("pelvis", 225.0, 1000.0, 0.0), stop_early=True).summary
     on = run_recovery(_grid_run("pelvis", 225.0, 1000.0, 0.05), stop_early=True).summary
-    assert off["outcome"] == "diverged"
+    print(off["outcome"], off["fall_reason"], off["diagnostics"]["peak_joint_speed_rad_s"],
+          on["outcome"], on["diagnostics"]["peak_joint_speed_rad_s"])
+    assert not off["recovered"]
     assert on["outcome"] != "diverged"
     assert on["diagnostics"]["peak_joint_speed_rad_s"] < 60.0

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pushrec_cosim.plant.pybullet_plant import LINK_FRICTION
 from pushrec_cosim.recovery import columns as C
 from pushrec_cosim.recovery import run_recovery
 from pushrec_cosim.study import load_study, parse_study
@@ -42,9 +43,12 @@ def _assert_braced_by_the_right_hand(run, res) -> None:
     fn = f @ n
     assert fn.min() > 0.0
     tangential = np.linalg.norm(f - fn[:, None] * n, axis=1)
-    # inside the controller's friction pyramid (the wall's mu times the friction fraction)
-    mu = run.environment().patch("wall.front").mu * run.method.controller.friction_fraction
-    assert np.all(tangential <= mu * fn)
+    # inside the plant's friction cone (the wall's mu; Coulomb's law, PyBullet's clamp at
+    # equality up to rounding): the controller's pyramid (that mu times the friction
+    # fraction) bounds the force it plans, not the one the plant measures. Until session
+    # 10 the plant's cone was half the wall's mu (the links' friction 0.5 instead of 1.0).
+    mu = run.environment().patch("wall.front").mu * LINK_FRICTION
+    assert np.all(tangential <= mu * fn * (1.0 + 1e-9))
 
 
 @pytest.mark.slow

@@ -116,6 +116,24 @@ class ControllerSettings(StrictSpec):
                     "would be inside arm_clearance_m this long from now (0: off)")
     arm_clearance_weight: float = Field(default=D.ARM_CLEARANCE_WEIGHT, ge=0.0,
                                         description="J per (m/s^2)^2 of its slack")
+    hand_touch_speed: float = Field(default=D.HAND_TOUCH_SPEED_M_S, ge=0.0,
+                                    description="m/s, a swinging palm's corners approach the "
+                                                "target plane no faster than d / "
+                                                "hand_approach_time_s + this (0: off)")
+    hand_approach_time_s: float = Field(default=D.HAND_APPROACH_TIME_S, gt=0.0,
+                                        description="s, the approach damper's time constant")
+    hand_approach_weight: float = Field(default=D.HAND_APPROACH_WEIGHT, ge=0.0,
+                                        description="J per (m/s^2)^2 of its slack")
+    brace_clearance_m: float = Field(default=D.BRACE_CLEARANCE_INFLUENCE_M, ge=0.0,
+                                     description="m, while a hand's command targets a "
+                                                 "surface, the head nearer its plane than "
+                                                 "this gets a clearance row (0: off)")
+    brace_clearance_safety_m: float = Field(default=D.BRACE_CLEARANCE_SAFETY_M, ge=0.0,
+                                            description="m, the distance its damper keeps")
+    brace_clearance_time_s: float = Field(default=D.BRACE_CLEARANCE_TIME_S, gt=0.0,
+                                          description="s, the damper's time constant")
+    brace_clearance_weight: float = Field(default=D.BRACE_CLEARANCE_WEIGHT, ge=0.0,
+                                          description="J per (m/s^2)^2 of its slack")
     relax_joint_limit_weight: float = Field(default=D.RELAX_JOINT_LIMIT_WEIGHT, ge=0.0)
     relax_cop_weight: float = Field(default=D.RELAX_COP_WEIGHT, ge=0.0)
     relax_min_force_weight: float = Field(default=D.RELAX_MIN_FORCE_WEIGHT, ge=0.0)

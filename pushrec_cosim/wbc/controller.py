@@ -178,6 +178,13 @@ class ControllerParams:
             arm_clearance_time_s=c.arm_clearance_time_s,
             arm_clearance_lookahead_s=c.arm_clearance_lookahead_s,
             arm_clearance_weight=c.arm_clearance_weight,
+            hand_approach=ApproachParams(touch_speed_m_s=c.hand_touch_speed,
+                                         time_s=c.hand_approach_time_s,
+                                         weight=c.hand_approach_weight),
+            brace_clearance=BraceClearanceParams(influence_m=c.brace_clearance_m,
+                                                 safety_m=c.brace_clearance_safety_m,
+                                                 time_s=c.brace_clearance_time_s,
+                                                 weight=c.brace_clearance_weight),
             relaxation=QPRelaxation(
                 joint_limit_weight=c.relax_joint_limit_weight, cop_weight=c.relax_cop_weight,
                 min_force_weight=c.relax_min_force_weight,

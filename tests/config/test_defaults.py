@@ -57,3 +57,25 @@ def test_a_controller_setting_is_a_design_factor_and_changes_the_key(tmp_path):
     assert [r.method.controller.cop_margin_m for r in runs] == [0.02, 0.01]
     assert runs[0].key != runs[1].key
     assert ControllerParams.from_run(runs[1]).cop_margin_m == 0.01
+
+
+def test_the_hand_dampers_settings_reach_the_controller(tmp_path):
+    """The hand approach damper's and the brace clearance's settings are study factors."""
+    from pushrec_cosim.study import load_study
+
+    text = (ROOT / "studies" / "paper" / "table4.toml").read_text()
+    text = text[:text.index("[reference]")] + (
+        '[method.controller]\nhand_touch_speed = 0.2\nhand_approach_time_s = 0.04\n'
+        'hand_approach_weight = 10.0\nbrace_clearance_m = 0.1\n'
+        'brace_clearance_safety_m = 0.03\nbrace_clearance_time_s = 0.06\n'
+        'brace_clearance_weight = 20.0\n')
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    run = load_study(path).base_run()
+    p = ControllerParams.from_run(run)
+    assert (p.hand_approach.touch_speed_m_s, p.hand_approach.time_s,
+            p.hand_approach.weight) == (0.2, 0.04, 10.0)
+    b = p.brace_clearance
+    assert (b.influence_m, b.safety_m, b.time_s, b.weight) == (0.1, 0.03, 0.06, 20.0)
+    assert b.links == D.BRACE_CLEARANCE_LINKS
+    assert run.key != load_study(ROOT / "studies" / "paper" / "table4.toml").base_run().key

@@ -27,8 +27,6 @@ def test_the_arm_hit_by_the_trunk_no_longer_diverges():
     without the clearance at a 55 rad/s peak joint speed, with it at 33 rad/s."""
     off = run_recovery(_grid_run("pelvis", 225.0, 1000.0, 0.0), stop_early=True).summary
     on = run_recovery(_grid_run("pelvis", 225.0, 1000.0, 0.05), stop_early=True).summary
-    print(off["outcome"], off["fall_reason"], off["diagnostics"]["peak_joint_speed_rad_s"],
-          on["outcome"], on["diagnostics"]["peak_joint_speed_rad_s"])
     assert not off["recovered"]
     assert on["outcome"] != "diverged"
     assert on["diagnostics"]["peak_joint_speed_rad_s"] < 60.0

@@ -30,8 +30,9 @@ pytestmark = pytest.mark.slow
 #: Published values our closed loop is known to miss: (table, quantity, axis) -> why.
 #: Each is a strict xfail: it fails loudly when the value comes within its tolerance.
 KNOWN_MISSES = {
-    (4, "touchdown_position", "y"): "Table IV's touch-down lands 0.155 m short of the "
-    "published y (-0.285 against -0.44 m, tolerance 0.15 m): the VH's step behind is shorter",
+    (4, "touchdown_position", "y"): "Table IV's touch-down lands about 0.16 m short of the "
+    "published y (about -0.28 against -0.44 m, tolerance 0.15 m): the VH's step behind is "
+    "shorter",
 }
 
 

@@ -41,6 +41,7 @@ import numpy as np
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import FALL_PELVIS_HEIGHT_M, GRAVITY_WORLD_MPS2
 from pushrec_cosim.errors import ModelError, PlantDiverged, StudySpecError
+from pushrec_cosim.geometry.rotation import cross3, quat_conj, quat_mul, quat_to_matrix
 from pushrec_cosim.model.environment import BoxSpec, Environment, PlaneSpec, RailSpec, WallSpec
 from pushrec_cosim.model.hand import HANDS, hand_link, palm_frame_in_hand_link
 from pushrec_cosim.model.muscle import clip_one, onset_speed
@@ -191,7 +192,7 @@ class PyBulletPlant:
         # Pelvis link frame -> its inertial (COM) frame, in which pybullet reports the base.
         self._base_com_local = np.asarray(dyn[3], dtype=float)
         self._base_inertial_quat = np.asarray(dyn[4], dtype=float)
-        self._base_inertial_quat_conj = tuple(_quat_conj(self._base_inertial_quat).tolist())
+        self._base_inertial_quat_conj = tuple(quat_conj(self._base_inertial_quat).tolist())
         self._link_ids = list(range(pb.getNumJoints(b, physicsClientId=c)))
         self._mass_weights = self.link_mass / self.mass_kg
         self.sole_links: dict[str, int] = {}
@@ -332,7 +333,7 @@ class PyBulletPlant:
         rot = quat_to_matrix(q[3:7])
         r_com = rot @ self._base_com_local
         pos_com = q[:3] + r_com
-        orn_com = _quat_mul(q[3:7], self._base_inertial_quat)
+        orn_com = quat_mul(q[3:7], self._base_inertial_quat)
         omega_world = rot @ v[3:6]
         v_origin_world = rot @ v[0:3]
         pb.resetBasePositionAndOrientation(b, pos_com.tolist(), orn_com.tolist(),
@@ -416,11 +417,11 @@ class PyBulletPlant:
         pos_com_t, orn_com_t = pb.getBasePositionAndOrientation(b, physicsClientId=c)
         pos_com = np.array(pos_com_t)
         # pybullet's multiplyTransforms rounds to float32: compose in float64 here.
-        orn = _quat_mul(orn_com_t, self._base_inertial_quat_conj)
+        orn = quat_mul(orn_com_t, self._base_inertial_quat_conj)
         rot = quat_to_matrix(orn.tolist())
         pos = pos_com - rot @ self._base_com_local
         vlin_t, omega_t = pb.getBaseVelocity(b, physicsClientId=c)
-        v_origin = np.array(vlin_t) + _cross(omega_t, (pos - pos_com).tolist())
+        v_origin = np.array(vlin_t) + cross3(omega_t, (pos - pos_com).tolist())
         js = pb.getJointStates(b, self.joint_ids, physicsClientId=c)
         # q, v filled in place (the same values as concatenating the parts)
         q, v = np.empty(self._nq), np.empty(self._nv)
@@ -567,37 +568,6 @@ class PyBulletPlant:
             in_contact[limb] = a[9] > 1e-6
         braced = (braces - not_braces) & self._hand_link_ids
         return wrenches, cops, in_contact, touching, braced
-
-
-def quat_to_matrix(quat_xyzw) -> np.ndarray:
-    """3x3 rotation of a unit quaternion (x, y, z, w), in float64."""
-    x, y, z, w = quat_xyzw
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-
-
-def _quat_mul(a, b) -> np.ndarray:
-    """Hamilton product a * b of quaternions (x, y, z, w)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return np.array([aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw,
-                     aw * bw - ax * bx - ay * by - az * bz])
-
-
-def _cross(a, b) -> np.ndarray:
-    """A x b of 3-vectors (sequences of floats): numpy's cross, term for term."""
-    ax, ay, az = a
-    bx, by, bz = b
-    return np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
-
-
-def _quat_conj(a) -> np.ndarray:
-    return np.array([-a[0], -a[1], -a[2], a[3]])
 
 
 def _check_finite(name: str, x: np.ndarray) -> None:

@@ -28,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from pushrec_cosim.config import defaults as D
+from pushrec_cosim.geometry.rotation import cross3
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: The arm links (per side) and the body links they keep clear of (the upper arm and the
@@ -195,7 +196,7 @@ class ArmClearance:
     def _point_velocity(self, joint: int, point: np.ndarray) -> np.ndarray:
         """World velocity (m/s) of a world point moving with ``joint``."""
         vel = pin.getVelocity(self.model, self.data, joint, _LWA)
-        return vel.linear + _cross(vel.angular, point - self.data.oMi[joint].translation)
+        return vel.linear + cross3(vel.angular, point - self.data.oMi[joint].translation)
 
     def _moving_candidates(self, influence_m: float, lookahead_s: float) -> list[int]:
         """The pairs whose bounding spheres may come closer than ``influence_m`` in time.
@@ -256,13 +257,6 @@ class ArmClearance:
         vel = pin.getVelocity(m, d, joint, _LWA)
         acc = pin.getAcceleration(m, d, joint, _LWA)
         w = vel.angular
-        vp = vel.linear + _cross(w, r)
-        ap = acc.linear + _cross(acc.angular, r) + _cross(w, vp)
+        vp = vel.linear + cross3(w, r)
+        ap = acc.linear + cross3(acc.angular, r) + cross3(w, vp)
         return Jp, ap
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` of two 3-vectors, rounded as :func:`numpy.cross` (a tenth of its time)."""
-    a0, a1, a2 = a.tolist()
-    b0, b1, b2 = b.tolist()
-    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))

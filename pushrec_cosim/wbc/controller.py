@@ -4,7 +4,7 @@ One call of :meth:`WholeBodyController.step` per control period: dynamics from P
 the QP of :mod:`pushrec_cosim.wbc.qp` built and solved, the joint torques returned (to be
 zero-order held by the plant over the period). The paper's cost minimises the kinetic
 energy; a COM reference only on the stance after a step (the low-weight COM-centring task,
-:meth:`WholeBodyController._com_centring`), a posture reference only when asked for
+:func:`.com_task.com_centring`), a posture reference only when asked for
 (:meth:`WholeBodyController._posture`, off by default).
 
 Contact switch. An established contact is a sole reported in contact by the plant, on its
@@ -43,18 +43,16 @@ import pinocchio as pin
 from pushrec_cosim.config import defaults as D
 from pushrec_cosim.config.constants import PAPER_MU
 from pushrec_cosim.config.run import ResolvedRun
-from pushrec_cosim.config.settings import FEET
 from pushrec_cosim.errors import ControllerInputError, ControllerQPFailed
-from pushrec_cosim.model import body_geometry as bg
 from pushrec_cosim.model.hand import HANDS
 from pushrec_cosim.wbc.approach import ApproachParams, approach_rows
 from pushrec_cosim.wbc.brace_clearance import BraceClearance, BraceClearanceParams
 from pushrec_cosim.wbc.clearance import ArmClearance, ClearanceParams, ClearanceRows
+from pushrec_cosim.wbc.com_task import com_centring, com_vertical
 from pushrec_cosim.wbc.contact_hold import ContactHold
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.dynamics import DynamicsComputer, DynamicsTerms
 from pushrec_cosim.wbc.qp import (
-    ComTask,
     JointLimits,
     PostureTask,
     QPRelaxation,
@@ -223,9 +221,6 @@ def _subtree_joints(model: pin.Model, joint: str) -> np.ndarray:
     sub = model.subtrees[model.getJointId(joint)]
     return np.array([model.joints[j].idx_v - 6 for j in sub], dtype=int)
 
-
-#: The sole rectangle's centre in the sole frame (m): halfway from heel to toe.
-_SOLE_CENTRE_LOCAL = np.array([0.0, 0.5 * (bg.SOLE_TOE_M - bg.SOLE_HEEL_M), 0.0])
 
 
 @dataclass(frozen=True)
@@ -445,52 +440,6 @@ class WholeBodyController:
                 if limb in self.feet or (cmd is not None and cmd.limb == limb)
                 or (limb in self.surfaces and bool(in_contact.get(limb, False)))]
 
-    def _com_centring(self, terms: DynamicsTerms, contacts: dict) -> ComTask | None:
-        """The post-step COM-centring task (None: off, or no foot in contact).
-
-        Towards the mean of the established soles' centres, horizontal, as a critically
-        damped spring: ``a_des = kp (centre - com) - kd v_com``. Only on the stance after a
-        step (the command's limb has landed, no new swing) on the feet alone: the paper's
-        cost alone decides the push response and the step, and a body braced on a hand
-        leans on it (pulled over its feet it crept along the wall without a full stop).
-        """
-        p = self.params
-        if p.com_centring_weight <= 0.0 or not contacts or not self._landed \
-                or any(limb not in FEET for limb in contacts):
-            return None  # off, before a step, or a hand holds: the feet are not the support
-        total: np.ndarray | None = None
-        for frame, _ in contacts.values():
-            fs = terms.frames[frame]
-            centre = fs.position_world + fs.rotation_world @ _SOLE_CENTRE_LOCAL
-            total = centre if total is None else total + centre
-        assert total is not None   # contacts is not empty
-        # their mean (np.mean's sum in order, then the division)
-        err = total / len(contacts) - terms.com_world
-        a_des = p.com_centring_kp * err - p.com_centring_kd * terms.com_velocity_world
-        a_des[2] = 0.0
-        return ComTask(a_des_world=a_des, weight=p.com_centring_weight)
-
-    def _com_vertical(self, terms: DynamicsTerms, contacts: dict,
-                      centring: ComTask | None) -> ComTask | None:
-        """``centring`` with the COM's vertical damper added (``centring`` alone: off).
-
-        ``com_vertical_weight (a_com,z + com_vertical_kd v_com,z)^2`` while a foot is in
-        contact, in the push response and the swing too: the planner's point mass keeps its
-        height, while the energies, first order in the COM's vertical speed, let it drop at
-        no cost from rest (a lateral stance foot's weight would spin the body).
-        """
-        p = self.params
-        if p.com_vertical_weight <= 0.0 or not any(limb in FEET for limb in contacts):
-            return centring
-        a_z = -p.com_vertical_kd * float(terms.com_velocity_world[2])
-        if centring is None:
-            return ComTask(a_des_world=np.array([0.0, 0.0, a_z]), weight=0.0,
-                           weight_z=p.com_vertical_weight)
-        a_des = np.asarray(centring.a_des_world, dtype=float).copy()
-        a_des[2] = a_z
-        return ComTask(a_des_world=a_des, weight=centring.weight,
-                       weight_z=p.com_vertical_weight)
-
     def _posture(self, terms: DynamicsTerms, contacts: Mapping[str, object],
                  swing: SwingTask | None, q: np.ndarray, v: np.ndarray) -> PostureTask | None:
         """The upper body's rest-posture task (None: off).
@@ -584,8 +533,9 @@ class WholeBodyController:
         contacts, swing = self._contact_set(time_s, in_contact, terms, q, v)
 
         weights = self._weights()
-        com_task = self._com_vertical(
-            terms, contacts, None if swing is not None else self._com_centring(terms, contacts))
+        com_task = com_vertical(self.params, terms, contacts,
+                                None if swing is not None
+                                else com_centring(self.params, terms, contacts, self._landed))
         posture_task = self._posture(terms, contacts, swing, q, v)
         limits = self.wrists.limits_now(self.limits, contacts, swing,
                                         None if self.command is None else self.command.limb)

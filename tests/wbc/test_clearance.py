@@ -224,7 +224,7 @@ def test_the_sphere_test_never_drops_a_pair_the_exact_distances_keep(vh_model):
 
 
 def test_the_cross_product_rounds_as_numpy():
-    from pushrec_cosim.wbc.clearance import _cross
+    from pushrec_cosim.geometry.rotation import cross3 as _cross
 
     rng = np.random.default_rng(5)
     for a, b in rng.normal(scale=10.0, size=(1000, 2, 3)):

@@ -7,6 +7,7 @@ import pytest
 from helpers.qp_checks import perturbed_state, position_limits
 
 from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
+from pushrec_cosim.wbc.com_task import com_centring
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.controller import ControllerParams, WholeBodyController
 from pushrec_cosim.wbc.qp import ComTask, QPSolver, QPWeights, build_qp, residuals
@@ -57,10 +58,11 @@ def test_the_controller_pulls_the_com_towards_the_soles_centre(test_model):
     terms = on.dynamics.compute(q, v)
     contacts = {k: (f, SupportSurface()) for k, f in frames.items()}
     off._landed = True
-    assert off._com_centring(terms, contacts) is None  # without weight
-    assert on._com_centring(terms, contacts) is None  # before a step: the paper's cost
+    assert com_centring(off.params, terms, contacts, off._landed) is None  # without weight
+    # before a step: the paper's cost
+    assert com_centring(on.params, terms, contacts, on._landed) is None
     on._landed = True  # the stance after a step
-    task = on._com_centring(terms, contacts)
+    task = com_centring(on.params, terms, contacts, on._landed)
     centre = np.mean([terms.frames[f].position_world
                       + terms.frames[f].rotation_world @ np.array([0.0, 0.06, 0.0])
                       for f in frames.values()], axis=0)

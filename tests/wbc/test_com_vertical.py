@@ -7,6 +7,7 @@ import pytest
 from helpers.qp_checks import perturbed_state, position_limits
 
 from pushrec_cosim.config.constants import GRAVITY_WORLD_MPS2
+from pushrec_cosim.wbc.com_task import com_vertical
 from pushrec_cosim.wbc.contacts import SupportSurface
 from pushrec_cosim.wbc.controller import ControllerParams, WholeBodyController
 from pushrec_cosim.wbc.qp import ComTask, QPSolver, QPWeights, build_qp, residuals
@@ -69,14 +70,14 @@ def test_the_controller_damps_the_vertical_com_speed_on_the_feet_only(test_model
                                                              com_vertical_kd=8.0))
     terms = on.dynamics.compute(q, v)
     contacts = {k: (f, SupportSurface()) for k, f in frames.items()}
-    assert off._com_vertical(terms, contacts, None) is None   # the default: off
-    assert on._com_vertical(terms, {}, None) is None   # no foot in contact
-    task = on._com_vertical(terms, contacts, None)
+    assert com_vertical(off.params, terms, contacts, None) is None   # the default: off
+    assert com_vertical(on.params, terms, {}, None) is None   # no foot in contact
+    task = com_vertical(on.params, terms, contacts, None)
     vz = float(terms.com_velocity_world[2])
     assert vz < -0.3
     assert task.a_des_world == pytest.approx([0.0, 0.0, -8.0 * vz])
     assert (task.weight, task.weight_z) == (0.0, 0.5)
     centring = ComTask(np.array([0.2, -0.1, 0.0]), weight=1.0)
-    both = on._com_vertical(terms, contacts, centring)
+    both = com_vertical(on.params, terms, contacts, centring)
     assert both.a_des_world == pytest.approx([0.2, -0.1, -8.0 * vz])
     assert (both.weight, both.weight_z) == (1.0, 0.5)
